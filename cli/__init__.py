@@ -1,0 +1,1 @@
+"""The ``cortical`` command line: parses arguments and calls the library."""

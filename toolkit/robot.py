@@ -1,0 +1,443 @@
+"""The robot's body: URDF, Pinocchio reduced model, joint range and sensors.
+
+A :class:`Robot` is built from a robot file (``robots/<name>.yaml``, see :mod:`cortical.spec`)
+or directly from a URDF. Its motor vector ``mu`` holds the positions of ``joints`` in the
+order the robot file gives [rad, or m for prismatic joints]; every other joint is locked with
+Pinocchio's reduced model. Its forward kinematics is the self-supervision signal of the map:
+random postures ``mu`` -> observables ``beta`` (:meth:`Robot.observe`).
+
+Sensors (the columns of ``beta``):
+    ``position``              hand position in the base frame, 3 columns [m] (always first)
+    ``orientation``           hand rotation matrix, 9 columns, row-major [-]
+    ``position:<frame>``      another frame's position, 3 columns [m]
+"""
+
+from __future__ import annotations
+
+import importlib.metadata
+import math
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .errors import RobotError, SpecError, UnknownNameError
+from .files import sha256_text
+from .spec import MapSettings, RangeAround, RobotFile, load_robot_file
+
+__all__ = ["Robot", "example_robot_data_root", "resolve_urdf", "SENSOR_KINDS"]
+
+SENSOR_KINDS = ("position", "orientation", "position:<frame>")
+ERD_PREFIX = "example-robot-data:"
+
+
+def example_robot_data_root() -> Path:
+    """Folder ``.../share/example-robot-data/robots`` of the installed example-robot-data.
+
+    example-robot-data 6 ships data only (no Python loader); its files are found through the
+    installed distribution's file list.
+    """
+    try:
+        dist = importlib.metadata.distribution("example-robot-data")
+    except importlib.metadata.PackageNotFoundError:
+        raise RobotError("example-robot-data is not installed (pip install example-robot-data)") from None
+    for f in dist.files or ():
+        parts = Path(str(f)).parts
+        if "example-robot-data" in parts and "robots" in parts:
+            i = parts.index("robots")
+            root = Path(dist.locate_file(Path(*parts[: i + 1])))
+            if root.is_dir():
+                return root
+    raise RobotError("example-robot-data is installed but its robots folder was not found")
+
+
+def resolve_urdf(value: str, base: Path | None = None, *, file=None) -> tuple[Path, list[Path]]:
+    """Resolve a robot file's ``urdf`` value to a path and the package folders for meshes.
+
+    Args:
+        value: a path (relative to ``base`` or absolute) or ``example-robot-data:<path>``.
+        base: folder of the robot file.
+    Returns:
+        (urdf path, package_dirs) where package_dirs resolve ``package://`` mesh URIs.
+    """
+    if value.startswith(ERD_PREFIX):
+        root = example_robot_data_root()
+        path = root / value[len(ERD_PREFIX):]
+        package_dirs = [root.parent.parent, root.parent, root]
+    else:
+        path = Path(value)
+        if not path.is_absolute() and base is not None:
+            path = base / path
+        package_dirs = [path.parent, path.parent.parent]
+        try:
+            package_dirs.append(example_robot_data_root().parent.parent)
+        except RobotError:
+            pass
+    if not path.is_file():
+        raise RobotError(f"URDF file not found: {path}", file=file, key="urdf")
+    return path, package_dirs
+
+
+@dataclass(frozen=True)
+class _SensorLayout:
+    kinds: tuple[str, ...]          # "position", "orientation", or a frame name for extra positions
+    names: tuple[str, ...]          # column names
+    frames: tuple[int, ...]         # frame id per sensor
+
+
+class Robot:
+    """A manipulator: reduced Pinocchio model, motor range, sensors, named postures.
+
+    Attributes:
+        name: robot name.
+        joint_names: (N,) names of the motor joints, mu's order.
+        lower, upper: (N,) the joint box the map covers [rad].
+        limits_lower, limits_upper: (N,) the URDF limits [rad].
+        sensor_names: (S,) names of beta's columns; hand position first.
+        end_effector: name of the hand frame.
+        postures: named postures, each (N,) [rad].
+        map_settings: training settings of the robot file.
+    """
+
+    def __init__(
+        self,
+        urdf: str | Path,
+        joints: list[str],
+        end_effector: str,
+        *,
+        sensors: list[str] | None = None,
+        locked: dict[str, float] | None = None,
+        joint_range: dict | RangeAround | None = None,
+        postures: dict[str, list[float]] | None = None,
+        map_settings: MapSettings | None = None,
+        name: str | None = None,
+        srdf: str | Path | None = None,
+        package_dirs: list[Path] | None = None,
+        source: Path | None = None,
+    ) -> None:
+        self.source = source
+        src = source
+        self.urdf_path = Path(urdf)
+        self.package_dirs = [Path(p) for p in (package_dirs or [self.urdf_path.parent])]
+        self.srdf_path = Path(srdf) if srdf else None
+        try:
+            self.urdf_text = self.urdf_path.read_text()
+        except OSError as exc:
+            raise RobotError(f"cannot read URDF: {exc.strerror}", file=self.urdf_path) from None
+        try:
+            self.full_model = pin.buildModelFromXML(self.urdf_text)
+        except (RuntimeError, ValueError) as exc:
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else "parse error"
+            raise RobotError(f"URDF does not parse: {first}", file=self.urdf_path) from None
+        self.name = name or self.full_model.name
+        full = self.full_model
+        movable = [full.names[j] for j in range(1, full.njoints)]
+        if len(set(joints)) != len(joints):
+            raise SpecError("joint listed twice", key="joints", file=src, got=joints)
+        for j in joints:
+            if j not in movable:
+                raise UnknownNameError("joint", j, movable, file=src, key="joints")
+            jid = full.getJointId(j)
+            if full.joints[jid].nq != 1:
+                raise RobotError(
+                    f"joint '{j}' has {full.joints[jid].nq} position coordinates; only revolute "
+                    "and prismatic joints can be motor joints",
+                    file=src, key="joints",
+                )
+        self.joint_names = tuple(joints)
+        self.locked = {}
+        locked = dict(locked or {})
+        for j in locked:
+            if j not in movable:
+                raise UnknownNameError("joint", j, movable, file=src, key="locked")
+            if j in joints:
+                raise SpecError(f"joint '{j}' is both a motor joint and locked", key="locked",
+                                file=src)
+        q_ref = pin.neutral(full)
+        for j, v in locked.items():
+            jid = full.getJointId(j)
+            if full.joints[jid].nq != 1:
+                raise RobotError(f"locked joint '{j}' needs a single value", file=src, key="locked")
+            q_ref[full.joints[jid].idx_q] = v
+        lock_ids = [full.getJointId(j) for j in movable if j not in joints]
+        for jid in lock_ids:
+            jn = full.names[jid]
+            idx = full.joints[jid].idx_q
+            self.locked[jn] = [float(x) for x in q_ref[idx: idx + full.joints[jid].nq]]
+        self.locked_joint_ids = lock_ids
+        self.reference_configuration = q_ref
+        self.model = pin.buildReducedModel(full, lock_ids, q_ref) if lock_ids else full.copy()
+        self.data = self.model.createData()
+        # permutation: mu index -> reduced q index
+        self._q_index = np.array([self.model.joints[self.model.getJointId(j)].idx_q for j in joints])
+        self._v_index = np.array([self.model.joints[self.model.getJointId(j)].idx_v for j in joints])
+        frames = [f.name for f in self.model.frames]
+        if not self.model.existFrame(end_effector):
+            raise UnknownNameError("frame", end_effector, _unique(frames), file=src,
+                                   key="end_effector")
+        self.end_effector = end_effector
+        self.frame_id = self.model.getFrameId(end_effector)
+        self._sensors = self._sensor_layout(list(sensors or ["position"]), frames, src)
+        self.sensors = tuple(sensors or ["position"])
+        self.limits_lower = self.model.lowerPositionLimit[self._q_index].copy()
+        self.limits_upper = self.model.upperPositionLimit[self._q_index].copy()
+        self.postures = {}
+        for pname, value in (postures or {}).items():
+            if len(value) != len(joints):
+                raise SpecError(f"expected {len(joints)} joint values, got {len(value)}",
+                                key=f"postures.{pname}", file=src, expected=len(joints), got=value)
+            self.postures[pname] = np.asarray(value, dtype=float)
+        self.lower, self.upper = self._joint_box(joint_range, src)
+        self.map_settings = map_settings or MapSettings()
+
+    # ------------------------------------------------------------------ construction
+    @classmethod
+    def from_file(cls, path: str | Path) -> Robot:
+        """Build a robot from a robot YAML file (``robots/<name>.yaml``)."""
+        spec, path = load_robot_file(path)
+        return cls.from_spec(spec, path)
+
+    @classmethod
+    def from_spec(cls, spec: RobotFile, path: Path) -> Robot:
+        base = path.parent
+        urdf, package_dirs = resolve_urdf(spec.urdf, base, file=path)
+        srdf = None
+        if spec.srdf:
+            srdf, _ = resolve_urdf(spec.srdf, base, file=path) if spec.srdf.startswith(
+                "example-robot-data:") else (base / spec.srdf, None)
+            if not Path(srdf).is_file():
+                raise RobotError(f"SRDF file not found: {srdf}", file=path, key="srdf")
+        return cls(
+            urdf, list(spec.joints), spec.end_effector, sensors=list(spec.sensors),
+            locked=dict(spec.locked), joint_range=spec.range, postures=dict(spec.postures),
+            map_settings=spec.map, name=spec.name or path.stem, srdf=srdf,
+            package_dirs=package_dirs, source=path,
+        )
+
+    def _sensor_layout(self, sensors: list[str], frames: list[str], src) -> _SensorLayout:
+        if sensors[0] != "position":
+            raise SpecError("the first sensor must be 'position' (the hand position)",
+                            key="sensors", file=src, expected="position", got=sensors[0])
+        kinds, names, fids = [], [], []
+        for s in sensors:
+            if s == "position":
+                kinds.append("position")
+                names += ["x", "y", "z"]
+                fids.append(self.frame_id)
+            elif s == "orientation":
+                kinds.append("orientation")
+                names += [f"R{i}{j}" for i in range(1, 4) for j in range(1, 4)]
+                fids.append(self.frame_id)
+            elif s.startswith("position:"):
+                fr = s.split(":", 1)[1]
+                if not self.model.existFrame(fr):
+                    raise UnknownNameError("frame", fr, _unique(frames), file=src, key="sensors")
+                kinds.append(fr)
+                names += [f"{fr}.x", f"{fr}.y", f"{fr}.z"]
+                fids.append(self.model.getFrameId(fr))
+            else:
+                raise SpecError(f"unknown sensor '{s}'; valid: {', '.join(SENSOR_KINDS)}",
+                                key="sensors", file=src, expected=SENSOR_KINDS, got=s)
+        if len(set(sensors)) != len(sensors):
+            raise SpecError("sensor listed twice", key="sensors", file=src, got=sensors)
+        return _SensorLayout(tuple(kinds), tuple(names), tuple(fids))
+
+    def _joint_box(self, joint_range, src) -> tuple[np.ndarray, np.ndarray]:
+        lo, hi = self.limits_lower.copy(), self.limits_upper.copy()
+        if isinstance(joint_range, RangeAround):
+            center = self.posture(joint_range.around, key="range.around")
+            hw = joint_range.half_width
+            hw = np.full(self.nq, hw) if isinstance(hw, float | int) else np.asarray(hw, float)
+            if hw.shape != (self.nq,):
+                raise SpecError(f"expected one number or {self.nq}, got {hw.size}",
+                                key="range.half_width", file=src)
+            lo = np.maximum(lo, center - hw)
+            hi = np.minimum(hi, center + hw)
+        elif joint_range:
+            for j, (a, b) in joint_range.items():
+                if j not in self.joint_names:
+                    raise UnknownNameError("joint", j, self.joint_names, file=src, key="range")
+                if not a < b:
+                    raise SpecError(f"expected lower < upper, got [{a}, {b}]", key=f"range.{j}",
+                                    file=src)
+                i = self.joint_names.index(j)
+                lo[i], hi[i] = a, b
+        bad = [j for j, a, b in zip(self.joint_names, lo, hi, strict=True)
+               if not (math.isfinite(a) and math.isfinite(b)) or b - a > 100]
+        if bad:
+            raise SpecError(f"joints {bad} have no finite limits in the URDF; give them a range",
+                            key="range", file=src)
+        return lo, hi
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def nq(self) -> int:
+        """N, the number of motor joints."""
+        return len(self.joint_names)
+
+    @property
+    def sensor_names(self) -> tuple[str, ...]:
+        return self._sensors.names
+
+    @property
+    def ns(self) -> int:
+        """S, the number of observables."""
+        return len(self._sensors.names)
+
+    def sensor_slice(self, kind: str) -> slice:
+        """Columns of beta that hold sensor ``kind`` ('position', 'orientation', or a frame)."""
+        start = 0
+        for k in self._sensors.kinds:
+            width = 9 if k == "orientation" else 3
+            if k == kind:
+                return slice(start, start + width)
+            start += width
+        raise UnknownNameError("sensor", kind, self._sensors.kinds)
+
+    @property
+    def has_orientation(self) -> bool:
+        return "orientation" in self._sensors.kinds
+
+    @cached_property
+    def reach(self) -> float:
+        """Arm's reach [m]: largest distance from the base origin to the hand over 2000 seeded
+        postures in the joint box (the scale of the map's error in % of reach)."""
+        rng = np.random.default_rng(12345)
+        mu = rng.uniform(self.lower, self.upper, size=(2000, self.nq))
+        return float(np.max(np.linalg.norm(self.hand_position(mu), axis=1)))
+
+    @cached_property
+    def fingerprint(self) -> dict:
+        """Identity of the body a map was trained on (URDF text hash, joints, locked, frame,
+        sensors). Two robots with equal fingerprints give the same observables."""
+        return {
+            "urdf_sha256": sha256_text(self.urdf_text),
+            "joints": list(self.joint_names),
+            "locked": {k: v for k, v in sorted(self.locked.items())},
+            "end_effector": self.end_effector,
+            "sensors": list(self.sensors),
+        }
+
+    def posture(self, value, *, key: str = "posture") -> np.ndarray:
+        """A posture (N,) [rad] from a name in ``postures`` or a list of N numbers."""
+        if isinstance(value, str):
+            if value not in self.postures:
+                raise UnknownNameError("posture", value, list(self.postures), file=self.source,
+                                       key=key)
+            return self.postures[value].copy()
+        arr = np.asarray(value, dtype=float)
+        if arr.shape != (self.nq,):
+            raise SpecError(f"expected {self.nq} joint values, got {arr.size}", key=key,
+                            expected=self.nq, got=value)
+        if not np.all(np.isfinite(arr)):
+            raise SpecError("expected finite joint values", key=key, got=value)
+        return arr
+
+    def sample(self, count: int, rng: np.random.Generator) -> np.ndarray:
+        """Uniform random postures in the joint box, (count, N) [rad]."""
+        return rng.uniform(self.lower, self.upper, size=(count, self.nq))
+
+    # ------------------------------------------------------------------ kinematics
+    def configuration(self, mu: np.ndarray) -> np.ndarray:
+        """Reduced-model configuration q (model.nq,) from a motor vector mu (N,)."""
+        q = pin.neutral(self.model)
+        q[self._q_index] = mu
+        return q
+
+    def full_configuration(self, mu: np.ndarray) -> np.ndarray:
+        """Full-model configuration (locked joints at their values) from mu (N,)."""
+        q = self.reference_configuration.copy()
+        for j, v in zip(self.joint_names, mu, strict=True):
+            q[self.full_model.joints[self.full_model.getJointId(j)].idx_q] = v
+        return q
+
+    def _fk(self, mu: np.ndarray) -> None:
+        pin.forwardKinematics(self.model, self.data, self.configuration(mu))
+        pin.updateFramePlacements(self.model, self.data)
+
+    def hand_pose(self, mu: np.ndarray) -> pin.SE3:
+        """Placement of the hand frame in the base frame at posture mu (N,)."""
+        self._fk(np.asarray(mu, float))
+        return pin.SE3(self.data.oMf[self.frame_id])
+
+    def hand_position(self, mu: np.ndarray) -> np.ndarray:
+        """Hand positions, mu (K, N) [rad] -> (K, 3) [m] (or (N,) -> (3,))."""
+        mu = np.asarray(mu, float)
+        one = mu.ndim == 1
+        mu2 = mu.reshape(-1, self.nq)
+        out = np.empty((len(mu2), 3))
+        for k, m in enumerate(mu2):
+            self._fk(m)
+            out[k] = self.data.oMf[self.frame_id].translation
+        return out[0] if one else out
+
+    def observe(self, mu: np.ndarray) -> np.ndarray:
+        """Observables beta of postures, mu (K, N) [rad] -> (K, S), columns ``sensor_names``."""
+        mu = np.asarray(mu, float)
+        one = mu.ndim == 1
+        mu2 = mu.reshape(-1, self.nq)
+        out = np.empty((len(mu2), self.ns))
+        for k, m in enumerate(mu2):
+            self._fk(m)
+            out[k] = self._read_sensors()
+        return out[0] if one else out
+
+    def _read_sensors(self) -> np.ndarray:
+        vals = []
+        for kind, fid in zip(self._sensors.kinds, self._sensors.frames, strict=True):
+            M = self.data.oMf[fid]
+            vals.append(M.rotation.reshape(-1) if kind == "orientation" else M.translation)
+        return np.concatenate(vals)
+
+    def observe_jacobian(self, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Observables and their exact Jacobian at one posture.
+
+        Returns:
+            beta: (S,); jac: (S, N), d beta / d mu.
+        """
+        mu = np.asarray(mu, float)
+        q = self.configuration(mu)
+        pin.computeJointJacobians(self.model, self.data, q)
+        pin.updateFramePlacements(self.model, self.data)
+        beta = self._read_sensors()
+        rows = []
+        for kind, fid in zip(self._sensors.kinds, self._sensors.frames, strict=True):
+            J = pin.getFrameJacobian(self.model, self.data, fid, pin.LOCAL_WORLD_ALIGNED)
+            J = J[:, self._v_index]
+            if kind == "orientation":
+                R = self.data.oMf[fid].rotation
+                # dR/dmu_j = [w_j]x R, w_j the world angular velocity column
+                dR = np.einsum("abk,kj,bc->acj", _SKEW, J[3:], R)  # (3, 3, N)
+                rows.append(dR.reshape(9, -1))
+            else:
+                rows.append(J[:3])
+        return beta, np.vstack(rows)
+
+    def hand_jacobian(self, mu: np.ndarray) -> tuple[pin.SE3, np.ndarray]:
+        """Hand placement and its 6xN Jacobian (linear; angular) in the base-aligned frame."""
+        q = self.configuration(np.asarray(mu, float))
+        pin.computeJointJacobians(self.model, self.data, q)
+        pin.updateFramePlacements(self.model, self.data)
+        J = pin.getFrameJacobian(self.model, self.data, self.frame_id, pin.LOCAL_WORLD_ALIGNED)
+        return pin.SE3(self.data.oMf[self.frame_id]), J[:, self._v_index].copy()
+
+    def within_limits(self, mu: np.ndarray, tol: float = 1e-9) -> bool:
+        mu = np.asarray(mu, float)
+        return bool(np.all(mu >= self.limits_lower - tol) and np.all(mu <= self.limits_upper + tol))
+
+    def __repr__(self) -> str:
+        return (f"Robot({self.name!r}, joints={list(self.joint_names)}, "
+                f"end_effector={self.end_effector!r}, sensors={list(self.sensors)})")
+
+
+# Levi-Civita: [w]x = sum_k w_k * _SKEW[:, :, k]
+_SKEW = np.zeros((3, 3, 3))
+_SKEW[2, 1, 0], _SKEW[1, 2, 0] = 1, -1
+_SKEW[0, 2, 1], _SKEW[2, 0, 1] = 1, -1
+_SKEW[1, 0, 2], _SKEW[0, 1, 2] = 1, -1
+
+
+def _unique(names):
+    return list(dict.fromkeys(names))
