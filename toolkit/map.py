@@ -260,14 +260,16 @@ class CorticalMap:
             beta = np.einsum("kj,kjs->ks", U, local)
         return beta[0] if one else beta
 
-    def forward_jacobian(self, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def forward_jacobian(
+        self, mu: np.ndarray, code: PopulationCode | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """The map's forward model and its exact derivative at one posture mu (N,).
 
         Returns beta_hat (S,) and d beta_hat / d mu (S, N), using dU_i/dmu = U_i (mu_i - mu_bar)
         / sigma^2 (eq. 7, first form) and, for first-order maps, the elements' Jacobians.
         """
         mu = np.asarray(mu, float)
-        code = self.population_code(mu)
+        code = code or self.population_code(mu)
         idx, U, mbar = code.index[0], code.weights[0], code.mean_motor[0]
         P = self.motor[idx]  # (k, N)
         if self.jacobian is None:
