@@ -17,4 +17,5 @@ map:
   rate: [0.3, 0.05]
   variance: [0.2, 0.004]
   order: 1
+  batch: 20           # mini-batched eq. 2 (same accuracy, ~4x faster; see tests)
   seed: 0

@@ -176,7 +176,7 @@ class TargetField(Field):
     def map_value_and_gradient(self, cmap, mu, code, ctx, form="exact"):
         if ctx.hand == "map" and not cmap.first_order:
             return super().map_value_and_gradient(cmap, mu, code, ctx, form)
-        beta_hat, J_hat = cmap.forward_jacobian(mu)
+        beta_hat, J_hat = cmap.forward_jacobian(mu, code)
         beta = ctx.sensed if ctx.hand == "sensed" and ctx.sensed is not None else beta_hat
         r, cols = self._residual(beta, ctx)
         J = J_hat[cols] * self._scale(ctx)
@@ -198,7 +198,9 @@ class ParallelismField(Field):
     For planar arms (no ``orientation`` sensor) f is the sum of the joint angles, the hand's
     absolute orientation (footnote 4 of the paper); for 3-D arms f is the hand rotation
     matrix from the map's ``orientation`` sensor (9 entries), so the field is
-    1/2 |R(mu) - R(mu0)|_F^2.
+    1/2 |R(mu) - R(mu0)|_F^2. Samples: e_i = 1/2 |f(mu_i) - f(mu0)|^2 (f from the element's
+    sensory rotation on 3-D arms). With a first-order map the field uses the elements' local
+    linear models instead (for planar arms that is exact, as f is linear in mu).
     """
 
     name = "parallelism"
@@ -211,9 +213,15 @@ class ParallelismField(Field):
         return 0.5 * ((R - ctx.start_rotation.reshape(-1)) ** 2).sum(-1)
 
     def map_value_and_gradient(self, cmap, mu, code, ctx, form="exact"):
-        if ctx.start_rotation is None or not cmap.first_order:
+        if not cmap.first_order:
             return super().map_value_and_gradient(cmap, mu, code, ctx, form)
-        beta_hat, J_hat = cmap.forward_jacobian(mu)
+        if ctx.start_rotation is None:
+            # First-order form of the planar field: each element's local linear model of
+            # f(mu) = sum(mu) is f(mu_i) + 1 . (mu - mu_i) = f(mu), so sum_i U_i 1/2 (f_i(mu) -
+            # f0)^2 is 1/2 (f(mu) - f0)^2 exactly.
+            d = mu.sum() - ctx.start.sum()
+            return 0.5 * d * d, np.full(mu.shape, d)
+        beta_hat, J_hat = cmap.forward_jacobian(mu, code)
         beta = ctx.sensed if ctx.hand == "sensed" and ctx.sensed is not None else beta_hat
         r = beta[3:12] - ctx.start_rotation.reshape(-1)
         return 0.5 * float(r @ r), J_hat[3:12].T @ r

@@ -1,0 +1,59 @@
+"""``cortical check TASK.yaml TRAJECTORY``: dense collision check of any trajectory file."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("check", help="check a trajectory for collisions (obstacles, self)",
+                       description="Check a trajectory file (.csv, .json or .npz, also one made "
+                       "by another tool) densely against the task's obstacles and for "
+                       "self-collision with the exact geometry: postures are interpolated so "
+                       "that no robot point moves more than --max-link-step between checks. "
+                       "Exit 0: clean, 1: colliding, 2: bad input.")
+    p.add_argument("task", type=Path, help="task file naming the robot and the obstacles")
+    p.add_argument("trajectory", type=Path, help="trajectory file (.csv, .json, .npz)")
+    p.add_argument("--max-link-step", type=float, default=0.01, metavar="M",
+                   help="largest motion of any robot point between two checks [m] (0.01)")
+    p.add_argument("--no-self", dest="self_collision", action="store_false",
+                   help="skip the self-collision check")
+    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.set_defaults(func=run)
+
+
+def load_task_scene(path: Path):
+    """(robot, obstacles) of a task file, through the task loader."""
+    from ..robot import Robot
+    from ..task import load_task
+
+    task = load_task(path)
+    return Robot.from_file(task.robot_file), task.obstacles
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..check import check_trajectory
+    from ..errors import TrajectoryError
+    from ..geometry import RobotGeometry
+    from ..scene import Scene
+    from ..trajectory import Trajectory
+
+    robot, obstacles = load_task_scene(args.task)
+    traj = Trajectory.load(args.trajectory)
+    try:
+        report = check_trajectory(RobotGeometry(robot), Scene(obstacles), traj,
+                                  max_link_step=args.max_link_step,
+                                  self_collision=args.self_collision)
+    except TrajectoryError as exc:
+        if exc.file is None:
+            raise TrajectoryError(exc.message, file=args.trajectory) from None
+        raise
+    if args.json:
+        print(json.dumps(report.to_dict(), indent=2))
+    else:
+        print(f"{args.trajectory}: {len(traj)} samples, {traj.times[-1]:.3f} s, "
+              f"{len(obstacles)} obstacles")
+        print(report.summary())
+    return 0 if report.ok else 1

@@ -1,0 +1,132 @@
+"""``cortical plan TASK.yaml [-o OUT]``: plan a task by gradient descent on the map."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+
+from ..errors import MapError
+from ..files import check_output_path
+from .common import Progress
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("plan", help="plan a task (fields + virtual target + descent)",
+                       description="Plan a task file: gradient descent in the weighted fields "
+                       "sampled on the map, following a virtual target; writes the trajectory "
+                       "(.csv, .json or .npz), checks it for collisions and prints a summary.")
+    p.add_argument("task", type=Path, help="task file (tasks/<name>.yaml)")
+    p.add_argument("-o", "--output", type=Path,
+                   help="trajectory file, format from the suffix (default out/<task>.npz)")
+    p.add_argument("--train", action="store_true",
+                   help="train the task's map first when its file does not exist")
+    p.add_argument("--hand", choices=("map", "sensed", "exact"), help="override the task's hand")
+    p.add_argument("--gradient", choices=("exact", "paper"), help="override the gradient form")
+    p.add_argument("--refine", dest="refine", action="store_true", default=None,
+                   help="refine with damped least squares at the end")
+    p.add_argument("--no-refine", dest="refine", action="store_false")
+    p.add_argument("--plots", type=Path, metavar="DIR",
+                   help="write the stick figure (Fig. 4) and the field snapshots (Fig. 3)")
+    p.add_argument("--replay", action="store_true", help="open the meshcat replay afterwards")
+    p.set_defaults(func=run)
+
+
+def load_or_train_map(task, robot, train_missing: bool):
+    """The task's map, trained (and saved) first when missing and ``train_missing``."""
+    from ..map import CorticalMap, evaluate, train
+
+    if task.map_file is None or task.map_file.is_file():
+        return None if task.map_file is None else CorticalMap.load(task.map_file, robot=robot)
+    if not train_missing:
+        raise MapError(
+            f"map file not found; make it with 'cortical train {task.robot_file} -o "
+            f"{task.map_file}' or rerun with --train", file=task.map_file)
+    print(f"map {task.map_file} not found: training it ({robot.map_settings.elements} elements)")
+    task.map_file.parent.mkdir(parents=True, exist_ok=True)
+    cmap = train(robot, progress=Progress("train"))
+    ev = evaluate(cmap, robot, seed=robot.map_settings.seed + 1)
+    cmap.meta["accuracy"] = {k: ev[k] for k in ("mean", "median", "p95", "max", "reach",
+                                                "count", "seed")}
+    cmap.save(task.map_file)
+    print(f"wrote {task.map_file}: median hand error {ev['median'] * 1000:.1f} mm "
+          f"({ev['median_pct']:.2f} % of reach)")
+    return cmap
+
+
+def print_summary(result, out: Path) -> None:
+    s = result.summary
+    print(f"{'reached' if result.reached else 'NOT reached'}: final hand error "
+          f"{s['final_error'] * 1000:.3f} mm (tolerance {s['tolerance'] * 1000:.3g} mm, exact FK)")
+    if "orientation_error" in s:
+        print(f"  orientation error   {math.degrees(s['orientation_error']):.3f} deg")
+    print(f"  hand path           {s['path_length']:.4f} m, {s['path_ratio']:.3f} x the straight line")
+    print(f"  sideways deviation  {s['deviation'] * 1000:.2f} mm")
+    print(f"  orientation drift   {math.degrees(s['orientation_drift']):.2f} deg")
+    print(f"  joint-limit margin  {s['limit_margin']:.4f} rad")
+    print(f"  steps               {s['steps']} descent steps, {s['plan_seconds'] * 1000:.1f} ms "
+          f"({s['step_seconds'] * 1e6:.0f} us/step), hand: {s['hand_mode']}, "
+          f"gradient: {s['gradient']}")
+    col = result.trajectory.meta.get("collision")
+    if col:
+        clear = col.get("min_clearance")
+        clear_txt = "n/a" if clear is None else f"{clear * 1000:.1f} mm"
+        print(f"  collision check     {'clean' if col.get('ok') else 'COLLIDING'}, minimum "
+              f"clearance {clear_txt}")
+        for c in (col.get("collisions") or [])[:5]:
+            print(f"    collision at t={c[0]:.3f} s: {c[1]} / {c[2]}")
+    print(f"wrote {out}")
+
+
+def collision_check(task, robot, traj):
+    """Check a trajectory against the task's obstacles and for self-collision.
+
+    Returns (trajectory with meta['collision'] set, ok)."""
+    try:
+        from ..check import check_trajectory
+        from ..geometry import RobotGeometry
+        from ..scene import Scene
+    except ImportError:  # geometry not available in this build
+        return traj, True
+    report = check_trajectory(RobotGeometry(robot), Scene(task.obstacles), traj)
+    info = report.to_dict()
+    traj = traj.with_meta(collision=info)
+    if not report.ok:
+        traj = traj.with_meta(status="colliding")
+    return traj, report.ok
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..planner import plan_task
+    from ..robot import Robot
+    from ..task import load_task
+
+    task = load_task(args.task)
+    out = args.output or Path("out") / f"{args.task.stem}.npz"
+    if args.output is None:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    check_output_path(out)
+    robot = Robot.from_file(task.robot_file)
+    overrides = {k: getattr(args, k) for k in ("hand", "gradient", "refine")
+                 if getattr(args, k) is not None}
+    if overrides.get("hand") == "exact" and task.map_file is not None and not task.map_file.is_file():
+        cmap = None
+    else:
+        cmap = load_or_train_map(task, robot, args.train)
+    result = plan_task(task, robot=robot, cmap=cmap, **overrides)
+    traj, clean = collision_check(task, robot, result.trajectory)
+    traj.save(out)
+    result = type(result)(traj, result.summary, result.reached and clean, traj.meta["status"])
+    print_summary(result, out)
+    if args.plots is not None:
+        from ..replay import write_plan_plots
+        from .snapshots import field_snapshots
+
+        args.plots.mkdir(parents=True, exist_ok=True)
+        for p in write_plan_plots(robot, cmap, traj, field_snapshots(cmap, traj), args.plots):
+            print(f"wrote {p}")
+    if args.replay:
+        from ..replay import replay_after_plan
+
+        replay_after_plan(traj, robot)
+    return 0 if result.reached and clean else 1

@@ -1,0 +1,84 @@
+"""``cortical replay TRAJECTORY [--html OUT.html] [--open] [--robot ROBOT.yaml]``.
+
+Shows a trajectory in meshcat: with ``--html`` one self-contained page (no server, no
+network), else a live meshcat server on localhost whose URL is printed; it serves until
+Ctrl-C. Also the helpers that ``cortical plan --replay`` and ``--plots DIR`` call.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..errors import OutputError
+from ..trajectory import Trajectory
+
+__all__ = ["add_parser", "run", "replay_after_plan", "write_plan_plots"]
+
+
+def add_parser(subparsers) -> argparse.ArgumentParser:
+    p = subparsers.add_parser(
+        "replay",
+        help="watch a trajectory in meshcat (live in the browser, or one offline HTML file)",
+        description="Show a trajectory's robot, obstacles, target, hand path and virtual target "
+        "path in meshcat, animated at its recorded times (play, scrub and loop in the viewer's "
+        "Animations panel). Without --html a live server on localhost serves it until Ctrl-C.",
+    )
+    p.add_argument("trajectory", type=Path, help="trajectory file (.npz, .json or .csv)")
+    p.add_argument("--html", type=Path, metavar="OUT.html",
+                   help="write one self-contained HTML file instead of serving")
+    p.add_argument("--open", action="store_true",
+                   help="open the page (or the live viewer) in the default browser")
+    p.add_argument("--robot", type=Path, metavar="ROBOT.yaml",
+                   help="robot file, for trajectories whose metadata does not name one "
+                   "(CSV files made by other tools)")
+    p.set_defaults(func=run)
+    return p
+
+
+def run(args) -> int:
+    from ..replay import export_html, robot_for, serve
+
+    trajectory = Trajectory.load(args.trajectory)
+    robot = robot_for(trajectory, robot_file=args.robot)
+    if args.html is not None:
+        if args.html.suffix.lower() not in (".html", ".htm"):
+            raise OutputError("expected an .html file name", file=args.html)
+        out = export_html(trajectory, args.html, robot)
+        print(f"wrote {out}")
+        if args.open:
+            import webbrowser
+
+            webbrowser.open(out.resolve().as_uri(), new=2)
+        return 0
+    serve(trajectory, robot, open_browser=args.open)
+    return 0
+
+
+def replay_after_plan(trajectory: Trajectory, robot) -> None:
+    """``cortical plan ... --replay``: serve the planned motion live until Ctrl-C."""
+    from ..replay import serve
+
+    serve(trajectory, robot, open_browser=False)
+
+
+def write_plan_plots(robot, cmap, trajectory: Trajectory, snapshots, folder) -> list[Path]:
+    """``cortical plan ... --plots DIR``: write ``sticks.png`` and ``field.png`` into ``folder``.
+
+    ``snapshots`` as in :func:`cortical.figures.plot_field` (None: the target-distance field at
+    the virtual target's first, middle and last positions). ``field.png`` needs a map and a
+    virtual target (or snapshots); without them only ``sticks.png`` is written.
+    Returns the files written.
+    """
+    from ..figures import plot_field, plot_sticks, target_field_snapshots
+
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise OutputError("plots folder does not exist", file=folder)
+    written = [plot_sticks(robot, trajectory, folder / "sticks.png")]
+    if cmap is not None:
+        if snapshots is None and trajectory.virtual_target is not None:
+            snapshots = target_field_snapshots(cmap, trajectory)
+        if snapshots:
+            written.append(plot_field(cmap, snapshots, folder / "field.png", trajectory))
+    return written

@@ -1,0 +1,93 @@
+"""``cortical train ROBOT.yaml [-o MAP.npz] [--plots DIR]``: learn a cortical map."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from ..errors import SpecError
+from ..files import check_output_path
+from .common import Progress
+
+
+def add_parser(sub) -> None:
+    p = sub.add_parser("train", help="learn a cortical map of a robot (eqs. 1-3)",
+                       description="Learn a map by self-supervised soft competitive learning on "
+                       "random postures whose observables Pinocchio's forward kinematics "
+                       "supplies, then report its held-out accuracy against exact FK.")
+    p.add_argument("robot", type=Path, help="robot file (robots/<name>.yaml) or a task file "
+                   "(trains the map the task names, over the robot's range)")
+    p.add_argument("-o", "--output", type=Path, help="map file to write (default: the task's "
+                   "map, or maps/<robot>.npz)")
+    p.add_argument("--plots", type=Path, metavar="DIR", help="write Figure 1 (the map and "
+                   "the error vectors) as PNG files into DIR")
+    p.add_argument("--elements", type=int, help="override map.elements (M)")
+    p.add_argument("--postures", type=int, help="override map.postures")
+    p.add_argument("--epochs", type=int, help="override map.epochs")
+    p.add_argument("--seed", type=int, help="override map.seed")
+    p.add_argument("--holdout", type=int, default=2000, help="held-out postures for accuracy")
+    p.add_argument("--quiet", action="store_true", help="no progress line")
+    p.set_defaults(func=run)
+
+
+def resolve(args) -> tuple[object, Path]:
+    """Robot and output path from a robot file or a task file."""
+    from ..files import load_yaml
+    from ..robot import Robot
+
+    data, _ = load_yaml(args.robot, kind="robot or task file")
+    if "urdf" in data:
+        robot = Robot.from_file(args.robot)
+        out = args.output or Path("maps") / f"{robot.name}.npz"
+    elif "robot" in data:
+        from ..task import load_task
+
+        task = load_task(args.robot)
+        robot = Robot.from_file(task.robot_file)
+        out = args.output or task.map_file
+        if out is None:
+            raise SpecError("the task names no map; give -o MAP.npz", file=args.robot, key="map")
+    else:
+        raise SpecError("expected a robot file (with 'urdf') or a task file (with 'robot')",
+                        file=args.robot)
+    return robot, out
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..map import evaluate, train
+
+    robot, out = resolve(args)
+    if out.parent and not out.parent.exists() and args.output is None:
+        out.parent.mkdir(parents=True, exist_ok=True)
+    check_output_path(out)
+    if args.plots is not None and not args.plots.is_dir():
+        args.plots.mkdir(parents=True, exist_ok=True)
+    overrides = {k: getattr(args, k) for k in ("elements", "postures", "epochs", "seed")
+                 if getattr(args, k) is not None}
+    settings = robot.map_settings.model_copy(update=overrides)
+    if overrides:
+        from ..spec import MapSettings, validate
+
+        settings = validate(MapSettings, settings.model_dump(), file="command line")
+    print(f"training a map of {robot.name}: M={settings.elements} elements, "
+          f"{settings.postures} postures x {settings.epochs} epochs, order {settings.order}, "
+          f"seed {settings.seed}")
+    progress = None if args.quiet else Progress("train")
+    cmap = train(robot, settings, progress=progress)
+    ev = evaluate(cmap, robot, count=args.holdout, seed=settings.seed + 1)
+    cmap.meta["accuracy"] = {k: ev[k] for k in ("mean", "median", "p95", "max", "reach",
+                                                "count", "seed")}
+    cmap.save(out)
+    print(f"trained in {cmap.meta['train_seconds']:.1f} s; wrote {out}")
+    print(f"held-out hand error over {ev['count']} postures (vs exact forward kinematics), "
+          f"reach {ev['reach']:.3f} m:")
+    for k in ("mean", "median", "p95", "max"):
+        print(f"  {k:>6}: {ev[k] * 1000:8.2f} mm  {ev[k + '_pct']:6.2f} % of reach")
+    if args.plots is not None:
+        from ..figures import plot_errors, plot_map
+
+        paths = [plot_map(cmap, robot, args.plots / "map.png"),
+                 plot_errors(ev, robot, args.plots / "errors.png")]
+        for p in paths:
+            print(f"wrote {p}")
+    return 0

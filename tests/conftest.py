@@ -1,0 +1,62 @@
+"""Shared fixtures: robots from the repo's robot files, small maps trained once per session."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from cortical.map import train
+from cortical.robot import Robot
+
+ROOT = Path(__file__).resolve().parents[1]
+ROBOTS = ROOT / "robots"
+TASKS = ROOT / "tasks"
+
+
+@pytest.fixture(scope="session")
+def planar2():
+    return Robot.from_file(ROBOTS / "planar2.yaml")
+
+
+@pytest.fixture(scope="session")
+def planar3():
+    return Robot.from_file(ROBOTS / "planar3.yaml")
+
+
+@pytest.fixture(scope="session")
+def panda():
+    return Robot.from_file(ROBOTS / "panda.yaml")
+
+
+@pytest.fixture(scope="session")
+def planar2_map(planar2):
+    """The paper's planar2 map (M=200, eq. 2 one posture at a time)."""
+    return train(planar2)
+
+
+@pytest.fixture(scope="session")
+def planar2_map1(planar2):
+    """First-order planar2 map."""
+    return train(planar2, planar2.map_settings.model_copy(update={"order": 1}))
+
+
+@pytest.fixture(scope="session")
+def planar3_map(planar3):
+    """Small first-order planar3 map (300 elements)."""
+    s = planar3.map_settings.model_copy(update={"elements": 300, "postures": 6000, "epochs": 5})
+    return train(planar3, s)
+
+
+@pytest.fixture(scope="session")
+def panda_map(panda):
+    """Small first-order Panda map over a box around 'ready' (fast to train)."""
+    s = panda.map_settings.model_copy(update={"elements": 2000, "postures": 20000, "epochs": 2,
+                                              "batch": 1024, "neighbours": 16})
+    return train(panda, s)
+
+
+@pytest.fixture()
+def rng():
+    return np.random.default_rng(1234)

@@ -1,0 +1,444 @@
+"""Figures of the paper's kind, as PNG files (matplotlib, no pyplot: no global state).
+
+    :func:`plot_map`     Figure 1 left: each processing element as a small picture of the arm
+                         in its learned posture mu_i, drawn at its sensory prototype beta_i.
+    :func:`plot_errors`  Figure 1 right: error vectors e = beta - beta_hat over the workspace.
+    :func:`plot_field`   Figure 3: a field's samples on the elements, at three instants, with
+                         the virtual target.
+    :func:`plot_sticks`  Figure 4: the arm as a stick figure at intervals along a motion, the
+                         hand path and the virtual target path.
+    :func:`plot_series`  a line plot (benchmarks: error or time against M).
+
+Workspace plots use equal aspect and metres. Planar arms (every link in the base's x-y plane)
+are drawn in that plane; other robots in two projections, x-y (top) and x-z (side).
+Every file goes through :func:`cortical.files.atomic_output`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+from matplotlib import colormaps
+from matplotlib.collections import LineCollection
+from matplotlib.cm import ScalarMappable
+from matplotlib.colors import LinearSegmentedColormap, Normalize
+from matplotlib.figure import Figure
+from matplotlib.patches import Circle, Polygon
+from scipy.spatial import ConvexHull, cKDTree
+
+from .errors import MapError, SpecError, TrajectoryError
+from .files import atomic_output
+
+__all__ = [
+    "plot_map",
+    "plot_errors",
+    "plot_sticks",
+    "plot_field",
+    "plot_series",
+    "target_field_snapshots",
+    "stick_points",
+    "is_planar",
+    "obstacle_outline",
+    "DPI",
+]
+
+DPI = 110
+AXIS_NAMES = "xyz"
+HAND_COLOR = "#1f77b4"
+VIRTUAL_COLOR = "#ff7f0e"
+TARGET_COLOR = "#2ca02c"
+OBSTACLE_COLOR = "#d62728"
+
+
+# ---------------------------------------------------------------------------- kinematics
+def _chain(robot) -> list[int]:
+    """Joint ids of the reduced model from the base to the hand frame's parent joint."""
+    model = robot.model
+    j = model.frames[robot.frame_id].parentJoint
+    chain = []
+    while j > 0:
+        chain.append(j)
+        j = model.parents[j]
+    return chain[::-1]
+
+
+def stick_points(robot, mu: np.ndarray) -> np.ndarray:
+    """The arm as a polyline: base origin, each joint of the hand's chain, the hand.
+
+    Args:
+        robot: a :class:`cortical.robot.Robot`.
+        mu: (N,) posture [rad], or (K, N).
+    Returns:
+        (L, 3) points [m] in the base frame (or (K, L, 3)); consecutive repeats removed
+        from the layout of the first posture.
+    """
+    mu = np.asarray(mu, float)
+    one = mu.ndim == 1
+    model, data = robot.model, robot.model.createData()
+    chain = _chain(robot)
+    out = []
+    for m in np.atleast_2d(mu):
+        pin.forwardKinematics(model, data, robot.configuration(m))
+        pin.updateFramePlacements(model, data)
+        pts = [np.zeros(3)] + [np.array(data.oMi[j].translation) for j in chain]
+        pts.append(np.array(data.oMf[robot.frame_id].translation))
+        out.append(np.array(pts))
+    arr = np.array(out)
+    keep = np.ones(arr.shape[1], bool)
+    keep[1:] = np.linalg.norm(np.diff(arr[0], axis=0), axis=1) > 1e-9
+    arr = arr[:, keep]
+    return arr[0] if one else arr
+
+
+def is_planar(robot, tol: float = 1e-6) -> bool:
+    """True when every joint of the hand's chain and the hand stay in the base's z = 0 plane
+    over seeded random postures of the joint box."""
+    rng = np.random.default_rng(0)
+    mu = np.vstack([robot.lower, robot.upper, robot.sample(6, rng)])
+    return bool(np.max(np.abs(stick_points(robot, mu)[..., 2])) < tol)
+
+
+def _projections(robot) -> list[tuple[int, int]]:
+    return [(0, 1)] if is_planar(robot) else [(0, 1), (0, 2)]
+
+
+# ---------------------------------------------------------------------------- helpers
+def _save(fig: Figure, path: str | Path) -> Path:
+    path = Path(path)
+    with atomic_output(path) as f:
+        fig.savefig(f, format="png", dpi=DPI)
+    return path
+
+
+def _figure(panels: int, width: float = 6.4, height: float = 5.4) -> tuple[Figure, list]:
+    fig = Figure(figsize=(width * panels if panels > 1 else width, height), layout="constrained")
+    axes = fig.subplots(1, panels, squeeze=False)[0]
+    return fig, list(axes)
+
+
+def _workspace_axes(ax, i: int, j: int, adjustable: str = "datalim") -> None:
+    ax.set_xlabel(f"{AXIS_NAMES[i]} [m]")
+    ax.set_ylabel(f"{AXIS_NAMES[j]} [m]")
+    ax.set_aspect("equal", adjustable=adjustable)
+    ax.grid(True, alpha=0.3)
+
+
+def obstacle_outline(obstacle: dict, index: int, axes: tuple[int, int]) -> np.ndarray:
+    """Outline (P, 2) [m] of an obstacle's projection on the plane of base axes ``axes``
+    (the convex hull of its projected surface points; a mesh's hull for a mesh)."""
+    from .replay import obstacle_transform
+
+    key = f"obstacles[{index}]"
+    kind = obstacle.get("type")
+    T = obstacle_transform(obstacle, index)
+    u = np.linspace(0, 2 * np.pi, 48, endpoint=False)
+    if kind == "box":
+        size = np.asarray(obstacle.get("size", []), float)
+        if size.shape != (3,):
+            raise SpecError("expected 3 numbers", key=f"{key}.size", got=obstacle.get("size"))
+        corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
+        local = 0.5 * corners * size
+    elif kind == "sphere":
+        r = float(obstacle["radius"])
+        g = np.array([[np.cos(a) * np.cos(b), np.sin(a) * np.cos(b), np.sin(b)]
+                      for a in u for b in np.linspace(-np.pi / 2, np.pi / 2, 13)])
+        local = r * g
+    elif kind in ("cylinder", "capsule"):
+        r, h = float(obstacle["radius"]), float(obstacle["length"])
+        ring = np.stack([r * np.cos(u), r * np.sin(u), np.zeros_like(u)], 1)
+        local = np.vstack([ring + [0, 0, -h / 2], ring + [0, 0, h / 2]])
+        if kind == "capsule":
+            ball = np.array([[np.cos(a) * np.cos(b), np.sin(a) * np.cos(b), np.sin(b)]
+                             for a in u for b in np.linspace(-np.pi / 2, np.pi / 2, 13)]) * r
+            local = np.vstack([local, ball + [0, 0, -h / 2], ball + [0, 0, h / 2]])
+    elif kind == "mesh":
+        import trimesh
+
+        m = trimesh.load(obstacle["file"], force="mesh")
+        scale = obstacle.get("scale", 1.0)
+        local = np.asarray(m.vertices) * (np.asarray(scale, float) if not
+                                          isinstance(scale, int | float) else float(scale))
+    else:
+        raise SpecError(f"unknown obstacle type {kind!r}", key=f"{key}.type", got=kind)
+    world = local @ T[:3, :3].T + T[:3, 3]
+    flat = world[:, list(axes)]
+    try:
+        hull = ConvexHull(flat)
+    except Exception:  # degenerate projection (a flat box seen edge-on): keep the points
+        return flat
+    return flat[hull.vertices]
+
+
+def _draw_task(ax, meta: dict, axes: tuple[int, int], label: bool) -> None:
+    for i, ob in enumerate(meta.get("obstacles") or []):
+        poly = Polygon(obstacle_outline(ob, i, axes), closed=True, facecolor=OBSTACLE_COLOR,
+                       alpha=0.3, edgecolor=OBSTACLE_COLOR,
+                       label="obstacle" if label and i == 0 else None)
+        ax.add_patch(poly)
+    targets = np.asarray(meta.get("targets") or [], float).reshape(-1, 3)
+    if len(targets):
+        ax.plot(targets[:, axes[0]], targets[:, axes[1]], "*", color=TARGET_COLOR, ms=16,
+                mec="k", mew=0.6, label="target" if label else None, zorder=5)
+
+
+# ---------------------------------------------------------------------------- Figure 1
+def plot_map(cmap, robot, path: str | Path, *, title: str | None = None) -> Path:
+    """Figure 1 (left): the trained map. Each element i is a circle at its sensory hand
+    position beta_i[:2] [m] holding a small stick picture of the arm at its motor prototype
+    mu_i (base at the circle's centre). Other robots: beta_i in the x-y and x-z planes,
+    coloured by the remaining coordinate."""
+    _check_map(cmap, robot)
+    hand = cmap.sensory[:, :3]
+    panels = _projections(robot)
+    fig, axs = _figure(len(panels), width=7.6, height=6.0) if len(panels) == 1 else \
+        _figure(len(panels))
+    M = cmap.size
+    for ax, (i, j) in zip(axs, panels, strict=True):
+        xy = hand[:, [i, j]]
+        if len(panels) == 1:
+            spacing = _spacing(xy)
+            rc = 0.5 * spacing
+            sticks = stick_points(robot, cmap.motor)[..., [i, j]]  # (M, L, 2)
+            reach = max(float(np.max(np.linalg.norm(sticks - sticks[:, :1], axis=2))), 1e-9)
+            pictures = xy[:, None, :] + (sticks - sticks[:, :1]) * (0.92 * rc / reach)
+            for c in xy:
+                ax.add_patch(Circle(c, rc, facecolor="#f7f7f7", edgecolor="0.6", lw=0.5))
+            ax.add_collection(LineCollection(pictures, colors="k", linewidths=0.9))
+            ax.plot(pictures[:, 1:-1, 0].ravel(), pictures[:, 1:-1, 1].ravel(), ".", color="0.2",
+                    ms=1.5)
+            ax.plot(pictures[:, -1, 0], pictures[:, -1, 1], ".", color=HAND_COLOR, ms=3)
+            ax.set_xlim(xy[:, 0].min() - 2 * rc, xy[:, 0].max() + 2 * rc)
+            ax.set_ylim(xy[:, 1].min() - 2 * rc, xy[:, 1].max() + 2 * rc)
+        else:
+            k = 3 - i - j
+            sc = ax.scatter(xy[:, 0], xy[:, 1], c=hand[:, k], s=4, cmap="viridis")
+            fig.colorbar(sc, ax=ax, label=f"{AXIS_NAMES[k]} [m]", shrink=0.8)
+        ax.plot([0], [0], "s", color="0.3", ms=6)
+        _workspace_axes(ax, i, j, adjustable="box" if len(panels) == 1 else "datalim")
+    fig.suptitle(title or f"Cortical map of {robot.name} ({M} elements): each at its hand "
+                 "position β_i, with its posture μ_i", fontsize=10)
+    return _save(fig, path)
+
+
+def _spacing(xy: np.ndarray) -> float:
+    if len(xy) < 2:
+        return 0.1
+    d, _ = cKDTree(xy).query(xy, k=2)
+    s = float(np.median(d[:, 1]))
+    return s if s > 0 else 0.1
+
+
+def plot_errors(evaluation: Mapping, robot, path: str | Path, *, max_arrows: int = 500,
+                title: str | None = None) -> Path:
+    """Figure 1 (right): error vectors e = beta - beta_hat at the exact hand positions.
+
+    Args:
+        evaluation: :func:`cortical.map.evaluate`'s dict, with 'exact' and 'estimate' (K, 3) [m].
+        max_arrows: at most this many arrows (the first ones; evaluate's postures are random).
+    Arrows are magnified by a stated factor so that they are visible; colour is |e| [mm].
+    """
+    exact = np.asarray(evaluation["exact"], float)
+    est = np.asarray(evaluation["estimate"], float)
+    if exact.ndim != 2 or exact.shape != est.shape or exact.shape[1] < 2:
+        raise MapError(f"'exact' and 'estimate' must both be (K, 3), got {exact.shape} and "
+                       f"{est.shape}")
+    exact, est = exact[:max_arrows], est[:max_arrows]
+    e = exact - est
+    norm_mm = 1000 * np.linalg.norm(e, axis=1)
+    panels = _projections(robot)
+    fig, axs = _figure(len(panels))
+    extent = float(np.ptp(exact[:, :3], axis=0).max()) or 1.0
+    p95 = float(np.percentile(np.linalg.norm(e, axis=1), 95)) or 1e-9
+    gain = _nice(0.06 * extent / p95)  # the 95th-percentile arrow spans ~6 % of the workspace
+    cnorm = Normalize(0, float(norm_mm.max()) or 1.0)
+    for ax, (i, j) in zip(axs, panels, strict=True):
+        q = ax.quiver(exact[:, i], exact[:, j], gain * e[:, i], gain * e[:, j], norm_mm,
+                      cmap="plasma", norm=cnorm, angles="xy", scale_units="xy", scale=1.0,
+                      width=0.003)
+        ax.plot([0], [0], "s", color="0.3", ms=6)
+        _workspace_axes(ax, i, j)
+    fig.colorbar(q, ax=axs, label="|e| [mm]", shrink=0.8)
+    mean = 1000 * float(np.mean(np.linalg.norm(e, axis=1)))
+    fig.suptitle(title or f"Error vectors e = β − β̂ of {robot.name}'s map ({len(e)} postures; "
+                 f"mean |e| = {mean:.1f} mm; arrows ×{gain:g})", fontsize=10)
+    return _save(fig, path)
+
+
+def _nice(x: float) -> float:
+    """x rounded down to 1, 2 or 5 times a power of ten."""
+    if not np.isfinite(x) or x <= 0:
+        return 1.0
+    p = 10.0 ** np.floor(np.log10(x))
+    for m in (5, 2, 1):
+        if m * p <= x:
+            return float(m * p)
+    return float(p)
+
+
+def _check_map(cmap, robot) -> None:
+    if cmap.motor.shape[1] != robot.nq or cmap.sensory.shape[1] < 3:
+        raise MapError(f"map has {cmap.motor.shape[1]} joints and {cmap.sensory.shape[1]} "
+                       f"observables; robot {robot.name} has {robot.nq} joints")
+
+
+# ---------------------------------------------------------------------------- Figure 4
+def plot_sticks(robot, trajectory, path: str | Path, every: int | None = None, *,
+                title: str | None = None) -> Path:
+    """Figure 4: the arm as a stick figure every ``every`` samples (default: about 12
+    pictures, always the last posture), light to dark with time, the hand path (solid), the
+    virtual target path (dashed), the targets and the obstacles of ``trajectory.meta``.
+    Hand positions are recomputed by forward kinematics when the trajectory has none."""
+    if tuple(trajectory.joint_names) != tuple(robot.joint_names):
+        raise TrajectoryError(f"trajectory joints {list(trajectory.joint_names)} are not the "
+                              f"robot's {list(robot.joint_names)}")
+    T = len(trajectory)
+    if every is None:
+        every = max(1, round((T - 1) / 11)) if T > 1 else 1
+    if not isinstance(every, int) or every < 1:
+        raise SpecError("'every' must be a positive whole number of samples", got=every)
+    idx = list(range(0, T, every))
+    if idx[-1] != T - 1:
+        idx.append(T - 1)
+    sticks = stick_points(robot, trajectory.postures[idx])  # (P, L, 3)
+    hand = trajectory.hand if trajectory.hand is not None else \
+        robot.hand_position(trajectory.postures)
+    times = trajectory.times
+    panels = _projections(robot)
+    fig, axs = _figure(len(panels))
+    shades = colormaps["Greys"](np.linspace(0.35, 1.0, len(idx)))
+    for n, (ax, (i, j)) in enumerate(zip(axs, panels, strict=True)):
+        _draw_task(ax, trajectory.meta, (i, j), label=n == 0)
+        for s, c in zip(sticks, shades, strict=True):
+            ax.plot(s[:, i], s[:, j], "-", color=c, lw=1.8, solid_capstyle="round", zorder=2)
+            ax.plot(s[1:-1, i], s[1:-1, j], "o", color=c, ms=3.5, zorder=3)
+        ax.plot(hand[:, i], hand[:, j], "-", color=HAND_COLOR, lw=2, label="hand path", zorder=4)
+        if trajectory.virtual_target is not None:
+            vt = trajectory.virtual_target
+            ax.plot(vt[:, i], vt[:, j], "--", color=VIRTUAL_COLOR, lw=1.6,
+                    label="virtual target path", zorder=4)
+        ax.plot(hand[0, i], hand[0, j], "o", color=HAND_COLOR, mfc="w", ms=7, zorder=5,
+                label="start" if n == 0 else None)
+        ax.plot([0], [0], "s", color="0.3", ms=7, zorder=5)
+        _workspace_axes(ax, i, j)
+        ax.autoscale_view()
+    axs[0].legend(loc="best", fontsize=8, framealpha=0.85)
+    sub = LinearSegmentedColormap.from_list("shade",
+                                            colormaps["Greys"](np.linspace(0.35, 1.0, 64)))
+    fig.colorbar(ScalarMappable(Normalize(times[0], times[-1]), sub), ax=axs, shrink=0.8,
+                 label="time [s]")
+    dt = (times[idx[1]] - times[idx[0]]) if len(idx) > 1 else 0.0
+    status = trajectory.meta.get("status")
+    fig.suptitle(title or f"{robot.name}: arm every {dt:.2f} s over {times[-1] - times[0]:.2f} s"
+                 + (f" ({status})" if status else ""), fontsize=10)
+    return _save(fig, path)
+
+
+# ---------------------------------------------------------------------------- Figure 3
+def target_field_snapshots(cmap, trajectory, count: int = 3) -> list[tuple[float, np.ndarray,
+                                                                             np.ndarray]]:
+    """The target-distance field eps_i = 1/2 |x_v(t) - beta_i|^2 [m^2] sampled on the
+    elements when the virtual target is at its initial, intermediate and final positions
+    (``count`` instants evenly spaced in time).
+
+    Returns:
+        [(t [s], samples (M,), x_v (3,) [m]), ...]
+    """
+    if trajectory.virtual_target is None:
+        raise TrajectoryError("the trajectory has no virtual target path")
+    times = trajectory.times
+    picks = np.linspace(times[0], times[-1], max(int(count), 1))
+    out = []
+    for t in picks:
+        k = int(np.argmin(np.abs(times - t)))
+        xv = trajectory.virtual_target[k]
+        eps = 0.5 * np.sum((cmap.sensory[:, :3] - xv) ** 2, axis=1)
+        out.append((float(times[k]), eps, xv.copy()))
+    return out
+
+
+def plot_field(cmap, snapshots: Sequence, path: str | Path, trajectory=None, *,
+               label: str = "field sample ε_i", title: str | None = None) -> Path:
+    """Figure 3: a field on the map at a few instants, one panel each.
+
+    Args:
+        cmap: the map; element i is drawn at its sensory hand position beta_i[:2] [m].
+        snapshots: [(t [s], samples (M,), virtual_target (3,) [m]), ...]
+        trajectory: optional; its hand path is drawn faintly, with the hand at time t.
+    """
+    if not snapshots:
+        raise SpecError("plot_field needs at least one snapshot")
+    M = cmap.size
+    snaps = []
+    for n, snap in enumerate(snapshots):
+        try:
+            t, samples, xv = snap
+        except (TypeError, ValueError):
+            raise SpecError(f"snapshot {n} must be (t, samples, virtual_target)") from None
+        samples = np.asarray(samples, float).reshape(-1)
+        xv = np.asarray(xv, float).reshape(-1)
+        if samples.shape != (M,):
+            raise MapError(f"snapshot {n} has {samples.size} samples for a map of {M} elements")
+        if xv.size < 2:
+            raise SpecError(f"snapshot {n}'s virtual target must be (3,) [m]", got=xv.tolist())
+        snaps.append((float(t), samples, xv))
+    xy = cmap.sensory[:, :2]
+    allv = np.concatenate([s for _, s, _ in snaps])
+    cnorm = Normalize(float(allv.min()), float(allv.max()) if allv.max() > allv.min()
+                      else float(allv.min()) + 1.0)
+    fig, axs = _figure(len(snaps), width=4.6, height=4.6)
+    size = max(4.0, min(60.0, 9000.0 / M))
+    hand = None
+    if trajectory is not None:
+        hand = trajectory.hand if trajectory.hand is not None else None
+    for ax, (t, samples, xv) in zip(axs, snaps, strict=True):
+        sc = ax.scatter(xy[:, 0], xy[:, 1], c=samples, s=size, cmap="viridis", norm=cnorm,
+                        edgecolors="none")
+        if hand is not None:
+            ax.plot(hand[:, 0], hand[:, 1], "-", color="w", lw=1.0, alpha=0.9)
+            k = int(np.argmin(np.abs(trajectory.times - t)))
+            ax.plot(hand[k, 0], hand[k, 1], "o", color=HAND_COLOR, mec="w", ms=7,
+                    label="hand")
+        ax.plot(xv[0], xv[1], "X", color=VIRTUAL_COLOR, mec="k", ms=12,
+                label="virtual target")
+        ax.set_title(f"t = {t:.2f} s", fontsize=10)
+        _workspace_axes(ax, 0, 1)
+        ax.set_facecolor("0.92")
+    axs[0].legend(loc="best", fontsize=8, framealpha=0.85)
+    fig.colorbar(sc, ax=axs, label=label, shrink=0.85)
+    fig.suptitle(title or f"Field on the {M} elements (at their hand positions), "
+                 "as the virtual target moves", fontsize=10)
+    return _save(fig, path)
+
+
+# ---------------------------------------------------------------------------- series
+def plot_series(xs, ys_by_label: Mapping, path: str | Path, xlabel: str, ylabel: str,
+                logx: bool = False, logy: bool = False, title: str = "") -> Path:
+    """A line plot with markers: one line per label, ys (len(xs),) each (NaN leaves a gap).
+
+    Used by the benchmarks (error against M, time against M); put units in the labels.
+    """
+    xs = np.asarray(xs, float).reshape(-1)
+    if not ys_by_label:
+        raise SpecError("plot_series needs at least one series")
+    fig, axs = _figure(1, width=6.4, height=4.4)
+    ax = axs[0]
+    for name, ys in ys_by_label.items():
+        ys = np.asarray(ys, float).reshape(-1)
+        if ys.shape != xs.shape:
+            raise SpecError(f"series '{name}' has {ys.size} values for {xs.size} x values")
+        ax.plot(xs, ys, "o-", label=str(name), ms=4)
+    if logx:
+        ax.set_xscale("log")
+    if logy:
+        ax.set_yscale("log")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, which="both", alpha=0.3)
+    if len(ys_by_label) > 1 or title == "":
+        ax.legend(fontsize=8)
+    if title:
+        ax.set_title(title, fontsize=10)
+    return _save(fig, path)

@@ -1,0 +1,424 @@
+"""The robot's collision geometry and its python-fcl distances to a scene and to itself.
+
+Where the geometry comes from:
+    Pinocchio's ``buildGeomFromUrdf`` reads the URDF's ``<collision>`` elements (meshes through
+    ``package://`` and the robot's package folders, and the box / sphere / cylinder
+    primitives) and ``buildReducedModel`` re-attaches them to the same reduced model the
+    :class:`cortical.robot.Robot` moves, so locked joints (the Panda's fingers) keep their
+    geometry as rigidly attached objects. Using Pinocchio rather than a second URDF parser
+    (yourdfpy) means one kinematic model for the map, the planner and the collision checks:
+    the placements are ``oMi[parent joint] * placement`` of exactly the frames the Jacobians
+    are taken on.
+
+How meshes become python-fcl objects:
+    each mesh is read with trimesh (at its URDF scale) and replaced by its convex hull, an
+    ``fcl.Convex``. The hull (i) contains the mesh, so a clearance measured on it is a
+    conservative (never larger) clearance of the true link; (ii) gives a signed distance
+    (penetration depth through libccd's EPA), which the field needs to keep pushing a link out
+    of an obstacle, whereas a triangle BVH reports only "in contact"; (iii) is about 40 times
+    faster than a BVH query (GJK on about 150 vertices: ~2.6 us per pair for a separated pair,
+    against ~110 us for the BVH). The Panda's collision meshes (example-robot-data) are convex
+    already (hull vertex count = mesh vertex count), so nothing is lost there.
+
+Distances:
+    a separated pair is measured with an unsigned request (GJK, fast); only a pair in
+    collision is measured again with ``enable_signed_distance`` (EPA), which gives the
+    (negative) penetration depth. Pairs are pruned with bounding spheres of the link geometry
+    against cheap obstacle bounds (:meth:`cortical.scene.Scene.lower_bound`): a pair whose
+    lower bound exceeds the best distance so far (or the caller's cutoff) is never queried.
+
+Self-collision:
+    pairs on the same link, on links joined by one URDF joint (adjacent), on links whose
+    relative placement is fixed in the reduced model (same parent joint: they cannot come
+    into contact by moving), and the SRDF's ``disable_collisions`` pairs are ignored.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+from pathlib import Path
+
+import fcl
+import numpy as np
+import pinocchio as pin
+
+from .errors import RobotError
+from .scene import Scene, load_mesh
+
+__all__ = ["DistanceResult", "RobotGeometry", "pair_distance", "read_srdf_disabled",
+           "urdf_adjacent_links"]
+
+_UNSIGNED = fcl.DistanceRequest(enable_nearest_points=True)
+_SIGNED = fcl.DistanceRequest(enable_nearest_points=True, enable_signed_distance=True)
+
+
+@dataclass(frozen=True, eq=False)
+class DistanceResult:
+    """The closest pair of a distance query.
+
+    Attributes:
+        distance: signed distance [m] (negative: penetration depth) of the closest pair; for a
+            pair with a triangle-BVH mesh in contact, 0. When a cutoff was given and no pair is
+            closer than it, a lower bound >= cutoff (and ``link`` is None); inf when there is
+            nothing to measure.
+        link: robot link of the pair, or None.
+        other: the other side: an obstacle label ('obstacles[2] (box)') or a link name.
+        obstacle: obstacle index, or None (self-distance, nothing found).
+        geometry: index of the robot's collision object, or None.
+        point_robot: (3,) witness point on the robot [m], base frame, or None.
+        point_other: (3,) witness point on the other side [m], base frame, or None.
+    """
+
+    distance: float
+    link: str | None = None
+    other: str | None = None
+    obstacle: int | None = None
+    geometry: int | None = None
+    point_robot: np.ndarray | None = None
+    point_other: np.ndarray | None = None
+
+    def to_dict(self) -> dict:
+        return {"distance": float(self.distance), "link": self.link, "other": self.other}
+
+
+def pair_distance(a: fcl.CollisionObject, b: fcl.CollisionObject, signed: bool = True
+                  ) -> tuple[float, np.ndarray, np.ndarray]:
+    """Distance of two placed python-fcl objects and the witness points (base frame).
+
+    Returns (d [m], point on a (3,), point on b (3,)). A separated pair: GJK distance. A pair in
+    contact: the EPA signed distance (< 0) when ``signed``, else 0 with both points at a contact.
+    """
+    res = fcl.DistanceResult()
+    d = fcl.distance(a, b, _UNSIGNED, res)
+    if d >= 0:
+        return float(d), np.array(res.nearest_points[0]), np.array(res.nearest_points[1])
+    if signed:
+        res = fcl.DistanceResult()
+        d = fcl.distance(a, b, _SIGNED, res)
+        return min(float(d), 0.0), np.array(res.nearest_points[0]), np.array(res.nearest_points[1])
+    creq = fcl.CollisionRequest(num_max_contacts=1, enable_contact=True)
+    cres = fcl.CollisionResult()
+    fcl.collide(a, b, creq, cres)
+    p = np.array(cres.contacts[0].pos) if cres.contacts else np.array(a.getTranslation())
+    return 0.0, p, p.copy()
+
+
+def read_srdf_disabled(path: Path | None) -> set[frozenset[str]]:
+    """Link pairs of the SRDF's ``<disable_collisions link1= link2=>`` elements."""
+    if path is None:
+        return set()
+    try:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError) as exc:
+        raise RobotError(f"cannot read SRDF: {exc}", file=path) from None
+    out = set()
+    for el in root.iter("disable_collisions"):
+        a, b = el.get("link1"), el.get("link2")
+        if a and b:
+            out.add(frozenset((a, b)))
+    return out
+
+
+def urdf_adjacent_links(urdf_text: str) -> set[frozenset[str]]:
+    """Parent-child link pairs of every URDF joint."""
+    root = ET.fromstring(urdf_text)
+    out = set()
+    for j in root.iter("joint"):
+        p, c = j.find("parent"), j.find("child")
+        if p is not None and c is not None:
+            out.add(frozenset((p.get("link"), c.get("link"))))
+    return out
+
+
+@functools.lru_cache(maxsize=256)
+def _hull(path: str, scale: tuple, file: str) -> tuple[np.ndarray, np.ndarray]:
+    """Convex hull of a mesh file at a scale: vertices (V, 3) [m], faces (F, 3); memoized."""
+    hull = load_mesh(Path(path), np.asarray(scale), file=file).convex_hull
+    return np.asarray(hull.vertices, float), np.asarray(hull.faces, np.int64)
+
+
+def _coal_to_fcl(obj, file):
+    """A Pinocchio (coal) collision geometry -> (python-fcl geometry, sphere centre (3,), radius)."""
+    g = obj.geometry
+    kind = type(g).__name__
+    if kind == "Box":
+        h = np.asarray(g.halfSide, float)
+        return fcl.Box(*(2 * h)), np.zeros(3), float(np.linalg.norm(h))
+    if kind == "Sphere":
+        return fcl.Sphere(float(g.radius)), np.zeros(3), float(g.radius)
+    if kind == "Cylinder":
+        r, h = float(g.radius), float(g.halfLength)
+        return fcl.Cylinder(r, 2 * h), np.zeros(3), math.hypot(r, h)
+    if kind == "Capsule":
+        r, h = float(g.radius), float(g.halfLength)
+        return fcl.Capsule(r, 2 * h), np.zeros(3), r + h
+    if obj.meshPath and Path(obj.meshPath).is_file():
+        v, faces = _hull(obj.meshPath, tuple(float(x) for x in obj.meshScale), str(file))
+        c = 0.5 * (v.min(0) + v.max(0))
+        geom = fcl.Convex(v, len(faces), np.hstack([np.full((len(faces), 1), 3), faces]).ravel())
+        return geom, c, float(np.max(np.linalg.norm(v - c, axis=1)))
+    raise RobotError(f"collision geometry '{obj.name}' of type {kind} is not supported "
+                     "(box, sphere, cylinder, capsule, mesh)", file=file)
+
+
+class RobotGeometry:
+    """Collision geometry of a :class:`cortical.robot.Robot`, placed at postures mu.
+
+    Attributes:
+        robot: the robot.
+        names: (G,) collision object names ('panda_link3_0').
+        links: (G,) link name of each object.
+        objects: (G,) python-fcl CollisionObjects (placed by :meth:`place`).
+        joints: (G,) parent joint id of each object in ``robot.model``.
+        centers: (G, 3) bounding-sphere centres in the parent joint frame [m].
+        radii: (G,) bounding-sphere radii [m].
+        self_pairs: list of (g, h) object pairs checked for self-collision.
+        reach: (G, N) for each object and motor joint, a bound on the distance from the
+            joint's axis to any point of the object [m] (1 for prismatic joints): a motion
+            dmu moves no point of object g by more than sum_j reach[g, j] |dmu_j|.
+    """
+
+    def __init__(self, robot) -> None:
+        self.robot = robot
+        file = robot.source or robot.urdf_path
+        try:
+            full_geom = pin.buildGeomFromUrdf(
+                robot.full_model, str(robot.urdf_path), pin.GeometryType.COLLISION,
+                package_dirs=[str(p) for p in robot.package_dirs])
+        except (RuntimeError, ValueError) as exc:
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else "error"
+            raise RobotError(f"cannot build collision geometry: {first}", file=file) from None
+        if robot.locked_joint_ids:
+            model, geom = pin.buildReducedModel(robot.full_model, full_geom,
+                                                robot.locked_joint_ids,
+                                                robot.reference_configuration)
+        else:
+            model, geom = robot.full_model.copy(), full_geom
+        if model.nq != robot.model.nq or model.njoints != robot.model.njoints:
+            raise RobotError("collision model and robot model disagree", file=file)
+        self.model = model
+        self.data = model.createData()
+        self.names, self.links, self.objects, joints, placements = [], [], [], [], []
+        centers, centers_obj, radii = [], [], []
+        for obj in geom.geometryObjects:
+            g, c, r = _coal_to_fcl(obj, file)
+            self.names.append(obj.name)
+            self.links.append(model.frames[obj.parentFrame].name)
+            self.objects.append(fcl.CollisionObject(g, fcl.Transform()))
+            joints.append(int(obj.parentJoint))
+            placements.append(pin.SE3(obj.placement))
+            M = obj.placement
+            centers.append(M.rotation @ c + M.translation)
+            centers_obj.append(c)
+            radii.append(r)
+        if not self.objects:
+            raise RobotError("the URDF has no <collision> elements", file=file)
+        self.joints = np.array(joints, int)
+        self._rot = np.array([p.rotation for p in placements])      # (G, 3, 3) joint -> object
+        self._trans = np.array([p.translation for p in placements])  # (G, 3)
+        self.centers = np.array(centers)
+        self._centers_obj = np.array([c for c in centers_obj])
+        self.radii = np.array(radii)
+        self._v_index = np.array([model.joints[model.getJointId(j)].idx_v
+                                  for j in robot.joint_names])
+        self._motor_joint = np.array([model.getJointId(j) for j in robot.joint_names])
+        self.self_pairs = self._self_pairs(robot)
+        self.reach = self._reach()
+        self._mu = None
+        self.R = np.zeros((len(self.objects), 3, 3))
+        self.t = np.zeros((len(self.objects), 3))
+
+    # ------------------------------------------------------------------ set-up
+    def _self_pairs(self, robot) -> list[tuple[int, int]]:
+        disabled = read_srdf_disabled(robot.srdf_path) | urdf_adjacent_links(robot.urdf_text)
+        pairs = []
+        G = len(self.objects)
+        for g in range(G):
+            for h in range(g + 1, G):
+                a, b = self.links[g], self.links[h]
+                if a == b or frozenset((a, b)) in disabled or self.joints[g] == self.joints[h]:
+                    continue
+                pairs.append((g, h))
+        return pairs
+
+    def _reach(self) -> np.ndarray:
+        m = self.model
+        G, N = len(self.objects), len(self._motor_joint)
+        out = np.zeros((G, N))
+        for g in range(G):
+            jg = int(self.joints[g])
+            chain = []  # joints from jg up to the root
+            j = jg
+            while j > 0:
+                chain.append(j)
+                j = m.parents[j]
+            for n, a in enumerate(int(x) for x in self._motor_joint):
+                if a not in chain:
+                    continue
+                if m.joints[a].shortname().replace("JointModel", "").startswith("P"):
+                    out[g, n] = 1.0  # prismatic: every point moves by |dq|
+                    continue
+                # distance from joint a's origin to any point of g, bounded along the chain
+                below = chain[: chain.index(a)]  # joints strictly between a (excl.) and jg (incl.)
+                arm = sum(float(np.linalg.norm(m.jointPlacements[k].translation)) for k in below)
+                out[g, n] = arm + float(np.linalg.norm(self.centers[g])) + self.radii[g]
+        return out
+
+    # ------------------------------------------------------------------ placement
+    def placements(self, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Object placements at posture mu (N,) [rad]: rotations (G, 3, 3), translations (G, 3) [m]."""
+        pin.forwardKinematics(self.model, self.data, self.robot.configuration(np.asarray(mu, float)))
+        Rj = np.array([self.data.oMi[j].rotation for j in range(self.model.njoints)])
+        tj = np.array([self.data.oMi[j].translation for j in range(self.model.njoints)])
+        R = Rj[self.joints] @ self._rot
+        t = np.einsum("gab,gb->ga", Rj[self.joints], self._trans) + tj[self.joints]
+        return R, t
+
+    def sphere_centers(self, mu: np.ndarray) -> np.ndarray:
+        """Bounding-sphere centres of every object at postures mu (K, N) -> (K, G, 3) [m]."""
+        mu = np.atleast_2d(np.asarray(mu, float))
+        out = np.empty((len(mu), len(self.objects), 3))
+        nj = self.model.njoints
+        for k, m in enumerate(mu):
+            pin.forwardKinematics(self.model, self.data, self.robot.configuration(m))
+            oMi = self.data.oMi
+            Rj = np.array([oMi[j].rotation for j in range(nj)])
+            tj = np.array([oMi[j].translation for j in range(nj)])
+            out[k] = np.einsum("gab,gb->ga", Rj[self.joints], self.centers) + tj[self.joints]
+        return out
+
+    def place(self, mu: np.ndarray) -> RobotGeometry:
+        """Move every collision object to posture mu (N,) [rad] (no-op if already there)."""
+        mu = np.asarray(mu, float)
+        if self._mu is not None and np.array_equal(mu, self._mu):
+            return self
+        self.R, self.t = self.placements(mu)
+        for obj, R, t in zip(self.objects, self.R, self.t, strict=True):
+            obj.setTransform(fcl.Transform(R, t))
+        self._mu = mu.copy()
+        return self
+
+    # ------------------------------------------------------------------ queries
+    def scene_distance(self, mu: np.ndarray, scene: Scene, cutoff: float = math.inf
+                       ) -> DistanceResult:
+        """Smallest robot-obstacle distance at posture mu (N,) [rad].
+
+        Args:
+            cutoff: pairs whose lower bound is beyond it are not queried [m]; if none is
+                closer, the result holds a lower bound >= cutoff and no link.
+        """
+        if len(scene) == 0:
+            return DistanceResult(math.inf)
+        self.place(mu)
+        lb = scene.lower_bound(self._centers_world()) - self.radii[:, None]  # (G, O)
+        order = np.argsort(lb, axis=None)
+        best = DistanceResult(float(lb.min()) if math.isinf(cutoff) else max(float(lb.min()), cutoff))
+        best_d = cutoff
+        O = len(scene)
+        for flat in order:
+            g, o = divmod(int(flat), O)
+            if lb[g, o] >= best_d:
+                break
+            d, pr, po = pair_distance(self.objects[g], scene.objects[o], scene.signed[o])
+            if d < best_d:
+                best_d = d
+                best = DistanceResult(d, self.links[g], scene.label(o), o, g, pr, po)
+        return best
+
+    def self_distance(self, mu: np.ndarray, cutoff: float = math.inf) -> DistanceResult:
+        """Smallest distance between the object pairs of ``self_pairs`` at posture mu (N,)."""
+        if not self.self_pairs:
+            return DistanceResult(math.inf)
+        self.place(mu)
+        c = self._centers_world()
+        pairs = np.array(self.self_pairs)
+        lb = (np.linalg.norm(c[pairs[:, 0]] - c[pairs[:, 1]], axis=1)
+              - self.radii[pairs[:, 0]] - self.radii[pairs[:, 1]])
+        best_d = cutoff
+        best = DistanceResult(max(float(lb.min()), cutoff) if not math.isinf(cutoff)
+                              else float(lb.min()))
+        for p in np.argsort(lb):
+            if lb[p] >= best_d:
+                break
+            g, h = self.self_pairs[p]
+            d, pg, ph = pair_distance(self.objects[g], self.objects[h], True)
+            if d < best_d:
+                best_d = d
+                best = DistanceResult(d, self.links[g], self.links[h], None, g, pg, ph)
+        return best
+
+    def collides(self, mu: np.ndarray, scene: Scene | None = None, *, self_collision: bool = True
+                 ) -> list[tuple[str, str]]:
+        """Colliding (link, other) pairs at posture mu (N,): obstacles, then self-collisions.
+
+        A pair touching (distance <= 0) is in collision. Each (link, other) appears once.
+        """
+        self.place(mu)
+        c = self._centers_world()
+        out: list[tuple[str, str]] = []
+        req = fcl.CollisionRequest()
+        if scene is not None and len(scene):
+            lb = scene.lower_bound(c) - self.radii[:, None]
+            for g, o in zip(*np.nonzero(lb <= 0.0), strict=True):
+                if fcl.collide(self.objects[g], scene.objects[o], req, fcl.CollisionResult()):
+                    pair = (self.links[g], scene.label(int(o)))
+                    if pair not in out:
+                        out.append(pair)
+        if self_collision:
+            for g, h in self.self_pairs:
+                if np.linalg.norm(c[g] - c[h]) > self.radii[g] + self.radii[h]:
+                    continue
+                if fcl.collide(self.objects[g], self.objects[h], req, fcl.CollisionResult()):
+                    pair = (self.links[g], self.links[h])
+                    if pair not in out:
+                        out.append(pair)
+        return out
+
+    def _centers_world(self) -> np.ndarray:
+        """(G, 3) bounding-sphere centres at the placed posture [m]."""
+        return np.einsum("gab,gb->ga", self.R, self._centers_obj) + self.t
+
+    # ------------------------------------------------------------------ derivatives
+    def point_jacobian(self, mu: np.ndarray, geometry: int, point: np.ndarray) -> np.ndarray:
+        """d p / d mu (3, N) of a point rigidly attached to object ``geometry``, at posture mu.
+
+        Args:
+            point: (3,) the point's position at mu [m], base frame.
+        """
+        q = self.robot.configuration(np.asarray(mu, float))
+        pin.computeJointJacobians(self.model, self.data, q)
+        j = int(self.joints[geometry])
+        J = pin.getJointJacobian(self.model, self.data, j, pin.LOCAL_WORLD_ALIGNED)
+        r = np.asarray(point, float) - self.data.oMi[j].translation
+        # v_p = v_o + w x r = v_o - r x w = v_o - [r]x w
+        skew = np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]])
+        Jp = J[:3] - skew @ J[3:]
+        return Jp[:, self._v_index]
+
+    def distance_gradient(self, mu: np.ndarray, result: DistanceResult, eps: float = 1e-6
+                          ) -> np.ndarray | None:
+        """d distance / d mu (N,) of a robot-obstacle result, from its witness points.
+
+        With n = (p_robot - p_obstacle) / d (the unit normal that moves the robot away; valid
+        for d > 0 and, with signed distance, d < 0), d d / d mu = n^T J_p(mu). Returns None when
+        |d| < eps (the normal is undefined there; callers fall back to finite differences).
+        """
+        if result.geometry is None or abs(result.distance) < eps:
+            return None
+        diff = result.point_robot - result.point_other
+        nrm = float(np.linalg.norm(diff))
+        if nrm < eps:
+            return None
+        n = diff / nrm * (1.0 if result.distance > 0 else -1.0)
+        return n @ self.point_jacobian(mu, result.geometry, result.point_robot)
+
+    def motion_bound(self, dmu: np.ndarray) -> float:
+        """Largest displacement [m] of any robot point along the straight joint motion dmu (N,)."""
+        return float(np.max(self.reach @ np.abs(np.asarray(dmu, float))))
+
+    def __repr__(self) -> str:
+        return (f"RobotGeometry({self.robot.name!r}, {len(self.objects)} objects on "
+                f"{len(set(self.links))} links, {len(self.self_pairs)} self pairs)")

@@ -1,0 +1,247 @@
+"""The obstacle potential of section 5, sampled on the map's elements from python-fcl distances.
+
+The paper leaves open how the samples e_i are "downloaded" onto the processing elements. Here
+each element's sample is a repulsive function of the minimum signed distance d_i [m] between
+the robot's collision geometry, placed at the element's motor prototype mu_i, and the scene:
+
+    e_i = rho(d_i),   rho(d) = 1/2 ((d0 - d) / d0)^2  for d < d0,   0 for d >= d0
+
+with d0 the margin [m]. rho is C1 at d0 (value and slope vanish), grows as the distance shrinks
+and stays finite in penetration (d < 0, measured by EPA on the convex link hulls), where it
+keeps growing quadratically; Khatib's 1/2 (1/d - 1/d0)^2 is infinite at contact and undefined
+inside, so it cannot be sampled on elements whose prototype is in collision. rho(0) = 1/2 and
+|rho'(0)| = 1/d0.
+
+The field on the map is eps_obs(mu) = sum_i e_i U_i(mu) (eq. 4); its gradient comes from the
+population code (eq. 7, :func:`cortical.fields.sampled_gradient`), so it is smooth even where the
+nearest points of the geometry jump from one link to another.
+
+Building the samples (:meth:`ObstacleField.prepare`) is the expensive part. It is pruned:
+  1. the bounding spheres of all link objects are placed at all M prototypes (forward
+     kinematics only) and compared with cheap obstacle bounds; an element whose every pair is
+     farther than the margin gets e_i = 0 without any FCL query;
+  2. for the others, pairs are queried in order of their lower bound and a pair whose bound
+     exceeds the margin or the best distance so far is skipped (branch and bound);
+  3. the samples are cached per (scene fingerprint, map content hash, margin, robot), in an
+     ``.npz`` written atomically under ``cache_dir``.
+With ``lazy=True`` nothing is computed up front: the samples of the elements the descent
+activates are computed the first time they are needed ("compute only what the descent can
+reach").
+
+:meth:`ObstacleField.exact` is the reference: the same rho of the FCL distance at the current
+posture, with the gradient rho'(d) n^T J_p from the witness points (n the unit normal, J_p the
+Jacobian of the robot's witness point on its link: the gradient of the active pair, which is the
+gradient of the minimum wherever it is differentiable) and central finite differences only
+when |d| < 1e-6 m, where the normal is undefined.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Callable
+from pathlib import Path
+
+import numpy as np
+
+from .errors import CorticalError, MapError, SpecError
+from .fields import Context, Field
+from .files import atomic_output, sha256_text
+from .geometry import RobotGeometry
+from .map import CorticalMap
+from .scene import Scene
+
+__all__ = ["ObstacleField", "repulsion", "map_hash", "CACHE_VERSION"]
+
+CACHE_VERSION = 1
+
+
+def repulsion(d: np.ndarray | float, margin: float) -> tuple[np.ndarray, np.ndarray]:
+    """rho(d) = 1/2 ((d0 - d)/d0)^2 for d < d0 else 0, and rho'(d); d [m] any shape, d0 [m]."""
+    over = np.clip(margin - np.asarray(d, float), 0.0, None) / margin
+    return 0.5 * over**2, -over / margin
+
+
+def map_hash(cmap: CorticalMap) -> str:
+    """sha256 of the map's motor prototypes (what the obstacle samples depend on)."""
+    return sha256_text(np.ascontiguousarray(cmap.motor, dtype=np.float64).tobytes())
+
+
+class ObstacleField(Field):
+    """eps_obs: repulsion from the scene's obstacles, sampled on the map's elements.
+
+    Args:
+        geometry: the robot's :class:`cortical.geometry.RobotGeometry`.
+        scene: the obstacles (:class:`cortical.scene.Scene`).
+        weight: its weight in eq. 8.
+        margin: d0, the distance beyond which the field is zero [m].
+        cache_dir: folder for cached samples (None: no cache file).
+        lazy: compute samples only for the elements the descent activates.
+
+    Attributes (after :meth:`prepare`):
+        distances: (M,) distance per element [m], ``margin`` where farther (NaN: not computed).
+        values: (M,) samples e_i (NaN: not computed, lazy mode).
+        stats: dict: elements, near (elements within the margin by the bounds), queries (FCL
+            pair queries), seconds, cached (loaded from the cache file), cache_file.
+    """
+
+    name = "obstacles"
+
+    def __init__(self, geometry: RobotGeometry, scene: Scene, weight: float = 1.0,
+                 margin: float = 0.05, cache_dir: str | Path | None = None,
+                 lazy: bool = False) -> None:
+        super().__init__(weight)
+        if not (math.isfinite(margin) and margin > 0):
+            raise SpecError(f"expected a positive margin [m], got {margin}",
+                            key="fields.obstacles.margin", expected="> 0", got=margin)
+        self.geometry = geometry
+        self.scene = scene
+        self.margin = float(margin)
+        self.cache_dir = None if cache_dir is None else Path(cache_dir)
+        self.lazy = bool(lazy)
+        self.values: np.ndarray | None = None
+        self.distances: np.ndarray | None = None
+        self.stats: dict = {}
+        self._cmap_id: int | None = None
+
+    # ------------------------------------------------------------------ building
+    def cache_key(self, cmap: CorticalMap) -> str:
+        """Key of the cached samples: scene, map content, margin, robot, cache format."""
+        doc = {"version": CACHE_VERSION, "scene": self.scene.fingerprint, "map": map_hash(cmap),
+               "margin": self.margin, "robot": self.geometry.robot.fingerprint}
+        return sha256_text(json.dumps(doc, sort_keys=True))
+
+    def cache_file(self, cmap: CorticalMap) -> Path | None:
+        if self.cache_dir is None:
+            return None
+        return self.cache_dir / f"obstacles-{self.cache_key(cmap)[:20]}.npz"
+
+    def prepare(self, cmap: CorticalMap, progress: Callable[[int, int], None] | None = None
+                ) -> ObstacleField:
+        """Compute (or load from the cache) the sample of every element; returns self.
+
+        Args:
+            cmap: the map; its motor prototypes (M, N) must match the robot's N joints.
+            progress: called as progress(done, total) over the elements near obstacles.
+        """
+        if cmap.motor.shape[1] != self.geometry.robot.nq:
+            raise MapError(f"map has {cmap.motor.shape[1]} joints, robot "
+                           f"{self.geometry.robot.nq}")
+        t0 = time.perf_counter()
+        M = cmap.size
+        self._cmap_id = id(cmap)
+        if self.lazy:
+            self.values = np.full(M, np.nan)
+            self.distances = np.full(M, np.nan)
+            self.stats = {"elements": M, "near": None, "queries": 0, "computed": 0,
+                          "seconds": 0.0, "cached": False, "cache_file": None, "lazy": True}
+            return self
+        path = self.cache_file(cmap)
+        if path is not None and path.is_file():
+            loaded = self._load(path, M)
+            if loaded is not None:
+                self.distances = loaded
+                self.values = repulsion(loaded, self.margin)[0]
+                self.stats = {"elements": M, "near": int(np.sum(loaded < self.margin)),
+                              "queries": 0, "seconds": time.perf_counter() - t0, "cached": True,
+                              "cache_file": str(path), "lazy": False}
+                return self
+        dist, near, queries = self._compute(cmap.motor, progress)
+        self.distances = dist
+        self.values = repulsion(dist, self.margin)[0]
+        self.stats = {"elements": M, "near": near, "queries": queries,
+                      "seconds": time.perf_counter() - t0, "cached": False,
+                      "cache_file": None if path is None else str(path), "lazy": False}
+        if path is not None:
+            self._save(path, cmap)
+        return self
+
+    def _compute(self, motor: np.ndarray, progress=None) -> tuple[np.ndarray, int, int]:
+        """Distances (K,) at postures motor (K, N), pruned; returns (d, near count, queries)."""
+        g, scene, d0 = self.geometry, self.scene, self.margin
+        K = len(motor)
+        dist = np.full(K, d0)
+        if len(scene) == 0:
+            return dist, 0, 0
+        near_idx = []
+        for start in range(0, K, 4096):
+            c = g.sphere_centers(motor[start: start + 4096])           # (k, G, 3)
+            lb = scene.lower_bound(c) - g.radii[None, :, None]         # (k, G, O)
+            near_idx.append(start + np.nonzero(lb.min(axis=(1, 2)) < d0)[0])
+        near = np.concatenate(near_idx)
+        queries = 0
+        for n, i in enumerate(near):
+            res = g.scene_distance(motor[i], scene, cutoff=d0)
+            queries += res.geometry is not None
+            dist[i] = min(res.distance, d0)
+            if progress is not None and (n % 500 == 0 or n == len(near) - 1):
+                progress(n + 1, len(near))
+        return dist, len(near), queries
+
+    def _save(self, path: Path, cmap: CorticalMap) -> None:
+        if not path.parent.exists():
+            path.parent.mkdir(parents=True, exist_ok=True)
+        meta = {"key": self.cache_key(cmap), "margin": self.margin,
+                "scene": [ob.to_dict() for ob in self.scene.obstacles]}
+        with atomic_output(path) as f:
+            np.savez(f, distances=self.distances, meta=np.array(json.dumps(meta)))
+
+    def _load(self, path: Path, M: int) -> np.ndarray | None:
+        """Cached distances (M,), or None when the file is damaged or for another size."""
+        try:
+            with np.load(path, allow_pickle=False) as z:
+                d = np.asarray(z["distances"], float)
+        except Exception:  # a damaged cache is recomputed, never trusted
+            return None
+        return d if d.shape == (M,) and not np.any(np.isnan(d)) else None
+
+    # ------------------------------------------------------------------ the Field API
+    def samples(self, cmap: CorticalMap, index: np.ndarray, ctx: Context | None = None
+                ) -> np.ndarray:
+        """Samples e_i at the elements ``index`` (any shape), same shape."""
+        if self.values is None or self._cmap_id != id(cmap):
+            self.prepare(cmap)
+        index = np.asarray(index)
+        if self.lazy:
+            missing = np.unique(index[np.isnan(self.values[index])])
+            if missing.size:
+                t0 = time.perf_counter()
+                d, _, q = self._compute(cmap.motor[missing])
+                self.distances[missing] = d
+                self.values[missing] = repulsion(d, self.margin)[0]
+                self.stats["queries"] += q
+                self.stats["computed"] += int(missing.size)
+                self.stats["seconds"] += time.perf_counter() - t0
+        return self.values[index]
+
+    def exact(self, robot, mu: np.ndarray, ctx: Context | None = None) -> tuple[float, np.ndarray]:
+        """Value and gradient (N,) of rho(d(mu)) from direct FCL queries at posture mu (N,)."""
+        mu = np.asarray(mu, float)
+        if robot is not None and robot is not self.geometry.robot and robot.nq != mu.size:
+            raise CorticalError(f"posture has {mu.size} joints, robot {robot.nq}")
+        res = self.geometry.scene_distance(mu, self.scene, cutoff=self.margin)
+        if res.geometry is None or res.distance >= self.margin:
+            return 0.0, np.zeros(mu.size)
+        value, slope = repulsion(res.distance, self.margin)
+        grad_d = self.geometry.distance_gradient(mu, res)
+        if grad_d is None:
+            grad_d = self._fd_gradient(mu)
+        return float(value), float(slope) * grad_d
+
+    def distance(self, mu: np.ndarray) -> float:
+        """Minimum robot-scene distance at mu (N,) [m], capped at the margin."""
+        return min(self.geometry.scene_distance(mu, self.scene, cutoff=self.margin).distance,
+                   self.margin)
+
+    def _fd_gradient(self, mu: np.ndarray, h: float = 1e-5) -> np.ndarray:
+        grad = np.empty(mu.size)
+        for j in range(mu.size):
+            e = np.zeros(mu.size)
+            e[j] = h
+            grad[j] = (self.distance(mu + e) - self.distance(mu - e)) / (2 * h)
+        return grad
+
+    def __repr__(self) -> str:
+        return (f"ObstacleField(weight={self.weight}, margin={self.margin}, "
+                f"{len(self.scene)} obstacles, lazy={self.lazy})")

@@ -1,0 +1,537 @@
+"""Planning by gradient descent in additive fields on the map (sections 4 and 5 of the paper).
+
+One planner, three settings (no separate code paths):
+
+* ``hand``: where the target field takes the hand position from.
+    - ``map``: the map's forward model (eq. 3), the paper's open loop;
+    - ``sensed``: the robot's exact forward kinematics (proprioception), while the map still
+      gives the direction of descent;
+    - ``exact``: the exact body: every field evaluated with Pinocchio's kinematics and
+      Jacobians, the reference every benchmark compares to.
+* ``gradient``: ``exact`` (eq. 7 first form, with mu_bar) or ``paper`` (eq. 6).
+* ``refine``: a final damped-least-squares correction on the exact model.
+
+A virtual target x_v(t) moves from the initial hand position to each target along a smooth
+profile (minimum jerk by default) over ``duration`` seconds, then holds for up to ``hold``
+seconds while the posture settles. The descent integrates eq. 5 with explicit Euler steps:
+mu <- clip(mu - gain * dt * grad eps(mu), box), each step capped at ``max_step`` [rad].
+A target out of reach ends with the hand on the workspace boundary closest to it (the
+projected descent slides along the joint box); the residual is reported.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .fields import (
+    Context,
+    Field,
+    JointLimitField,
+    ParallelismField,
+    RepulsionField,
+    TargetField,
+)
+from .map import CorticalMap
+from .task import GRADIENT_FORMS, HAND_MODES, TargetSpec, Task
+from .trajectory import Trajectory
+
+__all__ = [
+    "PlannerSettings",
+    "PlanResult",
+    "Planner",
+    "VirtualTarget",
+    "minimum_jerk",
+    "build_fields",
+    "refine",
+    "summarize",
+    "plan_task",
+    "settings_from_task",
+    "auto_gain",
+]
+
+
+def minimum_jerk(tau: np.ndarray | float) -> np.ndarray | float:
+    """Minimum-jerk profile s(tau) = 10 tau^3 - 15 tau^4 + 6 tau^5 on tau in [0, 1] (clipped)."""
+    tau = np.clip(tau, 0.0, 1.0)
+    return tau**3 * (10 - 15 * tau + 6 * tau**2)
+
+
+@dataclass(frozen=True)
+class VirtualTarget:
+    """x_v(t): from ``start`` [m] to ``goal`` [m] over ``duration`` [s], then holds.
+
+    With rotations, the rotation moves along the geodesic R0 exp(s log(R0^T RT)).
+    """
+
+    start: np.ndarray
+    goal: np.ndarray
+    duration: float
+    profile: str = "minimum_jerk"
+    start_rotation: np.ndarray | None = None
+    goal_rotation: np.ndarray | None = None
+
+    def progress(self, t: float) -> float:
+        tau = min(max(t / self.duration, 0.0), 1.0)
+        return float(minimum_jerk(tau)) if self.profile == "minimum_jerk" else tau
+
+    def position(self, t: float) -> np.ndarray:
+        return self.start + (self.goal - self.start) * self.progress(t)
+
+    def rotation(self, t: float) -> np.ndarray | None:
+        if self.goal_rotation is None:
+            return None
+        if self.start_rotation is None:
+            return self.goal_rotation
+        w = pin.log3(self.start_rotation.T @ self.goal_rotation)
+        return self.start_rotation @ pin.exp3(w * self.progress(t))
+
+
+@dataclass(frozen=True)
+class PlannerSettings:
+    """Settings of the planner (the task file's timing and mode keys).
+
+    Attributes:
+        dt: time step [s]; duration: virtual target travel time per target [s];
+        hold: extra time to settle after each target [s]; gain: gamma of eq. 5
+        [1/(s m^2)], None = :func:`auto_gain` at the start posture; max_step: largest joint step per dt [rad];
+        profile: "minimum_jerk" or "linear"; hand: "map", "sensed" or "exact";
+        gradient: "exact" or "paper"; refine: damped least squares at the end;
+        tolerance: success radius [m]; orientation_tolerance [rad]; restarts: when the
+        refinement does not converge, restarts from this many of the map's candidate postures
+        (:mod:`cortical.inverse`) and as many random postures; seed: their random draws.
+    """
+
+    dt: float = 0.01
+    duration: float = 2.0
+    hold: float = 1.0
+    gain: float | None = None
+    max_step: float = 0.05
+    profile: str = "minimum_jerk"
+    hand: str = "sensed"
+    gradient: str = "exact"
+    refine: bool = True
+    tolerance: float = 1e-3
+    orientation_tolerance: float = 0.01
+    restarts: int = 8
+    seed: int = 0
+    settle: float = 1e-6
+
+    def __post_init__(self):
+        from .errors import SpecError
+
+        if self.hand not in HAND_MODES:
+            raise SpecError(f"expected one of {HAND_MODES}", key="hand", got=self.hand)
+        if self.gradient not in GRADIENT_FORMS:
+            raise SpecError(f"expected one of {GRADIENT_FORMS}", key="gradient", got=self.gradient)
+        for k in ("dt", "duration", "max_step", "tolerance"):
+            v = getattr(self, k)
+            if not (np.isfinite(v) and v > 0):
+                raise SpecError("expected a positive number", key=k, got=v)
+
+
+@dataclass(frozen=True)
+class PlanResult:
+    """What the planner returns: the trajectory, its summary and whether it succeeded."""
+
+    trajectory: Trajectory
+    summary: dict
+    reached: bool
+    status: str  # "reached" or "not_reached" ("colliding" is set by the checker)
+
+    @property
+    def final_error(self) -> float:
+        return self.summary["final_error"]
+
+
+def auto_gain(robot, fields: list[Field], ctx: Context, dt: float, factor: float = 0.8) -> float:
+    """Default gamma of eq. 5: factor / (dt lambda_max(H)), H the Hessian of the weighted
+    potential on the exact body at the context's posture (central differences of the exact
+    gradients; the target field's part is J^T J). Explicit Euler then contracts the stiffest
+    direction by ``factor`` per step (stable below 2) and the hand tracks the virtual target
+    closely; steps are still capped at ``max_step``."""
+    mu = ctx.mu
+    n = mu.size
+    h = 1e-5
+    H = np.zeros((n, n))
+    for j in range(n):
+        grads = []
+        for sgn in (1.0, -1.0):
+            m = mu.copy()
+            m[j] += sgn * h
+            g = np.zeros(n)
+            for f in fields:
+                if f.name == "obstacles":
+                    continue  # zero far from obstacles; bounded by max_step near them
+                sub = Context(t=ctx.t, mu=m, virtual_target=ctx.virtual_target,
+                              start=ctx.start, target_rotation=ctx.target_rotation,
+                              start_rotation=ctx.start_rotation)
+                g += f.weight * f.exact(robot, m, sub)[1]
+            grads.append(g)
+        H[:, j] = (grads[0] - grads[1]) / (2 * h)
+    lam = float(np.max(np.abs(np.linalg.eigvalsh(0.5 * (H + H.T)))))
+    return factor / (dt * max(lam, 1e-6))
+
+
+def settings_from_task(task: Task) -> PlannerSettings:
+    return PlannerSettings(
+        dt=task.dt, duration=task.duration, hold=task.hold, gain=task.gain,
+        max_step=task.max_step, profile=task.profile, hand=task.hand, gradient=task.gradient,
+        refine=task.refine, tolerance=task.tolerance,
+        orientation_tolerance=task.orientation_tolerance, restarts=task.restarts, seed=task.seed,
+    )
+
+
+def build_fields(robot, cmap: CorticalMap | None, task: Task, start: np.ndarray) -> list[Field]:
+    """The weighted fields of a task (eq. 8), in the order target, parallelism, joint limits,
+    repulsion, obstacles. Fields with weight 0 are left out."""
+    f = task.fields
+    fields: list[Field] = [TargetField(f.target.weight, f.target.orientation_weight)]
+    if f.parallelism is not None:
+        fields.append(ParallelismField(f.parallelism.weight))
+    if f.joint_limits is not None:
+        lo, hi = _box(robot, cmap)
+        fields.append(JointLimitField(lo, hi, f.joint_limits.weight, f.joint_limits.margin))
+    if f.repulsion is not None:
+        posture = robot.posture(f.repulsion.posture, key="fields.repulsion.posture")
+        fields.append(RepulsionField(posture, f.repulsion.weight, f.repulsion.width))
+    if f.obstacles is not None and task.obstacles:
+        from .geometry import RobotGeometry
+        from .obstacles import ObstacleField
+        from .scene import Scene
+
+        geometry = RobotGeometry(robot)
+        field_ = ObstacleField(geometry, Scene(task.obstacles), weight=f.obstacles.weight,
+                               margin=f.obstacles.margin,
+                               cache_dir=_cache_dir(task))
+        field_.evaluate = getattr(f.obstacles, "evaluate", "map")
+        fields.append(field_)
+    return [fl for fl in fields if fl.weight != 0.0]
+
+
+def _cache_dir(task: Task) -> Path | None:
+    if task.map_file is None:
+        return None
+    return task.map_file.parent
+
+
+def _box(robot, cmap: CorticalMap | None) -> tuple[np.ndarray, np.ndarray]:
+    """The joint box the descent stays in: the map's range within the URDF limits."""
+    lo, hi = robot.lower.copy(), robot.upper.copy()
+    if cmap is not None and "range" in cmap.meta:
+        lo = np.maximum(robot.limits_lower, np.asarray(cmap.meta["range"]["lower"]))
+        hi = np.minimum(robot.limits_upper, np.asarray(cmap.meta["range"]["upper"]))
+    return lo, hi
+
+
+class Planner:
+    """Gradient descent of weighted fields on a map (or on the exact body).
+
+    Args:
+        robot: the :class:`cortical.robot.Robot`.
+        cmap: the :class:`cortical.map.CorticalMap` (may be None with hand="exact").
+        fields: weighted fields (eq. 8).
+        settings: :class:`PlannerSettings`.
+    """
+
+    def __init__(self, robot, cmap: CorticalMap | None, fields: list[Field],
+                 settings: PlannerSettings) -> None:
+        from .errors import SpecError
+
+        if cmap is None and settings.hand != "exact":
+            raise SpecError(f"hand: {settings.hand} needs a map", key="hand", got=settings.hand)
+        self.robot = robot
+        self.cmap = cmap
+        self.fields = list(fields)
+        self.settings = settings
+        self.lower, self.upper = _box(robot, cmap)
+        self.gain = settings.gain
+        self._auto_gain = settings.gain is None
+        for f in self.fields:
+            if hasattr(f, "prepare") and cmap is not None and settings.hand != "exact":
+                f.prepare(cmap)
+
+    # ------------------------------------------------------------------ one step
+    def potential(self, mu: np.ndarray, ctx: Context) -> tuple[float, np.ndarray]:
+        """Total weighted potential and its gradient (N,) at mu, as the settings evaluate it."""
+        s = self.settings
+        if s.hand in ("sensed", "exact"):
+            ctx.sensed, ctx.sensed_jacobian = self.robot.observe_jacobian(mu)
+        value, grad = 0.0, np.zeros_like(mu)
+        code = None
+        for f in self.fields:
+            exact = s.hand == "exact" or getattr(f, "evaluate", "map") == "exact"
+            if exact:
+                v, g = f.exact(self.robot, mu, ctx)
+            else:
+                if code is None:
+                    code = self.cmap.population_code(mu)
+                v, g = f.map_value_and_gradient(self.cmap, mu, code, ctx, s.gradient)
+            value += f.weight * v
+            grad += f.weight * g
+        return value, grad
+
+    def step(self, mu: np.ndarray, ctx: Context) -> tuple[np.ndarray, float, np.ndarray]:
+        """One Euler step of eq. 5; returns (new mu, potential, applied step)."""
+        value, grad = self.potential(mu, ctx)
+        dmu = -self.gain * self.settings.dt * grad
+        peak = np.max(np.abs(dmu))
+        if peak > self.settings.max_step:
+            dmu *= self.settings.max_step / peak
+        new = np.clip(mu + dmu, self.lower, self.upper)
+        return new, value, new - mu
+
+    # ------------------------------------------------------------------ a plan
+    def hand_estimate(self, mu: np.ndarray) -> np.ndarray:
+        """The hand position as the planner's hand mode sees it, (3,) [m]."""
+        if self.settings.hand == "map":
+            return self.cmap.forward(mu)[:3]
+        return self.robot.hand_position(mu)
+
+    def plan(self, start: np.ndarray, targets: list[TargetSpec] | tuple) -> PlanResult:
+        """Plan from posture ``start`` (N,) [rad] through ``targets`` in order."""
+        s = self.settings
+        robot = self.robot
+        mu = np.clip(np.asarray(start, float), self.lower, self.upper)
+        start_rot = robot.hand_pose(mu).rotation.copy() if robot.has_orientation else None
+        times, postures, vts, pots, segments = [0.0], [mu.copy()], [], [], []
+        t = 0.0
+        steps = 0
+        t0 = time.perf_counter()
+        vts.append(self.hand_estimate(mu))
+        pots.append(np.nan)
+        for target in targets:
+            x0 = self.hand_estimate(mu)
+            R0 = robot.hand_pose(mu).rotation.copy() if target.rotation is not None else None
+            vt = VirtualTarget(x0, np.asarray(target.position, float), s.duration, s.profile,
+                               R0, target.rotation)
+            segments.append((x0, np.asarray(target.position, float)))
+            ctx = Context(t=0.0, mu=mu, virtual_target=x0, start=np.asarray(start, float),
+                          start_rotation=start_rot, hand=s.hand)
+            if self._auto_gain:
+                ctx.virtual_target = robot.hand_position(mu)
+                ctx.target_rotation = target.rotation
+                self.gain = auto_gain(robot, self.fields, ctx, s.dt)
+            n_move = int(round(s.duration / s.dt))
+            n_max = n_move + int(round(s.hold / s.dt))
+            for k in range(1, n_max + 1):
+                tl = k * s.dt
+                ctx.t, ctx.mu = tl, mu
+                ctx.virtual_target = vt.position(tl)
+                ctx.target_rotation = vt.rotation(tl)
+                mu, value, dmu = self.step(mu, ctx)
+                t += s.dt
+                steps += 1
+                times.append(t)
+                postures.append(mu.copy())
+                vts.append(ctx.virtual_target.copy())
+                pots.append(value)
+                if k > n_move and np.max(np.abs(dmu)) < s.settle:
+                    break
+        descent_seconds = time.perf_counter() - t0
+        refine_info = {}
+        if s.refine:
+            t1 = time.perf_counter()
+            last = targets[-1]
+            seeds = None
+            if self.cmap is not None and s.restarts:
+                from .inverse import candidate_postures
+
+                seeds = candidate_postures(self.cmap, last.position, last.rotation, s.restarts)
+            mu_ref, refine_info = refine(robot, mu, last, self.lower, self.upper,
+                                         tolerance=s.tolerance * 1e-2, seeds=seeds,
+                                         restarts=s.restarts, seed=s.seed)
+            if not np.allclose(mu_ref, mu):
+                n = max(2, int(round(min(s.duration, 0.5) / s.dt)))
+                far = np.max(np.abs(mu_ref - mu)) > 0.05
+                n = max(n, int(round(s.duration / s.dt))) if far else n
+                for k in range(1, n + 1):
+                    a = float(minimum_jerk(k / n))
+                    t += s.dt
+                    times.append(t)
+                    postures.append(mu + (mu_ref - mu) * a)
+                    vts.append(np.asarray(last.position, float))
+                    pots.append(np.nan)
+                mu = mu_ref
+            refine_info["seconds"] = time.perf_counter() - t1
+        plan_seconds = time.perf_counter() - t0
+        P = np.asarray(postures)
+        hand = robot.hand_position(P)
+        traj = Trajectory(np.asarray(times), P, robot.joint_names, hand, np.asarray(vts),
+                          np.asarray(pots, float))
+        summary = summarize(robot, traj, targets, segments, start_rot,
+                            tolerance=s.tolerance, orientation_tolerance=s.orientation_tolerance)
+        summary.update(steps=steps, descent_seconds=descent_seconds, plan_seconds=plan_seconds,
+                       step_seconds=descent_seconds / max(steps, 1), gain=self.gain,
+                       hand_mode=s.hand, gradient=s.gradient, refine=refine_info or None)
+        reached = bool(summary["reached"])
+        status = "reached" if reached else "not_reached"
+        traj = traj.with_meta(status=status, summary=summary)
+        return PlanResult(traj, summary, reached, status)
+
+
+# ---------------------------------------------------------------------------- refinement
+def refine(robot, mu: np.ndarray, target: TargetSpec, lower: np.ndarray, upper: np.ndarray, *,
+           tolerance: float = 1e-5, rotation_tolerance: float = 1e-5, damping: float = 1e-3,
+           iterations: int = 200, max_step: float = 0.5, seeds: np.ndarray | None = None,
+           restarts: int = 0, seed: int = 0) -> tuple[np.ndarray, dict]:
+    """Damped least squares on the exact model, from mu (N,), staying in the joint box.
+
+    dq = J^T (J J^T + (damping^2 + |e|^2 / 2) I)^-1 e, with e the hand position error [m]
+    (and the rotation error log3(R_T R^T) [rad] when the target has an orientation); the
+    damping grows with the error (Levenberg-Marquardt style) so far-away goals take safe
+    steps, and each step is capped at ``max_step`` [rad] and clipped to the box.
+
+    When it does not converge, it restarts from ``seeds`` ((K, N) postures, e.g. the map's
+    :func:`cortical.inverse.candidate_postures`), then from ``restarts`` postures drawn with
+    ``default_rng(seed)`` in the box, and keeps the first that converges (else the best).
+
+    Returns (posture (N,), info dict: iterations, converged, restarts_used, error).
+    """
+    def solve(q0):
+        q = np.clip(np.asarray(q0, float).copy(), lower, upper)
+        best = (np.inf, q.copy())
+        for it in range(iterations):
+            M, J = robot.hand_jacobian(q)
+            e = target.position - M.translation
+            if target.rotation is not None:
+                e = np.r_[e, pin.log3(target.rotation @ M.rotation.T)]
+                Jt = J
+            else:
+                Jt = J[:3]
+            pos_err = float(np.linalg.norm(e[:3]))
+            rot_err = float(np.linalg.norm(e[3:])) if len(e) > 3 else 0.0
+            score = pos_err + 0.1 * rot_err
+            if score < best[0]:
+                best = (score, q.copy())
+            if pos_err < tolerance and rot_err < rotation_tolerance:
+                return q, it, True
+            A = Jt @ Jt.T + (damping**2 + 0.5 * float(e @ e)) * np.eye(len(e))
+            dq = Jt.T @ np.linalg.solve(A, e)
+            peak = np.max(np.abs(dq))
+            if peak > max_step:
+                dq *= max_step / peak
+            q = np.clip(q + dq, lower, upper)
+        return best[1], iterations, False
+
+    q, its, ok = solve(mu)
+    info = {"iterations": its, "converged": ok, "restarts_used": 0}
+    starts = [] if seeds is None else list(np.atleast_2d(seeds))
+    if restarts:
+        rng = np.random.default_rng(seed)
+        starts += list(rng.uniform(lower, upper, size=(restarts, len(lower))))
+    for r, q0 in enumerate(starts if not ok else []):
+        q2, its2, ok2 = solve(q0)
+        info["iterations"] += its2
+        info["restarts_used"] = r + 1
+        if ok2:
+            q, ok = q2, True
+            break
+    info["converged"] = ok
+    M = robot.hand_pose(q)
+    info["error"] = float(np.linalg.norm(target.position - M.translation))
+    return q, info
+
+
+# ---------------------------------------------------------------------------- summary
+def summarize(robot, traj: Trajectory, targets, segments, start_rotation, *,
+              tolerance: float, orientation_tolerance: float) -> dict:
+    """Quality of a planned motion, measured with exact forward kinematics.
+
+    final_error [m]; orientation_error [rad] (when the target has one); path_length [m];
+    path_ratio (hand path length / straight-line length through the targets); deviation [m]
+    (largest sideways distance of the hand from the straight segments); orientation_drift
+    [rad] (largest rotation of the hand from its initial orientation; planar arms: of the sum
+    of joint angles); limit_margin [rad] (smallest distance to a URDF joint limit).
+    """
+    hand = traj.hand
+    final = hand[-1]
+    last = targets[-1]
+    final_error = float(np.linalg.norm(final - last.position))
+    out = {"final_error": final_error}
+    rot_ok = True
+    if last.rotation is not None:
+        R = robot.hand_pose(traj.postures[-1]).rotation
+        oe = float(np.linalg.norm(pin.log3(last.rotation @ R.T)))
+        out["orientation_error"] = oe
+        rot_ok = oe <= orientation_tolerance
+    path = float(np.linalg.norm(np.diff(hand, axis=0), axis=1).sum())
+    straight = float(sum(np.linalg.norm(b - a) for a, b in segments))
+    out["path_length"] = path
+    out["straight_length"] = straight
+    out["path_ratio"] = path / straight if straight > 1e-9 else float("nan")
+    # sideways deviation from the segment a->b, over the whole path (nearest segment)
+    dev = 0.0
+    for p in hand:
+        best = np.inf
+        for a, b in segments:
+            ab = b - a
+            L2 = float(ab @ ab)
+            s = 0.0 if L2 < 1e-12 else float(np.clip((p - a) @ ab / L2, 0, 1))
+            best = min(best, float(np.linalg.norm(p - (a + s * ab))))
+        dev = max(dev, best)
+    out["deviation"] = dev
+    if start_rotation is not None:
+        drift = 0.0
+        stride = max(1, len(traj) // 200)
+        for q in traj.postures[::stride]:
+            R = robot.hand_pose(q).rotation
+            drift = max(drift, float(np.linalg.norm(pin.log3(start_rotation.T @ R))))
+        out["orientation_drift"] = drift
+    else:
+        sums = traj.postures.sum(1)
+        out["orientation_drift"] = float(np.max(np.abs(sums - sums[0])))
+    margin = np.minimum(traj.postures - robot.limits_lower, robot.limits_upper - traj.postures)
+    out["limit_margin"] = float(margin.min())
+    out["within_limits"] = bool(margin.min() >= -1e-9)
+    out["reached"] = bool(final_error <= tolerance and rot_ok and out["within_limits"])
+    out["tolerance"] = tolerance
+    out["duration"] = float(traj.times[-1])
+    return out
+
+
+def plan_task(task: Task, robot=None, cmap: CorticalMap | None = None,
+              **overrides) -> PlanResult:
+    """Plan a task end to end: load robot and map (checked against the robot), build the
+    fields, run the planner. ``overrides`` replace PlannerSettings fields."""
+    from dataclasses import replace
+
+    from .robot import Robot
+
+    robot = robot or Robot.from_file(task.robot_file)
+    if cmap is None and task.map_file is not None:
+        if task.hand != "exact" or task.map_file.is_file():
+            cmap = CorticalMap.load(task.map_file, robot=robot)
+    settings = replace(settings_from_task(task), **overrides)
+    start = robot.posture(task.start if isinstance(task.start, str) else list(task.start),
+                          key="start")
+    if not robot.within_limits(start):
+        from .errors import SpecError
+
+        bad = [n for n, v, a, b in zip(robot.joint_names, start, robot.limits_lower,
+                                       robot.limits_upper, strict=True) if not a <= v <= b]
+        raise SpecError(f"start posture is outside the joint limits at {bad}", key="start",
+                        file=task.file, got=list(start))
+    fields = build_fields(robot, cmap, task, start)
+    planner = Planner(robot, cmap, fields, settings)
+    result = planner.plan(start, task.targets)
+    meta = {
+        "robot_file": str(task.robot_file),
+        "task_file": str(task.file) if task.file else None,
+        "map_file": str(task.map_file) if task.map_file else None,
+        "task_fingerprint": task.fingerprint,
+        "robot_fingerprint": robot.fingerprint,
+        "map_seed": None if cmap is None else cmap.meta.get("seed"),
+        "seed": task.seed,
+        "targets": [t.position.tolist() for t in task.targets],
+        "obstacles": [o.to_dict() for o in task.obstacles],
+        "settings": {k: getattr(settings, k) for k in settings.__dataclass_fields__},
+        "fields": [{"name": f.name, "weight": f.weight} for f in fields],
+    }
+    traj = result.trajectory.with_meta(**meta)
+    return PlanResult(traj, result.summary, result.reached, result.status)
+

@@ -1,0 +1,239 @@
+"""Task files (``tasks/<name>.yaml``) to a frozen :class:`Task`.
+
+A task names the robot, the map, the start posture, one target or a sequence of waypoints,
+the timing of the virtual target, the weighted fields of eq. 8, the obstacles, and how the
+planner senses the hand. Every key is documented in the README ("Task files"); unknown keys
+are errors that name the key, the allowed ones and the closest match.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Literal
+
+import numpy as np
+from pydantic import Field, model_validator
+
+from .errors import SpecError
+from .files import key_line, load_yaml, sha256_text
+from .spec import FiniteFloat, PositiveFloat, Strict, check_vector, validate
+
+__all__ = ["Task", "TargetSpec", "load_task", "TaskFile", "HAND_MODES", "GRADIENT_FORMS",
+           "rotation_from", "rpy_to_matrix"]
+
+HAND_MODES = ("map", "sensed", "exact")
+GRADIENT_FORMS = ("exact", "paper")
+
+
+class OrientationSpec(Strict):
+    """Hand orientation: ``rpy`` (fixed-axis roll, pitch, yaw [rad]; R = Rz Ry Rx, as URDF)
+    or ``quaternion`` ([x, y, z, w])."""
+
+    rpy: list[FiniteFloat] | None = None
+    quaternion: list[FiniteFloat] | None = None
+
+    @model_validator(mode="after")
+    def _one(self):
+        if (self.rpy is None) == (self.quaternion is None):
+            raise ValueError("give exactly one of 'rpy' [r, p, y] or 'quaternion' [x, y, z, w]")
+        if self.rpy is not None and len(self.rpy) != 3:
+            raise ValueError(f"'rpy' needs 3 numbers, got {len(self.rpy)}")
+        if self.quaternion is not None:
+            if len(self.quaternion) != 4:
+                raise ValueError(f"'quaternion' needs 4 numbers, got {len(self.quaternion)}")
+            if np.linalg.norm(self.quaternion) < 1e-9:
+                raise ValueError("'quaternion' must not be zero")
+        return self
+
+
+class TargetFile(Strict):
+    position: list[FiniteFloat]
+    orientation: OrientationSpec | None = None
+
+    @model_validator(mode="after")
+    def _three(self):
+        if len(self.position) != 3:
+            raise ValueError(f"'position' needs 3 numbers [m], got {len(self.position)}")
+        return self
+
+
+class TargetFieldFile(Strict):
+    weight: FiniteFloat = 1.0
+    orientation_weight: FiniteFloat = Field(0.0, ge=0)
+
+
+class WeightFile(Strict):
+    weight: FiniteFloat = 1.0
+
+
+class JointLimitsFile(Strict):
+    weight: FiniteFloat = 1.0
+    margin: PositiveFloat = 0.1
+
+
+class RepulsionFile(Strict):
+    weight: FiniteFloat = 1.0
+    posture: str | list[FiniteFloat]
+    width: PositiveFloat = 0.3
+
+
+class ObstacleFieldFile(Strict):
+    weight: FiniteFloat = 1.0
+    margin: PositiveFloat = 0.05
+    evaluate: Literal["map", "exact"] = "map"
+
+
+class FieldsFile(Strict):
+    target: TargetFieldFile = Field(default_factory=TargetFieldFile)
+    parallelism: WeightFile | None = None
+    joint_limits: JointLimitsFile | None = Field(default_factory=JointLimitsFile)
+    repulsion: RepulsionFile | None = None
+    obstacles: ObstacleFieldFile | None = None
+
+
+class TaskFile(Strict):
+    """The task file format (see the README for each key)."""
+
+    robot: str
+    map: str | None = None
+    start: str | list[FiniteFloat]
+    target: TargetFile | None = None
+    waypoints: list[TargetFile] | None = None
+    duration: PositiveFloat
+    dt: PositiveFloat
+    hold: FiniteFloat = Field(1.0, ge=0, description="time after the virtual target arrives [s]")
+    gain: PositiveFloat | None = None
+    max_step: PositiveFloat = 0.05
+    profile: Literal["minimum_jerk", "linear"] = "minimum_jerk"
+    hand: Literal["map", "sensed", "exact"] = "sensed"
+    gradient: Literal["exact", "paper"] = "exact"
+    refine: bool = True
+    tolerance: PositiveFloat = 0.001
+    orientation_tolerance: PositiveFloat = 0.01
+    restarts: int = Field(8, ge=0)
+    fields: FieldsFile = Field(default_factory=FieldsFile)
+    obstacles: list[dict] = Field(default_factory=list)
+    seed: int = 0
+
+    @model_validator(mode="after")
+    def _targets(self):
+        if (self.target is None) == (self.waypoints is None):
+            raise ValueError("give exactly one of 'target' or 'waypoints'")
+        if self.waypoints is not None and not self.waypoints:
+            raise ValueError("'waypoints' must hold at least one target")
+        return self
+
+
+@dataclass(frozen=True)
+class TargetSpec:
+    """One target: position (3,) [m] in the base frame, optional rotation (3, 3)."""
+
+    position: np.ndarray
+    rotation: np.ndarray | None = None
+
+
+@dataclass(frozen=True)
+class Task:
+    """A validated task. Paths are absolute; see :class:`TaskFile` for the meaning of keys."""
+
+    file: Path | None
+    robot_file: Path
+    map_file: Path | None
+    start: str | tuple[float, ...]
+    targets: tuple[TargetSpec, ...]
+    duration: float
+    dt: float
+    hold: float
+    gain: float | None
+    max_step: float
+    profile: str
+    hand: str
+    gradient: str
+    refine: bool
+    tolerance: float
+    orientation_tolerance: float
+    restarts: int
+    fields: FieldsFile
+    obstacles: tuple  # tuple[cortical.scene.Obstacle, ...]
+    seed: int
+    raw: dict
+
+    @property
+    def fingerprint(self) -> str:
+        """SHA-256 of the task's content (keys sorted), recorded in trajectories."""
+        return sha256_text(json.dumps(self.raw, sort_keys=True, default=str))
+
+    def replace(self, **changes) -> Task:
+        from dataclasses import replace as _replace
+
+        return _replace(self, **changes)
+
+
+def rpy_to_matrix(rpy) -> np.ndarray:
+    """Fixed-axis roll-pitch-yaw [rad] to a rotation matrix, R = Rz(y) Ry(p) Rx(r)."""
+    r, p, y = rpy
+    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    return np.array([
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ])
+
+
+def rotation_from(spec: OrientationSpec) -> np.ndarray:
+    """Rotation matrix (3, 3) of an orientation spec (rpy or quaternion [x, y, z, w])."""
+    if spec.rpy is not None:
+        return rpy_to_matrix(spec.rpy)
+    x, y, z, w = np.asarray(spec.quaternion, float) / np.linalg.norm(spec.quaternion)
+    return np.array([
+        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+    ])
+
+
+def _target(t: TargetFile) -> TargetSpec:
+    rot = rotation_from(t.orientation) if t.orientation is not None else None
+    return TargetSpec(np.asarray(t.position, float), rot)
+
+
+def load_task(path: str | Path) -> Task:
+    """Read and validate a task file. Raises SpecError naming the file, line and key."""
+    path = Path(path)
+    data, lines = load_yaml(path, kind="task file")
+    spec: TaskFile = validate(TaskFile, data, file=path, lines=lines)
+    base = path.resolve().parent
+    robot_file = (base / spec.robot).resolve()
+    if not robot_file.is_file():
+        raise SpecError(f"robot file not found: {robot_file}", key="robot", file=path,
+                        line=key_line(lines, ("robot",)), expected="an existing robot YAML",
+                        got=spec.robot)
+    map_file = (base / spec.map).resolve() if spec.map else None
+    if map_file is None and spec.hand != "exact":
+        raise SpecError(f"a map is required with hand: {spec.hand} (or use hand: exact)",
+                        key="map", file=path, line=None)
+    if isinstance(spec.start, list):
+        start = tuple(check_vector(spec.start, len(spec.start), key="start", file=path,
+                                   line=key_line(lines, ("start",))))
+    else:
+        start = spec.start
+    targets = (_target(spec.target),) if spec.target else tuple(_target(w) for w in spec.waypoints)
+    obstacles = ()
+    if spec.obstacles:
+        from .scene import parse_obstacles
+
+        obstacles = parse_obstacles(spec.obstacles, file=path, base_dir=base, key="obstacles")
+    if not spec.dt < spec.duration:
+        raise SpecError(f"'dt' ({spec.dt} s) must be smaller than 'duration' ({spec.duration} s)",
+                        key="dt", file=path, line=key_line(lines, ("dt",)))
+    return Task(
+        file=path.resolve(), robot_file=robot_file, map_file=map_file, start=start,
+        targets=targets, duration=spec.duration, dt=spec.dt, hold=spec.hold, gain=spec.gain,
+        max_step=spec.max_step, profile=spec.profile, hand=spec.hand, gradient=spec.gradient,
+        refine=spec.refine, tolerance=spec.tolerance,
+        orientation_tolerance=spec.orientation_tolerance, restarts=spec.restarts,
+        fields=spec.fields, obstacles=obstacles, seed=spec.seed, raw=data,
+    )
