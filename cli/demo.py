@@ -19,11 +19,12 @@ robot: {robot}
 map: {map}
 start: home
 target: {{position: [0.2, 2.0, 0.0]}}
-duration: 2.0
+duration: 3.0
+hold: 2.0
 dt: 0.01
 fields:
   target: {{weight: 1.0}}
-  parallelism: {{weight: 1.0}}
+  parallelism: {{weight: 3.0}}
 """
 
 

@@ -2,7 +2,8 @@
 
 Shows a trajectory in meshcat: with ``--html`` one self-contained page (no server, no
 network), else a live meshcat server on localhost whose URL is printed; it serves until
-Ctrl-C. Also the helpers that ``cortical plan --replay`` and ``--plots DIR`` call.
+Ctrl-C. The helpers that ``cortical plan --replay`` and ``--plots DIR`` call live in
+:mod:`cortical.replay` and are re-exported here.
 """
 
 from __future__ import annotations
@@ -11,6 +12,7 @@ import argparse
 from pathlib import Path
 
 from ..errors import OutputError
+from ..replay import replay_after_plan, write_plan_plots  # re-exported for cli/plan.py
 from ..trajectory import Trajectory
 
 __all__ = ["add_parser", "run", "replay_after_plan", "write_plan_plots"]
@@ -53,32 +55,3 @@ def run(args) -> int:
         return 0
     serve(trajectory, robot, open_browser=args.open)
     return 0
-
-
-def replay_after_plan(trajectory: Trajectory, robot) -> None:
-    """``cortical plan ... --replay``: serve the planned motion live until Ctrl-C."""
-    from ..replay import serve
-
-    serve(trajectory, robot, open_browser=False)
-
-
-def write_plan_plots(robot, cmap, trajectory: Trajectory, snapshots, folder) -> list[Path]:
-    """``cortical plan ... --plots DIR``: write ``sticks.png`` and ``field.png`` into ``folder``.
-
-    ``snapshots`` as in :func:`cortical.figures.plot_field` (None: the target-distance field at
-    the virtual target's first, middle and last positions). ``field.png`` needs a map and a
-    virtual target (or snapshots); without them only ``sticks.png`` is written.
-    Returns the files written.
-    """
-    from ..figures import plot_field, plot_sticks, target_field_snapshots
-
-    folder = Path(folder)
-    if not folder.is_dir():
-        raise OutputError("plots folder does not exist", file=folder)
-    written = [plot_sticks(robot, trajectory, folder / "sticks.png")]
-    if cmap is not None:
-        if snapshots is None and trajectory.virtual_target is not None:
-            snapshots = target_field_snapshots(cmap, trajectory)
-        if snapshots:
-            written.append(plot_field(cmap, snapshots, folder / "field.png", trajectory))
-    return written

@@ -27,8 +27,13 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 
-from cortical.figures import plot_errors, plot_field, plot_map, plot_sticks  # noqa: E402
-from cortical.figures import target_field_snapshots  # noqa: E402
+from cortical.figures import (  # noqa: E402
+    plot_errors,
+    plot_field,
+    plot_map,
+    plot_sticks,
+    target_field_snapshots,  # noqa: E402
+)
 from cortical.map import evaluate, train  # noqa: E402
 from cortical.replay import export_html, screenshot  # noqa: E402
 from cortical.robot import Robot  # noqa: E402

@@ -16,7 +16,6 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import umsgpack
-
 from cortical.cli.main import main
 from cortical.errors import OutputError, SpecError, TrajectoryError
 from cortical.replay import (
@@ -54,22 +53,13 @@ def _motion(robot: Robot, a, b, T: int, duration: float, obstacles=()) -> Trajec
 
 
 @pytest.fixture(scope="module")
-def panda():
-    return Robot.from_file(ROOT / "robots/panda.yaml")
-
-
-@pytest.fixture(scope="module")
 def panda_traj(panda):
     a = panda.posture("ready")
     b = a + np.array([1.2, 0.5, 0.3, 0.8, 0.0, -0.4, 0.3])
     return _motion(panda, a, b, 40, 2.5, OBSTACLES)
 
 
-@pytest.fixture(scope="module")
-def planar2():
-    return Robot.from_file(ROOT / "robots/planar2.yaml")
-
-
+# robots: the session fixtures planar2 and panda of conftest.py
 @pytest.fixture(scope="module")
 def planar_traj(planar2):
     return _motion(planar2, np.array([0.0, 1.5]), np.array([1.2, 0.6]), 25, 1.0)
@@ -218,6 +208,9 @@ def test_obstacle_placements_and_errors(planar_traj, tmp_path):
 
 # ---------------------------------------------------------------------------- CLI and server
 def test_cli_writes_html(planar2, planar_traj, tmp_path, capsys):
+    from cortical.cli import replay as cli_replay
+
+    assert cli_replay.write_plan_plots is not None and cli_replay.replay_after_plan is not None
     traj = planar_traj.save(tmp_path / "plan.npz")
     out = tmp_path / "replay.html"
     assert main(["replay", str(traj), "--html", str(out)]) == 0

@@ -3,14 +3,12 @@
 from __future__ import annotations
 
 import textwrap
+from pathlib import Path
 
 import numpy as np
 import pytest
-
 from cortical.errors import SpecError, UnknownKeyError
 from cortical.task import load_task, rpy_to_matrix
-
-from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -22,8 +22,8 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 from matplotlib import colormaps
-from matplotlib.collections import LineCollection
 from matplotlib.cm import ScalarMappable
+from matplotlib.collections import LineCollection
 from matplotlib.colors import LinearSegmentedColormap, Normalize
 from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Polygon
@@ -396,13 +396,14 @@ def plot_field(cmap, snapshots: Sequence, path: str | Path, trajectory=None, *,
     for ax, (t, samples, xv) in zip(axs, snaps, strict=True):
         sc = ax.scatter(xy[:, 0], xy[:, 1], c=samples, s=size, cmap="viridis", norm=cnorm,
                         edgecolors="none")
-        if hand is not None:
-            ax.plot(hand[:, 0], hand[:, 1], "-", color="w", lw=1.0, alpha=0.9)
-            k = int(np.argmin(np.abs(trajectory.times - t)))
-            ax.plot(hand[k, 0], hand[k, 1], "o", color=HAND_COLOR, mec="w", ms=7,
-                    label="hand")
-        ax.plot(xv[0], xv[1], "X", color=VIRTUAL_COLOR, mec="k", ms=12,
+        ax.plot(xv[0], xv[1], "X", color=VIRTUAL_COLOR, mec="k", ms=13, zorder=5,
                 label="virtual target")
+        if hand is not None:
+            ax.plot(hand[:, 0], hand[:, 1], "-", color=HAND_COLOR, lw=1.2, zorder=4,
+                    label="hand path")
+            k = int(np.argmin(np.abs(trajectory.times - t)))
+            ax.plot(hand[k, 0], hand[k, 1], "o", color=HAND_COLOR, mec="w", ms=6, zorder=6,
+                    label="hand")
         ax.set_title(f"t = {t:.2f} s", fontsize=10)
         _workspace_axes(ax, 0, 1)
         ax.set_facecolor("0.92")

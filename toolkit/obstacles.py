@@ -16,6 +16,17 @@ The field on the map is eps_obs(mu) = sum_i e_i U_i(mu) (eq. 4); its gradient co
 population code (eq. 7, :func:`cortical.fields.sampled_gradient`), so it is smooth even where the
 nearest points of the geometry jump from one link to another.
 
+First-order samples (``order=1``, the default). On a map of a 7-joint arm the prototypes are
+0.4-1 rad apart, so a field of zero-order samples is blurred over several link widths and its
+gradient is nearly zero between elements. As the first-order map stores a Jacobian per element,
+each element also stores the gradient of its distance g_i = d d / d mu at mu_i (from the witness
+points, at no extra FCL query), and the field is reconstructed from local models:
+
+    eps_obs(mu) = sum_i rho(d_i + g_i . (mu - mu_i)) U_i(mu)
+
+whose gradient is sum_i U_i rho'(.) g_i + sum_i rho(.) dU_i/dmu (eq. 7, first form). Elements
+beyond the margin keep rho = 0. ``order=0`` is the paper's eq. 4 with the samples e_i alone.
+
 Building the samples (:meth:`ObstacleField.prepare`) is the expensive part. It is pruned:
   1. the bounding spheres of all link objects are placed at all M prototypes (forward
      kinematics only) and compared with cheap obstacle bounds; an element whose every pair is
@@ -52,9 +63,10 @@ from .geometry import RobotGeometry
 from .map import CorticalMap
 from .scene import Scene
 
-__all__ = ["ObstacleField", "repulsion", "map_hash", "CACHE_VERSION"]
+__all__ = ["ObstacleField", "repulsion", "first_order_value_and_gradient", "map_hash",
+           "CACHE_VERSION"]
 
-CACHE_VERSION = 1
+CACHE_VERSION = 2
 
 
 def repulsion(d: np.ndarray | float, margin: float) -> tuple[np.ndarray, np.ndarray]:
@@ -68,6 +80,25 @@ def map_hash(cmap: CorticalMap) -> str:
     return sha256_text(np.ascontiguousarray(cmap.motor, dtype=np.float64).tobytes())
 
 
+def first_order_value_and_gradient(
+    d: np.ndarray, g: np.ndarray, P: np.ndarray, U: np.ndarray, center: np.ndarray,
+    mu: np.ndarray, variance: float, margin: float,
+) -> tuple[float, np.ndarray]:
+    """eps(mu) = sum_i rho(d_i + g_i . (mu - mu_i)) U_i and its gradient (N,).
+
+    Args:
+        d: (k,) element distances [m]; g: (k, N) their gradients [m/rad]; P: (k, N) the
+        elements' prototypes [rad]; U: (k,) activations; center: (N,) mu_bar (eq. 7 first
+        form) or mu (eq. 6); mu: (N,) posture [rad]; variance: sigma^2 [rad^2]; margin: d0 [m].
+    """
+    local_d = d + np.einsum("kn,kn->k", g, mu - P)
+    e, slope = repulsion(local_d, margin)
+    eu = e * U
+    value = float(eu.sum())
+    grad = (U * slope) @ g + (eu @ P - eu.sum() * center) / variance
+    return value, grad
+
+
 class ObstacleField(Field):
     """eps_obs: repulsion from the scene's obstacles, sampled on the map's elements.
 
@@ -78,9 +109,11 @@ class ObstacleField(Field):
         margin: d0, the distance beyond which the field is zero [m].
         cache_dir: folder for cached samples (None: no cache file).
         lazy: compute samples only for the elements the descent activates.
+        order: 0 for eq. 4 with the samples alone, 1 for first-order local models (default).
 
     Attributes (after :meth:`prepare`):
         distances: (M,) distance per element [m], ``margin`` where farther (NaN: not computed).
+        gradients: (M, N) d distance / d mu at each element [m/rad] (0 where farther).
         values: (M,) samples e_i (NaN: not computed, lazy mode).
         stats: dict: elements, near (elements within the margin by the bounds), queries (FCL
             pair queries), seconds, cached (loaded from the cache file), cache_file.
@@ -90,8 +123,12 @@ class ObstacleField(Field):
 
     def __init__(self, geometry: RobotGeometry, scene: Scene, weight: float = 1.0,
                  margin: float = 0.05, cache_dir: str | Path | None = None,
-                 lazy: bool = False) -> None:
+                 lazy: bool = False, order: int = 1) -> None:
         super().__init__(weight)
+        if order not in (0, 1):
+            raise SpecError(f"expected order 0 or 1, got {order!r}",
+                            key="fields.obstacles.order", expected=(0, 1), got=order)
+        self.order = int(order)
         if not (math.isfinite(margin) and margin > 0):
             raise SpecError(f"expected a positive margin [m], got {margin}",
                             key="fields.obstacles.margin", expected="> 0", got=margin)
@@ -102,6 +139,7 @@ class ObstacleField(Field):
         self.lazy = bool(lazy)
         self.values: np.ndarray | None = None
         self.distances: np.ndarray | None = None
+        self.gradients: np.ndarray | None = None
         self.stats: dict = {}
         self._cmap_id: int | None = None
 
@@ -134,21 +172,22 @@ class ObstacleField(Field):
         if self.lazy:
             self.values = np.full(M, np.nan)
             self.distances = np.full(M, np.nan)
+            self.gradients = np.zeros((M, cmap.motor.shape[1]))
             self.stats = {"elements": M, "near": None, "queries": 0, "computed": 0,
                           "seconds": 0.0, "cached": False, "cache_file": None, "lazy": True}
             return self
         path = self.cache_file(cmap)
         if path is not None and path.is_file():
-            loaded = self._load(path, M)
+            loaded = self._load(path, M, cmap.motor.shape[1])
             if loaded is not None:
-                self.distances = loaded
-                self.values = repulsion(loaded, self.margin)[0]
-                self.stats = {"elements": M, "near": int(np.sum(loaded < self.margin)),
+                self.distances, self.gradients = loaded
+                self.values = repulsion(self.distances, self.margin)[0]
+                self.stats = {"elements": M, "near": int(np.sum(self.distances < self.margin)),
                               "queries": 0, "seconds": time.perf_counter() - t0, "cached": True,
                               "cache_file": str(path), "lazy": False}
                 return self
-        dist, near, queries = self._compute(cmap.motor, progress)
-        self.distances = dist
+        dist, grads, near, queries = self._compute(cmap.motor, progress)
+        self.distances, self.gradients = dist, grads
         self.values = repulsion(dist, self.margin)[0]
         self.stats = {"elements": M, "near": near, "queries": queries,
                       "seconds": time.perf_counter() - t0, "cached": False,
@@ -157,13 +196,18 @@ class ObstacleField(Field):
             self._save(path, cmap)
         return self
 
-    def _compute(self, motor: np.ndarray, progress=None) -> tuple[np.ndarray, int, int]:
-        """Distances (K,) at postures motor (K, N), pruned; returns (d, near count, queries)."""
+    def _compute(self, motor: np.ndarray, progress=None
+                 ) -> tuple[np.ndarray, np.ndarray, int, int]:
+        """Distances (K,) and their gradients (K, N) at postures motor (K, N), pruned.
+
+        Returns (d, grad d, near count, pair queries); d = margin and grad = 0 beyond the margin.
+        """
         g, scene, d0 = self.geometry, self.scene, self.margin
         K = len(motor)
         dist = np.full(K, d0)
+        grads = np.zeros(motor.shape)
         if len(scene) == 0:
-            return dist, 0, 0
+            return dist, grads, 0, 0
         near_idx = []
         for start in range(0, K, 4096):
             c = g.sphere_centers(motor[start: start + 4096])           # (k, G, 3)
@@ -175,9 +219,13 @@ class ObstacleField(Field):
             res = g.scene_distance(motor[i], scene, cutoff=d0)
             queries += res.geometry is not None
             dist[i] = min(res.distance, d0)
+            if res.geometry is not None and res.distance < d0:
+                gd = g.distance_gradient(motor[i], res)
+                if gd is not None:
+                    grads[i] = gd
             if progress is not None and (n % 500 == 0 or n == len(near) - 1):
                 progress(n + 1, len(near))
-        return dist, len(near), queries
+        return dist, grads, len(near), queries
 
     def _save(self, path: Path, cmap: CorticalMap) -> None:
         if not path.parent.exists():
@@ -185,16 +233,20 @@ class ObstacleField(Field):
         meta = {"key": self.cache_key(cmap), "margin": self.margin,
                 "scene": [ob.to_dict() for ob in self.scene.obstacles]}
         with atomic_output(path) as f:
-            np.savez(f, distances=self.distances, meta=np.array(json.dumps(meta)))
+            np.savez(f, distances=self.distances, gradients=self.gradients,
+                     meta=np.array(json.dumps(meta)))
 
-    def _load(self, path: Path, M: int) -> np.ndarray | None:
-        """Cached distances (M,), or None when the file is damaged or for another size."""
+    def _load(self, path: Path, M: int, N: int) -> tuple[np.ndarray, np.ndarray] | None:
+        """Cached distances (M,) and gradients (M, N), or None when damaged or mismatched."""
         try:
             with np.load(path, allow_pickle=False) as z:
                 d = np.asarray(z["distances"], float)
+                gr = np.asarray(z["gradients"], float)
         except Exception:  # a damaged cache is recomputed, never trusted
             return None
-        return d if d.shape == (M,) and not np.any(np.isnan(d)) else None
+        if d.shape != (M,) or gr.shape != (M, N) or not np.all(np.isfinite(d)):
+            return None
+        return d, gr
 
     # ------------------------------------------------------------------ the Field API
     def samples(self, cmap: CorticalMap, index: np.ndarray, ctx: Context | None = None
@@ -207,13 +259,25 @@ class ObstacleField(Field):
             missing = np.unique(index[np.isnan(self.values[index])])
             if missing.size:
                 t0 = time.perf_counter()
-                d, _, q = self._compute(cmap.motor[missing])
+                d, gr, _, q = self._compute(cmap.motor[missing])
                 self.distances[missing] = d
+                self.gradients[missing] = gr
                 self.values[missing] = repulsion(d, self.margin)[0]
                 self.stats["queries"] += q
                 self.stats["computed"] += int(missing.size)
                 self.stats["seconds"] += time.perf_counter() - t0
         return self.values[index]
+
+    def map_value_and_gradient(self, cmap: CorticalMap, mu: np.ndarray, code, ctx=None,
+                               form: str = "exact") -> tuple[float, np.ndarray]:
+        """Value and gradient (N,) of the field on the map at mu (N,) (eq. 4 / first order)."""
+        if self.order == 0:
+            return super().map_value_and_gradient(cmap, mu, code, ctx, form)
+        idx = code.index[0]
+        self.samples(cmap, idx, ctx)  # prepares / fills lazily
+        return first_order_value_and_gradient(
+            self.distances[idx], self.gradients[idx], cmap.motor[idx], code.weights[0],
+            code.mean_motor[0] if form == "exact" else mu, mu, cmap.variance, self.margin)
 
     def exact(self, robot, mu: np.ndarray, ctx: Context | None = None) -> tuple[float, np.ndarray]:
         """Value and gradient (N,) of rho(d(mu)) from direct FCL queries at posture mu (N,)."""
@@ -244,4 +308,4 @@ class ObstacleField(Field):
 
     def __repr__(self) -> str:
         return (f"ObstacleField(weight={self.weight}, margin={self.margin}, "
-                f"{len(self.scene)} obstacles, lazy={self.lazy})")
+                f"{len(self.scene)} obstacles, order={self.order}, lazy={self.lazy})")

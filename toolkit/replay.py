@@ -17,8 +17,8 @@ transform wins, ``delete`` drops a subtree), and :meth:`SceneRecorder.html` inli
 and the msgpack commands. Two deliberate differences from meshcat's own page: the commands are
 decoded synchronously (meshcat's page issues one ``fetch`` per command, which run out of
 order), and the animation is stored at a path walked after the objects it targets (meshcat's
-server stores it at the root, so a page or a late browser gets the animation before the
-objects exist and nothing moves). The live server gets the same ordering for the same reason.
+server stores it at the root, so a page or a browser that connects late receives it before
+the objects it animates). The live server gets the same ordering for the same reason.
 """
 
 from __future__ import annotations
@@ -26,15 +26,19 @@ from __future__ import annotations
 import base64
 import math
 import time
+import warnings
 import webbrowser
 from pathlib import Path
 
-import meshcat
-import meshcat.geometry as mg
 import numpy as np
 import pinocchio as pin
 import umsgpack
-from meshcat.animation import Animation
+
+with warnings.catch_warnings():  # meshcat 0.3.2 imports a module pyzmq deprecated
+    warnings.filterwarnings("ignore", "zmq.eventloop.ioloop is deprecated", DeprecationWarning)
+    import meshcat
+    import meshcat.geometry as mg
+    from meshcat.animation import Animation
 
 from .errors import OutputError, SpecError, TrajectoryError
 from .files import atomic_output
@@ -50,6 +54,8 @@ __all__ = [
     "robot_for",
     "obstacle_transform",
     "scene_points",
+    "replay_after_plan",
+    "write_plan_plots",
     "screenshot",
     "CHROMIUM",
     "CHROMIUM_FLAGS",
@@ -588,6 +594,40 @@ class _Packed:
 
     def lower(self) -> dict:
         return self.data
+
+
+# ---------------------------------------------------------------------------- for `cortical plan`
+def replay_after_plan(trajectory: Trajectory, robot: Robot | None = None) -> str:
+    """``cortical plan ... --replay``: serve the planned motion live until Ctrl-C."""
+    return serve(trajectory, robot, open_browser=False)
+
+
+def write_plan_plots(robot: Robot, cmap, trajectory: Trajectory, snapshots,
+                     folder: str | Path) -> list[Path]:
+    """``cortical plan ... --plots DIR``: write ``sticks.png`` and ``field.png`` into ``folder``.
+
+    Args:
+        robot: the robot (planar arms in their plane; others in x-y and x-z projections).
+        cmap: the map, or None (then only ``sticks.png``).
+        snapshots: [(t [s], samples (M,), virtual_target (3,) [m]), ...] as in
+            :func:`cortical.figures.plot_field`; None computes the target-distance field at the
+            virtual target's first, middle and last positions; [] writes no field picture.
+    Returns:
+        the files written. Raises OutputError if ``folder`` does not exist.
+    """
+    from .figures import plot_field, plot_sticks, target_field_snapshots
+
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise OutputError("plots folder does not exist", file=folder)
+    written = [plot_sticks(robot, trajectory, folder / "sticks.png")]
+    if cmap is not None:
+        if snapshots is None and trajectory.virtual_target is not None:
+            snapshots = target_field_snapshots(cmap, trajectory)
+        if snapshots:
+            written.append(plot_field(cmap, snapshots, folder / "field.png", trajectory,
+                                      label="target field ε_i = ½|x_v − β_i|² [m²]"))
+    return written
 
 
 # ---------------------------------------------------------------------------- screenshots
