@@ -25,7 +25,8 @@ class Progress:
             return
         self.last = now
         left = now / done * (total - done) if done else 0.0
-        line = f"{self.label}: {100 * done / total:3.0f}% ({done}/{total}) {now:.1f} s, ~{left:.1f} s left"
+        line = (f"{self.label}: {100 * done / total:3.0f}% ({done}/{total}) {now:.1f} s, "
+                f"~{left:.1f} s left")
         end = "\r" if self.tty and done < total else "\n"
         if not self.tty and done < total and now < 2.0:
             return

@@ -5,8 +5,9 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from ..errors import SpecError
+from ..errors import OutputError, SpecError
 from ..files import check_output_path
+from ..spec import MapSettings
 from .common import Progress
 
 
@@ -53,22 +54,47 @@ def resolve(args) -> tuple[object, Path]:
     return robot, out
 
 
+def _make_folder(folder: Path, what: str) -> None:
+    """Create an output folder (and its parents); OutputError if that is not possible."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except FileExistsError:
+        raise OutputError(f"{what} '{folder}' exists and is not a folder", file=folder) from None
+    except OSError as exc:
+        raise OutputError(f"cannot create {what} '{folder}': {exc.strerror or exc}",
+                          file=folder) from None
+
+
+def settings_from_args(robot, args) -> MapSettings:
+    """The robot file's map settings with the command line's overrides, validated; an error
+    names the option (``--elements: expected a number greater than or equal to 1; got 0``)."""
+    from ..spec import validate
+
+    overrides = {k: getattr(args, k) for k in ("elements", "postures", "epochs", "seed")
+                 if getattr(args, k) is not None}
+    data = {**robot.map_settings.model_dump(), **overrides}
+    try:
+        return validate(MapSettings, data)
+    except SpecError as exc:
+        problems = [SpecError(p.message, key=f"--{p.key}" if p.key in overrides else p.key,
+                              expected=p.expected, got=p.got) for p in exc.problems]
+        problems[0].problems = problems
+        raise problems[0] from None
+
+
 def run(args: argparse.Namespace) -> int:
     from ..map import evaluate, train
 
+    if args.holdout < 1:
+        raise SpecError("expected a number of postures >= 1", key="--holdout",
+                        got=args.holdout)
     robot, out = resolve(args)
-    if out.parent and not out.parent.exists() and args.output is None:
-        out.parent.mkdir(parents=True, exist_ok=True)
+    if args.output is None and str(out.parent) not in ("", "."):
+        _make_folder(out.parent, "map folder")
     check_output_path(out)
-    if args.plots is not None and not args.plots.is_dir():
-        args.plots.mkdir(parents=True, exist_ok=True)
-    overrides = {k: getattr(args, k) for k in ("elements", "postures", "epochs", "seed")
-                 if getattr(args, k) is not None}
-    settings = robot.map_settings.model_copy(update=overrides)
-    if overrides:
-        from ..spec import MapSettings, validate
-
-        settings = validate(MapSettings, settings.model_dump(), file="command line")
+    settings = settings_from_args(robot, args)
+    if args.plots is not None:
+        _make_folder(args.plots, "plots folder")
     print(f"training a map of {robot.name}: M={settings.elements} elements, "
           f"{settings.postures} postures x {settings.epochs} epochs, order {settings.order}, "
           f"seed {settings.seed}")

@@ -8,7 +8,6 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
-
 from cortical.check import check_trajectory, densify
 from cortical.cli.main import main
 from cortical.errors import TrajectoryError
@@ -140,3 +139,21 @@ def test_cli_check_exit_codes_on_a_foreign_csv(tmp_path, planar2, capsys):
     assert main(["check", str(_task(tmp_path, far)), str(bad)]) == 2
     err = capsys.readouterr().err
     assert "missing" in err and str(bad) in err
+
+
+def test_cli_plan_writes_a_colliding_trajectory_marked_and_exits_1(tmp_path, capsys):
+    # link 1 sweeps through the sphere on its way from 'home' (q1 = 0) to q1 ~ 1
+    sphere = [{"type": "sphere", "radius": 0.05, "position": [0.35, 0.2, 0.0]}]
+    doc = {"robot": str(ROBOTS / "planar2.yaml"), "start": [0.0, 1.5707963], "hand": "exact",
+           "target": {"position": [-0.45, 1.3, 0.0]}, "duration": 1.0, "dt": 0.01,
+           "obstacles": sphere}
+    task = tmp_path / "sweep.yaml"
+    task.write_text(yaml.safe_dump(doc))
+    out = tmp_path / "sweep.json"
+    assert main(["plan", str(task), "-o", str(out)]) == 1
+    traj = Trajectory.load(out)
+    assert traj.meta["status"] == "colliding"
+    assert traj.meta["collision"]["ok"] is False
+    assert traj.meta["collision"]["collisions"][0][1] == "link1"
+    assert main(["check", str(task), str(out)]) == 1
+    capsys.readouterr()

@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from cortical.fields import Context, sampled_gradient
 from cortical.geometry import RobotGeometry
 from cortical.map import train
@@ -62,9 +61,10 @@ def test_samples_match_brute_force_distances(setup):
     assert field.stats["queries"] <= field.stats["near"]
 
 
-def test_field_zero_beyond_margin_on_the_map(setup):
+@pytest.mark.parametrize("order", [0, 1])
+def test_field_zero_beyond_margin_on_the_map(setup, order):
     robot, geom, cmap, scene = setup
-    field = ObstacleField(geom, scene, margin=MARGIN).prepare(cmap)
+    field = ObstacleField(geom, scene, margin=MARGIN, order=order, variance=None).prepare(cmap)
     mu = np.array([-0.4, 0.3])  # arm stretched along x, far from the sphere
     assert geom.scene_distance(mu, scene).distance > MARGIN + 0.3
     code = cmap.population_code(mu)
@@ -94,9 +94,10 @@ def test_exact_gradient_matches_finite_differences_and_points_away(setup):
     assert checked >= 5
 
 
-def test_map_gradient_points_away_from_the_obstacle(setup):
+@pytest.mark.parametrize("order,variance", [(0, None), (1, None), (0, "auto"), (1, "auto")])
+def test_map_gradient_points_away_from_the_obstacle(setup, order, variance):
     robot, geom, cmap, scene = setup
-    field = ObstacleField(geom, scene, margin=MARGIN).prepare(cmap)
+    field = ObstacleField(geom, scene, margin=MARGIN, order=order, variance=variance).prepare(cmap)
     rng = np.random.default_rng(5)
     checked = agree = 0
     for mu in robot.sample(400, rng):
@@ -104,14 +105,17 @@ def test_map_gradient_points_away_from_the_obstacle(setup):
         if not 0.0 < d < MARGIN - 0.05:
             continue
         code = cmap.population_code(mu)
-        _, g = sampled_gradient(field.samples(cmap, code.index[0], None), cmap, mu, code)
+        _, g = field.map_value_and_gradient(cmap, mu, code, None)
+        if order == 0 and variance is None:  # the paper's eq. 4 / 7 exactly
+            _, g0 = sampled_gradient(field.samples(cmap, code.index[0], None), cmap, mu, code)
+            assert np.allclose(g, g0)
         _, ge = field.exact(robot, mu, None)
         if np.linalg.norm(g) < 1e-9:
             continue
         checked += 1
         agree += float(g @ ge) > 0   # the map's descent direction increases the distance
     assert checked >= 10
-    assert agree / checked >= 0.8
+    assert agree / checked >= 0.8, agree / checked
 
 
 def test_cache_is_written_atomically_and_reused(setup, tmp_path):
@@ -150,3 +154,31 @@ def test_bad_margin_is_a_spec_error(setup):
     robot, geom, cmap, scene = setup
     with pytest.raises(SpecError, match="margin"):
         ObstacleField(geom, scene, margin=0.0)
+
+
+@pytest.mark.parametrize("order,variance", [(0, None), (1, None), (1, "auto"), (0, 0.02)])
+def test_map_gradient_matches_finite_differences_of_the_map_field(setup, order, variance):
+    robot, geom, cmap, scene = setup
+    field = ObstacleField(geom, scene, margin=MARGIN, order=order, variance=variance,
+                          neighbours=cmap.size).prepare(cmap)
+    rng = np.random.default_rng(6)
+
+    def value(m):
+        return field.map_value_and_gradient(cmap, m, cmap.population_code(m), None)[0]
+
+    checked = 0
+    for mu in robot.sample(60, rng):
+        v, g = field.map_value_and_gradient(cmap, mu, cmap.population_code(mu), None)
+        if v < 1e-4:
+            continue
+        h = 1e-6
+        fd = np.array([(value(mu + e) - value(mu - e)) / (2 * h) for e in np.eye(2) * h])
+        assert np.allclose(g, fd, rtol=1e-4, atol=1e-6 * max(1.0, np.abs(fd).max()))
+        checked += 1
+    assert checked >= 5
+
+
+def test_evaluate_exact_skips_the_build(setup):
+    robot, geom, cmap, scene = setup
+    field = ObstacleField(geom, scene, margin=MARGIN, evaluate="exact").prepare(cmap)
+    assert field.stats["queries"] == 0 and field.stats["evaluate"] == "exact"

@@ -279,3 +279,20 @@ def test_headless_browser_renders_the_panda_replay(panda_html, tmp_path):
 def test_screenshot_reports_a_missing_browser(panda_html, tmp_path):
     with pytest.raises(OutputError, match="not found"):
         screenshot(panda_html["empty"], tmp_path / "x.png", chromium=tmp_path / "nochrome")
+
+
+def test_headless_browser_plays_the_animation(planar2, tmp_path):
+    """The exported animation runs on the page's clock: later screenshots show the arm
+    further along (a 10 s sweep of joint1, keyed linearly in time)."""
+    if not CHROMIUM.is_file():
+        pytest.fail(f"{CHROMIUM} is missing; install Debian's chromium (sh .ci/chromium.sh)")
+    times = np.linspace(0.0, 10.0, 51)
+    q = np.stack([np.linspace(-0.4, 2.0, 51), np.full(51, 1.2)], axis=1)
+    traj = Trajectory(times, q, planar2.joint_names, planar2.hand_position(q), None, None,
+                      {"robot_file": str(planar2.source)})
+    html = export_html(traj, tmp_path / "sweep.html", planar2)
+    with ThreadPoolExecutor(max_workers=2) as pool:
+        early, late = pool.map(
+            lambda b: _pixels(screenshot(html, tmp_path / f"t{b}.png", width=640, height=480,
+                                         budget_ms=b)), (200, 4000))
+    assert _changed(early, late) > 0.004 * 640 * 480  # the arm is ~1 % of the picture

@@ -22,6 +22,7 @@ __all__ = [
     "MapMismatchError",
     "TrajectoryError",
     "OutputError",
+    "LimitError",
     "closest",
 ]
 
@@ -39,7 +40,11 @@ class CorticalError(Exception):
         file: the file at fault (robot YAML, task YAML, map, URDF...), or None.
         key: the offending key as a dotted path (``fields.target.weight``), or None.
         line: 1-based line in ``file`` when known.
+        value: the offending value (what the file or the caller gave), or None.
         message: what is wrong and what was expected.
+
+    ``str(err)`` is always one line (``file:line: key: message``): line breaks in a message
+    (e.g. from a parser's diagnostic) are folded into spaces.
     """
 
     def __init__(
@@ -49,11 +54,13 @@ class CorticalError(Exception):
         file: str | Path | None = None,
         key: str | None = None,
         line: int | None = None,
+        value: object = None,
     ) -> None:
-        self.message = message
+        self.message = " ".join(str(message).split())
         self.file = None if file is None else str(file)
-        self.key = key
+        self.key = None if key is None else str(key)
         self.line = line
+        self.value = value
         super().__init__(self.__str__())
 
     def __str__(self) -> str:
@@ -61,7 +68,7 @@ class CorticalError(Exception):
         if self.file:
             where = self.file + (f":{self.line}" if self.line else "") + ": "
         key = f"{self.key}: " if self.key else ""
-        return f"{where}{key}{self.message}"
+        return " ".join(f"{where}{key}{self.message}".split())
 
 
 class SpecError(CorticalError):
@@ -73,6 +80,7 @@ class SpecError(CorticalError):
     def __init__(self, message: str, *, expected: object = None, got: object = None, **kw):
         self.expected = expected
         self.got = got
+        kw.setdefault("value", got)
         super().__init__(message, **kw)
 
 
@@ -80,11 +88,12 @@ class UnknownKeyError(SpecError):
     """A key that the file format does not define. Lists the allowed keys and the closest."""
 
     def __init__(self, key: str, allowed: Iterable[str], **kw):
-        self.allowed = sorted(allowed)
-        self.suggestion = closest(key.rsplit(".", 1)[-1], self.allowed)
+        self.allowed = sorted(str(a) for a in allowed)
+        self.suggestion = closest(str(key).rsplit(".", 1)[-1], self.allowed)
         hint = f" (did you mean '{self.suggestion}'?)" if self.suggestion else ""
+        listing = f"; allowed: {', '.join(self.allowed)}" if self.allowed else ""
         super().__init__(
-            f"unknown key{hint}; allowed: {', '.join(self.allowed)}",
+            f"unknown key{hint}{listing}",
             key=key,
             expected=self.allowed,
             got=key,
@@ -105,9 +114,9 @@ class UnknownNameError(RobotError):
         self.valid = list(valid)
         guess = closest(name, self.valid)
         hint = f" (did you mean '{guess}'?)" if guess else ""
-        super().__init__(
-            f"unknown {kind} '{name}'{hint}; valid: {', '.join(self.valid)}", **kw
-        )
+        kw.setdefault("value", name)
+        valid = ", ".join(self.valid) if self.valid else f"(the robot has no {kind}s)"
+        super().__init__(f"unknown {kind} '{name}'{hint}; valid: {valid}", **kw)
 
 
 class MapError(CorticalError):
@@ -119,8 +128,17 @@ class MapMismatchError(MapError):
 
     def __init__(self, differences: dict[str, tuple[object, object]], **kw):
         self.differences = differences
-        parts = "; ".join(f"{k}: map has {a!r}, robot has {b!r}" for k, (a, b) in differences.items())
+        parts = "; ".join(f"{k}: map has {_brief(a)}, robot has {_brief(b)}"
+                          for k, (a, b) in differences.items())
+        kw.setdefault("value", differences)
         super().__init__(f"map was trained for another robot ({parts})", **kw)
+
+
+def _brief(value: object) -> str:
+    """repr of a fingerprint entry; hashes shortened to 12 hex digits."""
+    if isinstance(value, str) and len(value) == 64 and all(c in "0123456789abcdef" for c in value):
+        return repr(value[:12] + "...")
+    return repr(value)
 
 
 class TrajectoryError(CorticalError):
@@ -129,3 +147,27 @@ class TrajectoryError(CorticalError):
 
 class OutputError(CorticalError):
     """An output cannot be written: folder missing or not writable."""
+
+
+class LimitError(SpecError):
+    """A posture outside the robot's joint limits.
+
+    Attributes (besides SpecError's): joint (the first joint out of its limits), value [rad],
+    lower, upper [rad] (its limits), and ``joints``, every joint that is out.
+    """
+
+    def __init__(self, joint: str, value: float, lower: float, upper: float, *,
+                 joints: Iterable[str] = (), what: str = "posture", **kw):
+        self.joint = joint
+        self.lower = float(lower)
+        self.upper = float(upper)
+        self.joints = list(joints) or [joint]
+        others = [j for j in self.joints if j != joint]
+        more = f" (also out: {', '.join(others)})" if others else ""
+        kw.setdefault("got", value)
+        super().__init__(
+            f"{what} is outside the joint limits: {joint} = {float(value):.6g}, limits "
+            f"[{self.lower:.6g}, {self.upper:.6g}]{more}",
+            expected=(self.lower, self.upper), **kw,
+        )
+        self.value = float(value)

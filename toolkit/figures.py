@@ -188,8 +188,8 @@ def _draw_task(ax, meta: dict, axes: tuple[int, int], label: bool) -> None:
 def plot_map(cmap, robot, path: str | Path, *, title: str | None = None) -> Path:
     """Figure 1 (left): the trained map. Each element i is a circle at its sensory hand
     position beta_i[:2] [m] holding a small stick picture of the arm at its motor prototype
-    mu_i (base at the circle's centre). Other robots: beta_i in the x-y and x-z planes,
-    coloured by the remaining coordinate."""
+    mu_i (same orientation as the workspace, hand dot in blue, one scale for all pictures).
+    Other robots: beta_i in the x-y and x-z planes, coloured by the remaining coordinate."""
     _check_map(cmap, robot)
     hand = cmap.sensory[:, :3]
     panels = _projections(robot)
@@ -202,8 +202,10 @@ def plot_map(cmap, robot, path: str | Path, *, title: str | None = None) -> Path
             spacing = _spacing(xy)
             rc = 0.5 * spacing
             sticks = stick_points(robot, cmap.motor)[..., [i, j]]  # (M, L, 2)
-            reach = max(float(np.max(np.linalg.norm(sticks - sticks[:, :1], axis=2))), 1e-9)
-            pictures = xy[:, None, :] + (sticks - sticks[:, :1]) * (0.92 * rc / reach)
+            # each picture centred in its circle; one scale for all, the widest one fits
+            mid = 0.5 * (sticks.min(axis=1) + sticks.max(axis=1))  # (M, 2)
+            half = max(float(np.max(np.linalg.norm(sticks - mid[:, None], axis=2))), 1e-9)
+            pictures = xy[:, None, :] + (sticks - mid[:, None]) * (0.9 * rc / half)
             for c in xy:
                 ax.add_patch(Circle(c, rc, facecolor="#f7f7f7", edgecolor="0.6", lw=0.5))
             ax.add_collection(LineCollection(pictures, colors="k", linewidths=0.9))

@@ -141,7 +141,7 @@ def _hull(path: str, scale: tuple, file: str) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _coal_to_fcl(obj, file):
-    """A Pinocchio (coal) collision geometry -> (python-fcl geometry, sphere centre (3,), radius)."""
+    """Pinocchio (coal) collision geometry -> (fcl geometry, sphere centre (3,), radius) [m]."""
     g = obj.geometry
     kind = type(g).__name__
     if kind == "Box":
@@ -269,8 +269,9 @@ class RobotGeometry:
 
     # ------------------------------------------------------------------ placement
     def placements(self, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Object placements at posture mu (N,) [rad]: rotations (G, 3, 3), translations (G, 3) [m]."""
-        pin.forwardKinematics(self.model, self.data, self.robot.configuration(np.asarray(mu, float)))
+        """Object placements at mu (N,) [rad]: rotations (G, 3, 3), translations (G, 3) [m]."""
+        q = self.robot.configuration(np.asarray(mu, float))
+        pin.forwardKinematics(self.model, self.data, q)
         Rj = np.array([self.data.oMi[j].rotation for j in range(self.model.njoints)])
         tj = np.array([self.data.oMi[j].translation for j in range(self.model.njoints)])
         R = Rj[self.joints] @ self._rot
@@ -315,7 +316,8 @@ class RobotGeometry:
         self.place(mu)
         lb = scene.lower_bound(self._centers_world()) - self.radii[:, None]  # (G, O)
         order = np.argsort(lb, axis=None)
-        best = DistanceResult(float(lb.min()) if math.isinf(cutoff) else max(float(lb.min()), cutoff))
+        low = float(lb.min())
+        best = DistanceResult(low if math.isinf(cutoff) else max(low, cutoff))
         best_d = cutoff
         O = len(scene)
         for flat in order:

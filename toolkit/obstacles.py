@@ -27,6 +27,17 @@ points, at no extra FCL query), and the field is reconstructed from local models
 whose gradient is sum_i U_i rho'(.) g_i + sum_i rho(.) dU_i/dmu (eq. 7, first form). Elements
 beyond the margin keep rho = 0. ``order=0`` is the paper's eq. 4 with the samples e_i alone.
 
+The field's own population code (``variance``, ``neighbours``). With the map's variance
+(0.05 rad^2 for the 20,000-element Panda map) a posture activates essentially one element
+(max U_i 0.5-1, mostly > 0.8, along the scenes' paths; the nearest prototype 0.5-1 rad
+away), so the sampled field is piecewise constant and its gradient vanishes inside each
+element's cell. The field can therefore be read through a broader softmax over the same
+elements' samples: U_i with variance ``variance`` over the elements of the map's population
+code (or the ``neighbours`` nearest; eq. 1 with another G). ``"auto"`` (the default) takes
+max(map variance, (s/2)^2) with s the median distance between neighbouring prototypes:
+0.15 rad^2 for the 20,000-element Panda map (own variance 0.05), the map's own 0.004 for the
+200-element planar2 map. None = the map's population code as it is.
+
 Building the samples (:meth:`ObstacleField.prepare`) is the expensive part. It is pruned:
   1. the bounding spheres of all link objects are placed at all M prototypes (forward
      kinematics only) and compared with cheap obstacle bounds; an element whose every pair is
@@ -60,11 +71,11 @@ from .errors import CorticalError, MapError, SpecError
 from .fields import Context, Field
 from .files import atomic_output, sha256_text
 from .geometry import RobotGeometry
-from .map import CorticalMap
+from .map import CorticalMap, PopulationCode, softmax_logits
 from .scene import Scene
 
-__all__ = ["ObstacleField", "repulsion", "first_order_value_and_gradient", "map_hash",
-           "CACHE_VERSION"]
+__all__ = ["ObstacleField", "repulsion", "first_order_value_and_gradient", "auto_variance",
+           "map_hash", "CACHE_VERSION"]
 
 CACHE_VERSION = 2
 
@@ -99,6 +110,16 @@ def first_order_value_and_gradient(
     return value, grad
 
 
+def auto_variance(cmap: CorticalMap, sample: int = 2000) -> float:
+    """max(map variance, (s/2)^2) [rad^2], s the median nearest-neighbour prototype distance
+    (over the first ``sample`` elements)."""
+    if cmap.size < 2:
+        return cmap.variance
+    d, _ = cmap.tree.query(cmap.motor[:sample], k=2)
+    s = float(np.median(d[:, 1]))
+    return max(cmap.variance, 0.25 * s * s)
+
+
 class ObstacleField(Field):
     """eps_obs: repulsion from the scene's obstacles, sampled on the map's elements.
 
@@ -110,6 +131,12 @@ class ObstacleField(Field):
         cache_dir: folder for cached samples (None: no cache file).
         lazy: compute samples only for the elements the descent activates.
         order: 0 for eq. 4 with the samples alone, 1 for first-order local models (default).
+        variance: sigma^2 of the field's own activation [rad^2], "auto" (from the prototypes'
+            spacing), or None (the map's population code).
+        neighbours: k nearest elements of the field's own activation (with ``variance``);
+            None: the elements of the map's population code (its k), re-weighted.
+        evaluate: "map" (samples on the elements) or "exact" (direct FCL queries at mu; then
+            :meth:`prepare` computes nothing).
 
     Attributes (after :meth:`prepare`):
         distances: (M,) distance per element [m], ``margin`` where farther (NaN: not computed).
@@ -123,8 +150,21 @@ class ObstacleField(Field):
 
     def __init__(self, geometry: RobotGeometry, scene: Scene, weight: float = 1.0,
                  margin: float = 0.05, cache_dir: str | Path | None = None,
-                 lazy: bool = False, order: int = 1) -> None:
+                 lazy: bool = False, order: int = 1, variance: float | str | None = "auto",
+                 neighbours: int | None = None, evaluate: str = "map") -> None:
         super().__init__(weight)
+        if variance is not None and variance != "auto" and not (
+                isinstance(variance, int | float) and math.isfinite(variance) and variance > 0):
+            raise SpecError(f"expected a positive variance [rad^2], got {variance}",
+                            key="fields.obstacles.variance", expected="> 0", got=variance)
+        if evaluate not in ("map", "exact"):
+            raise SpecError(f"expected 'map' or 'exact', got {evaluate!r}",
+                            key="fields.obstacles.evaluate", expected=("map", "exact"),
+                            got=evaluate)
+        self.variance = variance if variance in (None, "auto") else float(variance)
+        self._auto_variance: float | None = None
+        self.neighbours = None if neighbours is None else int(neighbours)
+        self.evaluate = evaluate
         if order not in (0, 1):
             raise SpecError(f"expected order 0 or 1, got {order!r}",
                             key="fields.obstacles.order", expected=(0, 1), got=order)
@@ -169,6 +209,11 @@ class ObstacleField(Field):
         t0 = time.perf_counter()
         M = cmap.size
         self._cmap_id = id(cmap)
+        if self.evaluate == "exact":  # evaluated at the posture: nothing to sample
+            self.values = np.zeros(M)
+            self.stats = {"elements": M, "near": None, "queries": 0, "seconds": 0.0,
+                          "cached": False, "cache_file": None, "lazy": False, "evaluate": "exact"}
+            return self
         if self.lazy:
             self.values = np.full(M, np.nan)
             self.distances = np.full(M, np.nan)
@@ -271,13 +316,37 @@ class ObstacleField(Field):
     def map_value_and_gradient(self, cmap: CorticalMap, mu: np.ndarray, code, ctx=None,
                                form: str = "exact") -> tuple[float, np.ndarray]:
         """Value and gradient (N,) of the field on the map at mu (N,) (eq. 4 / first order)."""
-        if self.order == 0:
-            return super().map_value_and_gradient(cmap, mu, code, ctx, form)
-        idx = code.index[0]
+        mu = np.asarray(mu, float)
+        variance = cmap.variance
+        if self.variance is not None:
+            variance = self.activation_variance(cmap)
+            if self.neighbours is None:  # the code's elements, re-weighted
+                idx = np.asarray(code.index[0])
+                d2 = ((cmap.motor[idx] - mu) ** 2).sum(-1)
+            else:
+                dist, idx = cmap.tree.query(mu, k=min(self.neighbours, cmap.size))
+                idx, d2 = np.atleast_1d(idx), np.atleast_1d(dist) ** 2
+            U = softmax_logits(-d2[None] / (2.0 * variance))[0]
+            code = PopulationCode(idx[None], U[None], (U @ cmap.motor[idx])[None])
+        idx, U = code.index[0], code.weights[0]
+        P = cmap.motor[idx]
+        center = code.mean_motor[0] if form == "exact" else mu
         self.samples(cmap, idx, ctx)  # prepares / fills lazily
+        if self.order == 0:
+            eu = self.values[idx] * U
+            return float(eu.sum()), (eu @ P - eu.sum() * center) / variance
         return first_order_value_and_gradient(
-            self.distances[idx], self.gradients[idx], cmap.motor[idx], code.weights[0],
-            code.mean_motor[0] if form == "exact" else mu, mu, cmap.variance, self.margin)
+            self.distances[idx], self.gradients[idx], P, U, center, mu, variance, self.margin)
+
+    def activation_variance(self, cmap: CorticalMap) -> float:
+        """sigma^2 [rad^2] of the field's activation on ``cmap`` (see ``variance``)."""
+        if self.variance is None:
+            return cmap.variance
+        if self.variance != "auto":
+            return self.variance
+        if self._auto_variance is None or self._cmap_id != id(cmap):
+            self._auto_variance = auto_variance(cmap)
+        return self._auto_variance
 
     def exact(self, robot, mu: np.ndarray, ctx: Context | None = None) -> tuple[float, np.ndarray]:
         """Value and gradient (N,) of rho(d(mu)) from direct FCL queries at posture mu (N,)."""
@@ -308,4 +377,5 @@ class ObstacleField(Field):
 
     def __repr__(self) -> str:
         return (f"ObstacleField(weight={self.weight}, margin={self.margin}, "
-                f"{len(self.scene)} obstacles, order={self.order}, lazy={self.lazy})")
+                f"{len(self.scene)} obstacles, order={self.order}, variance={self.variance}, "
+                f"evaluate={self.evaluate!r}, lazy={self.lazy})")

@@ -205,11 +205,10 @@ def build_fields(robot, cmap: CorticalMap | None, task: Task, start: np.ndarray)
         from .scene import Scene
 
         geometry = RobotGeometry(robot)
-        field_ = ObstacleField(geometry, Scene(task.obstacles), weight=f.obstacles.weight,
-                               margin=f.obstacles.margin,
-                               cache_dir=_cache_dir(task))
-        field_.evaluate = getattr(f.obstacles, "evaluate", "map")
-        fields.append(field_)
+        o = f.obstacles
+        fields.append(ObstacleField(geometry, Scene(task.obstacles), weight=o.weight,
+                                    margin=o.margin, cache_dir=_cache_dir(task), lazy=o.lazy,
+                                    order=o.order, variance=o.variance, evaluate=o.evaluate))
     return [fl for fl in fields if fl.weight != 0.0]
 
 
@@ -239,7 +238,7 @@ class Planner:
     """
 
     def __init__(self, robot, cmap: CorticalMap | None, fields: list[Field],
-                 settings: PlannerSettings) -> None:
+                 settings: PlannerSettings, validator=None) -> None:
         from .errors import SpecError
 
         if cmap is None and settings.hand != "exact":
@@ -248,6 +247,7 @@ class Planner:
         self.cmap = cmap
         self.fields = list(fields)
         self.settings = settings
+        self.validator = validator
         self.lower, self.upper = _box(robot, cmap)
         self.gain = settings.gain
         self._auto_gain = settings.gain is None
@@ -349,14 +349,18 @@ class Planner:
                 n = max(2, int(round(min(s.duration, 0.5) / s.dt)))
                 far = np.max(np.abs(mu_ref - mu)) > 0.05
                 n = max(n, int(round(s.duration / s.dt))) if far else n
-                for k in range(1, n + 1):
-                    a = float(minimum_jerk(k / n))
-                    t += s.dt
-                    times.append(t)
-                    postures.append(mu + (mu_ref - mu) * a)
-                    vts.append(np.asarray(last.position, float))
-                    pots.append(np.nan)
-                mu = mu_ref
+                seg_t = t + s.dt * np.arange(1, n + 1)
+                seg = mu + (mu_ref - mu) * minimum_jerk(np.arange(1, n + 1) / n)[:, None]
+                if self.validator is not None and not self.validator(
+                        np.r_[[times[-1]], seg_t], np.vstack([mu, seg])):
+                    refine_info["rejected"] = "the refinement's motion collides"
+                else:
+                    times.extend(seg_t.tolist())
+                    postures.extend(seg)
+                    vts.extend([np.asarray(last.position, float)] * n)
+                    pots.extend([np.nan] * n)
+                    t = float(seg_t[-1])
+                    mu = mu_ref
             refine_info["seconds"] = time.perf_counter() - t1
         plan_seconds = time.perf_counter() - t0
         P = np.asarray(postures)
@@ -494,6 +498,24 @@ def summarize(robot, traj: Trajectory, targets, segments, start_rotation, *,
     return out
 
 
+def _collision_validator(robot, task: Task):
+    """A check that a motion segment (times (K,), postures (K, N)) is collision-free against
+    the task's obstacles, used to reject a refinement that would cut through them."""
+    if not task.obstacles:
+        return None
+    from .check import check_trajectory
+    from .geometry import RobotGeometry
+    from .scene import Scene
+
+    geometry, scene = RobotGeometry(robot), Scene(task.obstacles)
+
+    def ok(times: np.ndarray, postures: np.ndarray) -> bool:
+        seg = Trajectory(times, postures, robot.joint_names)
+        return check_trajectory(geometry, scene, seg, self_collision=False).ok
+
+    return ok
+
+
 def plan_task(task: Task, robot=None, cmap: CorticalMap | None = None,
               **overrides) -> PlanResult:
     """Plan a task end to end: load robot and map (checked against the robot), build the
@@ -517,7 +539,7 @@ def plan_task(task: Task, robot=None, cmap: CorticalMap | None = None,
         raise SpecError(f"start posture is outside the joint limits at {bad}", key="start",
                         file=task.file, got=list(start))
     fields = build_fields(robot, cmap, task, start)
-    planner = Planner(robot, cmap, fields, settings)
+    planner = Planner(robot, cmap, fields, settings, validator=_collision_validator(robot, task))
     result = planner.plan(start, task.targets)
     meta = {
         "robot_file": str(task.robot_file),

@@ -409,7 +409,7 @@ def _set_camera(vis: meshcat.Visualizer, center: np.ndarray, radius: float, flat
     """Aim the default camera at the scene, seen from the front-right and above (planar
     arms: from above their plane)."""
     direction = np.array([0.25, -0.75, 1.4]) if flat else np.array([1.3, 0.9, 0.75])
-    offset = direction / np.linalg.norm(direction) * radius / math.tan(math.radians(30)) * 1.2
+    offset = direction / np.linalg.norm(direction) * radius / math.tan(math.radians(30)) * 0.95
     # meshcat 0.3's orbit controls always aim at the world origin and cannot be retargeted:
     # move the scene (and the axes triad) so that its centre is there instead
     vis.set_transform(_translation(-center))
@@ -441,7 +441,9 @@ def build_viewer(
         include_robot: False leaves out the robot's meshes (an otherwise identical scene).
         loop: repeat the animation forever (else play it once).
     Returns:
-        the Visualizer.
+        the Visualizer. Everything is drawn under ``viewer["cortical"]`` (replaced on each
+        call); ``viewer`` itself is translated so that the scene's centre is at the origin,
+        where meshcat's camera aims.
     """
     robot = robot_for(trajectory, robot)
     vis = viewer if viewer is not None else recording_visualizer()
@@ -479,7 +481,7 @@ def build_viewer(
         paths.append(("virtual_target", trajectory.virtual_target, VIRTUAL_COLOR))
     center, radius, flat = _scene_frame(np.vstack(points))
     for name, path, color in paths:
-        root["paths"][name].set_object(_tube(path, 0.004 * radius),
+        root["paths"][name].set_object(_tube(path, 0.006 * radius),
                                        mg.MeshLambertMaterial(color=color))
         root["markers"][name].set_object(mg.Sphere(marker), mg.MeshLambertMaterial(color=color))
     lowest = float(np.vstack(points)[:, 2].min())
@@ -492,10 +494,9 @@ def build_viewer(
         from pinocchio.visualize import MeshcatVisualizer
 
         visual = _visual_model(robot)
-        viz = MeshcatVisualizer(robot.full_model, visual, visual)
+        viz = MeshcatVisualizer(robot.full_model, None, visual)
         viz.initViewer(viewer=root)
         viz.loadViewerModel(rootNodeName="robot")
-        viz.displayCollisions(False)
 
     def place(at, k: int) -> None:
         """Place every moving node at sample k; ``at`` is the viewer or an animation frame."""
@@ -541,7 +542,8 @@ def export_html(
     """
     path = Path(path)
     vis = build_viewer(trajectory, robot, frame=frame, include_robot=include_robot)
-    name = trajectory.meta.get("task") or trajectory.meta.get("robot") or "trajectory"
+    task = trajectory.meta.get("task_file")
+    name = Path(task).stem if task else trajectory.meta.get("robot", "trajectory")
     text = vis.window.html(title=f"cortical replay: {name}")
     with atomic_output(path, "w") as f:
         f.write(text)
@@ -573,12 +575,24 @@ def serve(
     print(f"replay served at {url} (Ctrl-C to stop)", file=out, flush=True)
     if open_browser:
         webbrowser.open(url, new=2)
+    import signal
+    import threading
+
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        # `kill PID` ends the serving as Ctrl-C does, stopping the server process too
+        def _terminate(signum, frame):
+            raise KeyboardInterrupt
+
+        previous = signal.signal(signal.SIGTERM, _terminate)
     try:
         while stop is None or not stop.is_set():
             time.sleep(0.1)
     except KeyboardInterrupt:
         pass
     finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
         proc = getattr(vis.window, "server_proc", None)
         if proc is not None:
             proc.kill()
@@ -634,11 +648,13 @@ def write_plan_plots(robot: Robot, cmap, trajectory: Trajectory, snapshots,
 CHROMIUM = Path("/usr/bin/chromium")
 # Headless, offline, throw-away profile. WebGL has no GPU here: Chromium falls back to its
 # SwiftShader software renderer, which recent versions allow only with
-# --enable-unsafe-swiftshader (without it the canvas stays blank).
+# --enable-unsafe-swiftshader (Chromium 156 here renders without it, newer ones may not).
+# --disable-dev-shm-usage: containers often have a tiny /dev/shm, which crashes renderers.
 CHROMIUM_FLAGS = (
     "--headless", "--no-sandbox", "--disable-gpu", "--no-first-run",
     "--disable-background-networking", "--disable-component-update", "--disable-sync",
-    "--enable-unsafe-swiftshader", "--hide-scrollbars", "--mute-audio",
+    "--enable-unsafe-swiftshader", "--disable-dev-shm-usage", "--hide-scrollbars",
+    "--mute-audio",
 )
 
 

@@ -14,8 +14,12 @@ Sensors (the columns of ``beta``):
 
 from __future__ import annotations
 
+import contextlib
 import importlib.metadata
 import math
+import os
+import tempfile
+import xml.etree.ElementTree as ET
 from dataclasses import dataclass
 from functools import cached_property
 from pathlib import Path
@@ -23,11 +27,12 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from .errors import RobotError, SpecError, UnknownNameError
+from .errors import LimitError, RobotError, SpecError, UnknownNameError
 from .files import sha256_text
 from .spec import MapSettings, RangeAround, RobotFile, load_robot_file
 
-__all__ = ["Robot", "example_robot_data_root", "resolve_urdf", "SENSOR_KINDS"]
+__all__ = ["Robot", "example_robot_data_root", "resolve_urdf", "resolve_mesh",
+           "default_package_dirs", "SENSOR_KINDS"]
 
 SENSOR_KINDS = ("position", "orientation", "position:<frame>")
 ERD_PREFIX = "example-robot-data:"
@@ -42,7 +47,8 @@ def example_robot_data_root() -> Path:
     try:
         dist = importlib.metadata.distribution("example-robot-data")
     except importlib.metadata.PackageNotFoundError:
-        raise RobotError("example-robot-data is not installed (pip install example-robot-data)") from None
+        raise RobotError("example-robot-data is not installed "
+                         "(pip install example-robot-data)") from None
     for f in dist.files or ():
         parts = Path(str(f)).parts
         if "example-robot-data" in parts and "robots" in parts:
@@ -70,14 +76,78 @@ def resolve_urdf(value: str, base: Path | None = None, *, file=None) -> tuple[Pa
         path = Path(value)
         if not path.is_absolute() and base is not None:
             path = base / path
-        package_dirs = [path.parent, path.parent.parent]
-        try:
-            package_dirs.append(example_robot_data_root().parent.parent)
-        except RobotError:
-            pass
+        package_dirs = default_package_dirs(path)
     if not path.is_file():
         raise RobotError(f"URDF file not found: {path}", file=file, key="urdf")
     return path, package_dirs
+
+
+def default_package_dirs(urdf: Path) -> list[Path]:
+    """Package folders of a URDF outside example-robot-data: its folder, the folder above,
+    and example-robot-data's ``share`` folder when installed."""
+    dirs = [urdf.parent, urdf.parent.parent]
+    try:
+        dirs.append(example_robot_data_root().parent.parent)
+    except RobotError:
+        pass
+    return dirs
+
+
+def resolve_mesh(filename: str, urdf_dir: Path, package_dirs: list[Path]) -> tuple[Path | None,
+                                                                                list[Path]]:
+    """Resolve a URDF ``<mesh filename>`` as Pinocchio does.
+
+    ``package://pkg/rest`` resolves to ``D/pkg/rest`` for each package folder D (the robot's
+    ``package_dirs``, then the folders of ``ROS_PACKAGE_PATH``); ``file://path`` and absolute
+    paths are taken as they are; a relative path is relative to the URDF's folder (or to a
+    package folder).
+
+    Returns (the existing file or None, the candidate paths that were tried).
+    """
+    extra = [Path(p) for p in os.environ.get("ROS_PACKAGE_PATH", "").split(os.pathsep) if p]
+    if filename.startswith("package://"):
+        rest = filename[len("package://"):].lstrip("/")  # pinocchio accepts package:///
+        candidates = [Path(d) / rest for d in [*package_dirs, *extra]]
+    elif filename.startswith("file://"):
+        candidates = [Path(filename[len("file://"):])]
+    elif Path(filename).is_absolute():
+        candidates = [Path(filename)]
+    else:
+        candidates = [urdf_dir / filename] + [Path(d) / filename for d in package_dirs]
+    for c in candidates:
+        if c.is_file():
+            return c, candidates
+    return None, candidates
+
+
+@contextlib.contextmanager
+def _captured_stderr():
+    """Capture what C++ libraries (urdfdom) print on file descriptor 2; yields a list that
+    receives the captured lines when the block ends. Nothing is shown to the user."""
+    lines: list[str] = []
+    try:
+        saved = os.dup(2)
+    except OSError:  # no stderr at all
+        yield lines
+        return
+    with tempfile.TemporaryFile() as tmp:
+        try:
+            os.dup2(tmp.fileno(), 2)
+            yield lines
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+            tmp.seek(0)
+            lines += tmp.read().decode(errors="replace").splitlines()
+
+
+def _urdfdom_reason(lines: list[str]) -> str | None:
+    """The first 'Error: ...' line urdfdom printed, without its source location."""
+    for ln in lines:
+        text = ln.strip()
+        if text.startswith("Error:"):
+            return text[len("Error:"):].strip()
+    return None
 
 
 @dataclass(frozen=True)
@@ -120,17 +190,26 @@ class Robot:
         self.source = source
         src = source
         self.urdf_path = Path(urdf)
-        self.package_dirs = [Path(p) for p in (package_dirs or [self.urdf_path.parent])]
+        self.package_dirs = [Path(p) for p in (package_dirs or
+                                               default_package_dirs(self.urdf_path))]
         self.srdf_path = Path(srdf) if srdf else None
         try:
-            self.urdf_text = self.urdf_path.read_text()
+            self.urdf_text = self.urdf_path.read_text(encoding="utf-8")
         except OSError as exc:
             raise RobotError(f"cannot read URDF: {exc.strerror}", file=self.urdf_path) from None
-        try:
-            self.full_model = pin.buildModelFromXML(self.urdf_text)
-        except (RuntimeError, ValueError) as exc:
-            first = str(exc).strip().splitlines()[0] if str(exc).strip() else "parse error"
-            raise RobotError(f"URDF does not parse: {first}", file=self.urdf_path) from None
+        except UnicodeDecodeError:
+            raise RobotError("URDF is not UTF-8 text", file=self.urdf_path) from None
+        xml_root = self._parse_xml()
+        with _captured_stderr() as said:
+            try:
+                self.full_model = pin.buildModelFromXML(self.urdf_text)
+                failure = None
+            except (RuntimeError, ValueError) as exc:
+                failure = str(exc).strip() or "parse error"
+        if failure is not None:
+            reason = _urdfdom_reason(said) or failure.splitlines()[0]
+            raise RobotError(f"URDF does not parse: {reason}", file=self.urdf_path) from None
+        self.check_meshes(xml_root)
         self.name = name or self.full_model.name
         full = self.full_model
         movable = [full.names[j] for j in range(1, full.njoints)]
@@ -171,8 +250,9 @@ class Robot:
         self.model = pin.buildReducedModel(full, lock_ids, q_ref) if lock_ids else full.copy()
         self.data = self.model.createData()
         # permutation: mu index -> reduced q index
-        self._q_index = np.array([self.model.joints[self.model.getJointId(j)].idx_q for j in joints])
-        self._v_index = np.array([self.model.joints[self.model.getJointId(j)].idx_v for j in joints])
+        ids = [self.model.getJointId(j) for j in joints]
+        self._q_index = np.array([self.model.joints[i].idx_q for i in ids])
+        self._v_index = np.array([self.model.joints[i].idx_v for i in ids])
         frames = [f.name for f in self.model.frames]
         if not self.model.existFrame(end_effector):
             raise UnknownNameError("frame", end_effector, _unique(frames), file=src,
@@ -193,6 +273,46 @@ class Robot:
         self.map_settings = map_settings or MapSettings()
 
     # ------------------------------------------------------------------ construction
+    def _parse_xml(self) -> ET.Element:
+        """The URDF as XML; RobotError with the line of an XML syntax error."""
+        try:
+            root = ET.fromstring(self.urdf_text)
+        except ET.ParseError as exc:
+            line = exc.position[0] if exc.position else None
+            reason = str(exc).split(":", 1)[0]
+            raise RobotError(f"URDF is not valid XML: {reason}", file=self.urdf_path,
+                             line=line) from None
+        if root.tag != "robot":
+            raise RobotError(f"URDF must have a <robot> element at the top, got <{root.tag}>",
+                             file=self.urdf_path, line=1)
+        return root
+
+    def check_meshes(self, xml_root: ET.Element | None = None) -> None:
+        """Raise RobotError unless every ``<mesh filename>`` of the URDF's links resolves to a
+        file (see :func:`resolve_mesh`); the error names the URDF, its line, the link, the
+        missing path and where it was looked for."""
+        root = xml_root if xml_root is not None else self._parse_xml()
+        for link in root.iter("link"):
+            for part in ("visual", "collision"):
+                for mesh in link.findall(f"{part}/geometry/mesh"):
+                    filename = mesh.get("filename")
+                    if not filename:
+                        raise RobotError(f"link '{link.get('name')}': {part} <mesh> has no "
+                                         "filename", file=self.urdf_path,
+                                         line=self._line_of("<mesh"))
+                    found, tried = resolve_mesh(filename, self.urdf_path.parent,
+                                                self.package_dirs)
+                    if found is None:
+                        where = ", ".join(str(t) for t in tried[:4])
+                        raise RobotError(
+                            f"link '{link.get('name')}': {part} mesh not found: {filename} "
+                            f"(looked for {where})", file=self.urdf_path,
+                            line=self._line_of(filename), value=filename)
+
+    def _line_of(self, text: str) -> int | None:
+        pos = self.urdf_text.find(text)
+        return None if pos < 0 else self.urdf_text.count("\n", 0, pos) + 1
+
     @classmethod
     def from_file(cls, path: str | Path) -> Robot:
         """Build a robot from a robot YAML file (``robots/<name>.yaml``)."""
@@ -205,8 +325,10 @@ class Robot:
         urdf, package_dirs = resolve_urdf(spec.urdf, base, file=path)
         srdf = None
         if spec.srdf:
-            srdf, _ = resolve_urdf(spec.srdf, base, file=path) if spec.srdf.startswith(
-                "example-robot-data:") else (base / spec.srdf, None)
+            if spec.srdf.startswith(ERD_PREFIX):
+                srdf = example_robot_data_root() / spec.srdf[len(ERD_PREFIX):]
+            else:
+                srdf = Path(spec.srdf) if Path(spec.srdf).is_absolute() else base / spec.srdf
             if not Path(srdf).is_file():
                 raise RobotError(f"SRDF file not found: {srdf}", file=path, key="srdf")
         return cls(
@@ -247,7 +369,7 @@ class Robot:
     def _joint_box(self, joint_range, src) -> tuple[np.ndarray, np.ndarray]:
         lo, hi = self.limits_lower.copy(), self.limits_upper.copy()
         if isinstance(joint_range, RangeAround):
-            center = self.posture(joint_range.around, key="range.around")
+            center = self.posture(joint_range.around, key="range.around", file=src)
             hw = joint_range.half_width
             hw = np.full(self.nq, hw) if isinstance(hw, float | int) else np.asarray(hw, float)
             if hw.shape != (self.nq,):
@@ -264,6 +386,19 @@ class Robot:
                                     file=src)
                 i = self.joint_names.index(j)
                 lo[i], hi[i] = a, b
+        if joint_range and not isinstance(joint_range, RangeAround):
+            for j, (a, b) in joint_range.items():
+                i = self.joint_names.index(j)
+                la, ua = self.limits_lower[i], self.limits_upper[i]
+                if a < la - 1e-9 or b > ua + 1e-9:
+                    raise SpecError(f"range [{a:.6g}, {b:.6g}] exceeds the URDF limits "
+                                    f"[{la:.6g}, {ua:.6g}] of {j}", key=f"range.{j}", file=src,
+                                    expected=(float(la), float(ua)), got=[a, b])
+        empty = [j for j, a, b in zip(self.joint_names, lo, hi, strict=True) if not a < b]
+        if empty:
+            raise SpecError(f"the joint range is empty for {empty} (the box around the posture "
+                            "lies outside the URDF limits, or a half width is not positive)",
+                            key="range", file=src, got=empty)
         bad = [j for j, a, b in zip(self.joint_names, lo, hi, strict=True)
                if not (math.isfinite(a) and math.isfinite(b)) or b - a > 100]
         if bad:
@@ -320,19 +455,41 @@ class Robot:
             "sensors": list(self.sensors),
         }
 
-    def posture(self, value, *, key: str = "posture") -> np.ndarray:
-        """A posture (N,) [rad] from a name in ``postures`` or a list of N numbers."""
+    def posture(self, value, *, key: str = "posture", file=None) -> np.ndarray:
+        """A posture (N,) [rad] from a name in ``postures`` or a list of N numbers.
+
+        Errors name ``key`` and ``file``, the file the value comes from (a task file's
+        ``start``; None: no file is named).
+        """
         if isinstance(value, str):
             if value not in self.postures:
-                raise UnknownNameError("posture", value, list(self.postures), file=self.source,
+                raise UnknownNameError("posture", value, list(self.postures), file=file,
                                        key=key)
             return self.postures[value].copy()
-        arr = np.asarray(value, dtype=float)
+        try:
+            arr = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise SpecError(f"expected a posture name or {self.nq} joint values", key=key,
+                            file=file, expected=self.nq, got=value) from None
         if arr.shape != (self.nq,):
             raise SpecError(f"expected {self.nq} joint values, got {arr.size}", key=key,
-                            expected=self.nq, got=value)
+                            file=file, expected=self.nq, got=value)
         if not np.all(np.isfinite(arr)):
-            raise SpecError("expected finite joint values", key=key, got=value)
+            raise SpecError("expected finite joint values", key=key, file=file, got=value)
+        return arr
+
+    def check_limits(self, mu, *, key: str = "start", file=None, what: str = "posture",
+                     tol: float = 1e-9) -> np.ndarray:
+        """Raise LimitError (naming the joint, its value and its URDF limits) unless posture
+        ``mu`` (N,) [rad] is within the joint limits; return it as an array."""
+        arr = self.posture(mu, key=key, file=file)
+        out = [i for i in range(self.nq)
+               if not self.limits_lower[i] - tol <= arr[i] <= self.limits_upper[i] + tol]
+        if out:
+            i = out[0]
+            raise LimitError(self.joint_names[i], arr[i], self.limits_lower[i],
+                             self.limits_upper[i], joints=[self.joint_names[j] for j in out],
+                             what=what, key=key, file=file)
         return arr
 
     def sample(self, count: int, rng: np.random.Generator) -> np.ndarray:

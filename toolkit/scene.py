@@ -56,7 +56,8 @@ _POSE_KEYS = ("position", "rpy", "quaternion")
 def rpy_to_matrix(rpy: np.ndarray) -> np.ndarray:
     """Fixed-axis roll-pitch-yaw [rad] (3,) -> rotation (3, 3), R = Rz(yaw) Ry(pitch) Rx(roll)."""
     r, p, y = (float(v) for v in rpy)
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    cr, sr, cp, sp = math.cos(r), math.sin(r), math.cos(p), math.sin(p)
+    cy, sy = math.cos(y), math.sin(y)
     return np.array([
         [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
         [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
@@ -151,13 +152,13 @@ def _parse_one(raw, i: int, key: str, file, base_dir: Path | None) -> Obstacle:
         raise SpecError(f"required key 'type' is missing; one of {', '.join(OBSTACLE_TYPES)}",
                         key=f"{where}.type", file=file, expected=list(OBSTACLE_TYPES))
     kind = raw["type"]
-    if kind not in OBSTACLE_TYPES:
+    if not isinstance(kind, str) or kind not in OBSTACLE_TYPES:
         raise SpecError(f"unknown obstacle type {kind!r}; valid: {', '.join(OBSTACLE_TYPES)}",
                         key=f"{where}.type", file=file, expected=list(OBSTACLE_TYPES), got=kind)
     required, optional = OBSTACLE_TYPES[kind]
     allowed = ("type", *required, *optional, *_POSE_KEYS)
     for k in raw:
-        if k not in allowed:
+        if not isinstance(k, str) or k not in allowed:
             raise UnknownKeyError(f"{where}.{k}", allowed, file=file)
     for k in required:
         if k not in raw:
@@ -212,7 +213,8 @@ def _parse_one(raw, i: int, key: str, file, base_dir: Path | None) -> Obstacle:
     return Obstacle(type=kind, position=position, rotation=rotation, orientation=orientation, **kw)
 
 
-def parse_obstacles(raw, *, file=None, base_dir=None, key: str = "obstacles") -> tuple[Obstacle, ...]:
+def parse_obstacles(raw, *, file=None, base_dir=None, key: str = "obstacles"
+                    ) -> tuple[Obstacle, ...]:
     """Obstacles from a task file's ``obstacles:`` list (None or [] -> no obstacles).
 
     Args:

@@ -38,8 +38,18 @@ def _finite(v: float) -> float:
     return v
 
 
-FiniteFloat = Annotated[float, pydantic.AfterValidator(_finite)]
-PositiveFloat = Annotated[float, pydantic.AfterValidator(_finite), Field(gt=0)]
+def _not_bool(v):
+    """YAML's ``yes``/``true`` are booleans; pydantic would silently read them as 1."""
+    if isinstance(v, bool):
+        raise ValueError(f"expected a number, got {str(v).lower()}")
+    return v
+
+
+FiniteFloat = Annotated[float, pydantic.BeforeValidator(_not_bool),
+                        pydantic.AfterValidator(_finite)]
+PositiveFloat = Annotated[float, pydantic.BeforeValidator(_not_bool),
+                          pydantic.AfterValidator(_finite), Field(gt=0)]
+Int = Annotated[int, pydantic.BeforeValidator(_not_bool)]
 
 
 class Strict(BaseModel):
@@ -55,9 +65,9 @@ class MapSettings(Strict):
     presented 10 times, learning rates 0.3 -> 0.05, softmax variance 0.2 -> 0.004 [rad^2].
     """
 
-    elements: int = Field(200, ge=1, description="M, number of processing elements")
-    postures: int = Field(4000, ge=1, description="training postures drawn per epoch set")
-    epochs: int = Field(10, ge=1, description="presentations of the training set")
+    elements: Int = Field(200, ge=1, description="M, number of processing elements")
+    postures: Int = Field(4000, ge=1, description="training postures drawn per epoch set")
+    epochs: Int = Field(10, ge=1, description="presentations of the training set")
     rate: tuple[PositiveFloat, PositiveFloat] = Field(
         (0.3, 0.05), description="learning rates eta_1 = eta_2, start -> end (eq. 2)"
     )
@@ -66,14 +76,14 @@ class MapSettings(Strict):
     )
     schedule: Literal["geometric", "linear"] = "geometric"
     order: Literal[0, 1] = Field(0, description="0: eq. 3; 1: elements carry Jacobians")
-    batch: int = Field(1, ge=1, description="postures per update; 1 is the paper's rule")
-    neighbours: int | None = Field(
+    batch: Int = Field(1, ge=1, description="postures per update; 1 is the paper's rule")
+    neighbours: Int | None = Field(
         None, ge=1, description="k nearest elements used by activation; None = all (eq. 1)"
     )
     init: Literal["random", "postures"] = Field(
         "random", description="initial motor prototypes: uniform in range, or training postures"
     )
-    seed: int = 0
+    seed: Int = Field(0, ge=0, description="seed of numpy.random.default_rng for training")
 
     @field_validator("rate", "variance")
     @classmethod
@@ -91,17 +101,29 @@ class RangeAround(Strict):
     half_width: PositiveFloat | Vector
 
 
+def _range_kind(v) -> str:
+    """Which form of ``range`` a value is: a box around a posture, or per-joint bounds."""
+    if isinstance(v, RangeAround) or (isinstance(v, dict) and ("around" in v or "half_width" in v)):
+        return "<around>"
+    return "<per-joint>"
+
+
 class RobotFile(Strict):
     """The robot file format ``robots/<name>.yaml``."""
 
     name: str | None = None
-    urdf: str = Field(description="path relative to this file, absolute, or example-robot-data:<path>")
+    urdf: str = Field(
+        description="path relative to this file, absolute, or example-robot-data:<path>")
     srdf: str | None = None
     joints: list[str] = Field(min_length=1)
     locked: dict[str, FiniteFloat] = Field(default_factory=dict)
     end_effector: str
     sensors: list[str] = Field(default_factory=lambda: ["position"], min_length=1)
-    range: dict[str, tuple[FiniteFloat, FiniteFloat]] | RangeAround | None = None
+    range: Annotated[
+        Annotated[RangeAround, pydantic.Tag("<around>")]
+        | Annotated[dict[str, tuple[FiniteFloat, FiniteFloat]], pydantic.Tag("<per-joint>")],
+        pydantic.Discriminator(_range_kind),
+    ] | None = Field(None, description="{joint: [lower, upper]} or {around, half_width}")
     postures: dict[str, Vector] = Field(default_factory=dict)
     map: MapSettings = Field(default_factory=MapSettings)
 
@@ -130,46 +152,174 @@ def _unwrap_model(annotation: Any):
     return None
 
 
-def _clean_loc(loc: tuple) -> tuple:
-    """Drop pydantic's union-branch labels (e.g. 'RangeAround', 'dict[...]') from a loc."""
-    return tuple(p for p in loc if isinstance(p, int) or ("[" not in p and not p[:1].isupper()))
+_TYPE_WORDS = {
+    "string_type": "a name (text)", "list_type": "a list", "tuple_type": "a list",
+    "dict_type": "a mapping", "model_type": "a mapping", "model_attributes_type": "a mapping",
+    "float_type": "a number", "float_parsing": "a number", "int_type": "an integer",
+    "int_parsing": "an integer", "int_from_float": "an integer", "bool_type": "true or false",
+    "bool_parsing": "true or false", "none_required": "null",
+}
+
+
+def _data_path(data, loc: tuple, kind: str) -> tuple[tuple, list[tuple[tuple, object]]]:
+    """The key path of a pydantic error loc in the data, and the union branches it crossed.
+
+    Parts of ``loc`` that do not index into the data are pydantic's union-branch labels
+    (``'str'``, ``'list[...]'``, ``'RangeAround'``, discriminator tags) and are dropped, except
+    the last part of a missing / unknown key. Returns (path, unions), unions a list of
+    (path where the union sits, branch label), outermost first.
+    """
+    path: list = []
+    unions: list[tuple[tuple, object]] = []
+    cur = data
+    for i, part in enumerate(loc):
+        last = i == len(loc) - 1
+        if isinstance(cur, dict) and not isinstance(part, int) and part in cur:
+            path.append(part)
+            cur = cur[part]
+        elif isinstance(cur, list | tuple) and isinstance(part, int) and 0 <= part < len(cur):
+            path.append(part)
+            cur = cur[part]
+        elif last and kind in ("missing", "extra_forbidden", "invalid_key"):
+            path.append(part)
+        else:
+            unions.append((tuple(path), part))
+    return tuple(path), unions
+
+
+def _select(errs: list[tuple[dict, list]]) -> list[list[dict]]:
+    """Groups of pydantic errors to report, one group per problem.
+
+    Of the branches of a union keep the one whose errors got deepest into the data (the branch
+    the user meant); when no branch got past the value itself and all are type mismatches,
+    report one problem naming every type the union accepts.
+    """
+    out: dict[tuple, list] = {}
+    by_union: dict[tuple, dict[object, list]] = {}
+    for err, unions in errs:
+        if unions:
+            base, label = unions[0]
+            by_union.setdefault(base, {}).setdefault(label, []).append((err, unions[1:]))
+        else:
+            out.setdefault((err["_path"], err["type"]), []).append(err)
+    groups = list(out.values())
+    for base, branches in by_union.items():
+        flat = [e for bs in branches.values() for e, _ in bs]
+        if len(branches) > 1 and all(e["_path"] == base and e["type"] in _TYPE_WORDS for e in flat):
+            groups.append([bs[0][0] for bs in branches.values()])
+            continue
+        best = max(branches.values(),
+                   key=lambda bs: (max(len(e["_path"]) for e, _ in bs), -len(bs)))
+        groups += _select(best)
+    return groups
+
+
+def _describe(err: dict, group: list[dict], data, path: tuple) -> tuple[str, object, object]:
+    """One-line message, expected, got for the error ``err`` (``group``: same path)."""
+    kind = err["type"]
+    got = err.get("input")
+    msg = err["msg"]
+    if msg.startswith("Value error, "):
+        msg = msg[len("Value error, "):]
+    words = [_TYPE_WORDS.get(e["type"]) for e in group]
+    if all(words) and len(group) > 1:
+        expected = " or ".join(dict.fromkeys(words))
+        return f"expected {expected}", expected, got
+    if kind in _TYPE_WORDS:
+        return f"expected {_TYPE_WORDS[kind]}", _TYPE_WORDS[kind], got
+    if kind in ("too_long", "too_short"):
+        ctx = err.get("ctx") or {}
+        bound = ctx.get("max_length") if kind == "too_long" else ctx.get("min_length")
+        n = ctx.get("actual_length", len(got) if isinstance(got, list | tuple | dict) else "?")
+        word = "at most" if kind == "too_long" else "at least"
+        return f"expected {word} {bound} value{'' if bound == 1 else 's'}, got {n}", bound, got
+    if kind in ("greater_than", "greater_than_equal", "less_than", "less_than_equal"):
+        msg = "expected a number " + msg[len("Input should be "):]
+    elif msg.startswith("Input should be "):
+        msg = "expected " + msg[len("Input should be "):]
+    return msg, msg, got
 
 
 def validate(model: type[BaseModel], data: dict, *, file: str | Path | None = None,
              lines: dict | None = None, prefix: tuple = ()) -> BaseModel:
-    """Validate ``data`` against ``model``; raise SpecError/UnknownKeyError on the first problem.
+    """Validate ``data`` against ``model``; raise SpecError/UnknownKeyError on a problem.
 
     The error names the file, the line of the offending key, its dotted path, what was
-    expected and what was found.
+    expected and what was found. When the data has several problems, the first (in file
+    order) is raised and ``err.problems`` lists them all, one SpecError each.
     """
     lines = lines or {}
     try:
         return model.model_validate(data)
     except pydantic.ValidationError as exc:
-        errors = exc.errors(include_url=False)
-        # Prefer unknown-key errors (most useful), then the first one.
-        errors.sort(key=lambda e: e["type"] != "extra_forbidden")
-        err = errors[0]
-        loc = _clean_loc(tuple(err["loc"]))
-        full = prefix + loc
-        dotted = ".".join(str(p) for p in full) or None
-        line = key_line(lines, full)
-        if err["type"] == "extra_forbidden":
-            parent = _model_at(model, loc[:-1])
-            allowed = list(parent.model_fields) if parent else []
-            raise UnknownKeyError(dotted, allowed, file=file, line=line) from None
-        got = err.get("input")
-        msg = err["msg"]
-        if msg.startswith("Value error, "):
-            msg = msg[len("Value error, "):]
-        if err["type"] == "missing":
-            raise SpecError("required key is missing", key=dotted, file=file, line=line,
-                            expected="a value", got=None) from None
-        got_text = repr(got)
-        if len(got_text) > 60:
-            got_text = got_text[:57] + "..."
-        raise SpecError(f"{msg}; got {got_text}", key=dotted, file=file, line=line,
-                        expected=msg, got=got) from None
+        raw = exc.errors(include_url=False)
+    except RecursionError:
+        raise SpecError("the data refers to itself (a YAML alias cycle)", file=file) from None
+    tagged = []
+    for err in raw:
+        path, unions = _data_path(data, tuple(err["loc"]), err["type"])
+        err["_path"] = path
+        tagged.append((err, unions))
+    chosen = _select(tagged)
+    # A tuple with too few values: pydantic reports each absent index; keep the last one.
+    short: dict[tuple, list] = {}
+    for group in chosen:
+        path = group[0]["_path"]
+        if group[0]["type"] == "missing" and path and isinstance(path[-1], int):
+            if path[:-1] not in short or path[-1] > short[path[:-1]][0]["_path"][-1]:
+                short[path[:-1]] = group
+    chosen = [g for g in chosen if not (g[0]["type"] == "missing" and g[0]["_path"]
+                                        and isinstance(g[0]["_path"][-1], int))]
+    chosen += list(short.values())
+    problems = [_make_error(model, group[0], group, data, file, lines, prefix)
+                for group in chosen]
+    # Unknown keys first (the most useful), then file order.
+    problems.sort(key=lambda e: (not isinstance(e, UnknownKeyError), e.line or 10**9))
+    first = problems[0]
+    first.problems = problems
+    raise first from None
+
+
+def _make_error(model, err, same, data, file, lines, prefix) -> SpecError:
+    path = err["_path"]
+    full = prefix + path
+    dotted = ".".join(str(p) for p in full) or None
+    line = key_line(lines, full)
+    kind = err["type"]
+    if kind == "extra_forbidden":
+        parent = _model_at(model, path[:-1])
+        allowed = list(parent.model_fields) if parent else []
+        return UnknownKeyError(dotted, allowed, file=file, line=line)
+    if kind == "invalid_key":
+        return SpecError("keys must be names (text)", key=dotted, file=file, line=line,
+                         got=path[-1] if path else None)
+    if kind == "missing":
+        if path and isinstance(path[-1], int):  # a tuple with too few values
+            parent = ".".join(str(p) for p in full[:-1]) or None
+            value = _at(data, path[:-1])
+            n = len(value) if isinstance(value, list | tuple) else "?"
+            want = path[-1] + 1
+            return SpecError(f"expected {want} value{'' if want == 1 else 's'}, got {n}; got "
+                             f"{_short(value)}",
+                             key=parent, file=file, line=key_line(lines, full[:-1]),
+                             expected=want, got=value)
+        return SpecError("required key is missing", key=dotted, file=file, line=line,
+                         expected="a value", got=None)
+    msg, expected, got = _describe(err, same, data, path)
+    if kind != "value_error" or " got " not in msg:
+        msg = f"{msg}; got {_short(got)}"
+    return SpecError(msg, key=dotted, file=file, line=line, expected=expected, got=got)
+
+
+def _at(data, path):
+    for p in path:
+        data = data[p]
+    return data
+
+
+def _short(value) -> str:
+    text = repr(value)
+    return text if len(text) <= 60 else text[:57] + "..."
 
 
 def load_robot_file(path: str | Path) -> tuple[RobotFile, Path]:

@@ -84,6 +84,9 @@ class ObstacleFieldFile(Strict):
     weight: FiniteFloat = 1.0
     margin: PositiveFloat = 0.05
     evaluate: Literal["map", "exact"] = "map"
+    lazy: bool = True
+    order: Literal[0, 1] = 1
+    variance: PositiveFloat | Literal["auto"] | None = "auto"
 
 
 class FieldsFile(Strict):

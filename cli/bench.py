@@ -1,0 +1,117 @@
+"""``cortical bench [--map MAP.npz] [--count 500]``: the map planner against peer solvers.
+
+One seeded problem set (Panda from 'ready', targets = forward kinematics of random postures
+within the joint limits) through the map planner in each mode, the exact body, Pinocchio's
+damped least squares and pink, in one process; prints one Markdown table per target kind
+with the time ratios against the reference. Peer libraries: ``pip install .[bench]``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+from pathlib import Path
+
+from .common import Progress
+
+DEFAULT_ROBOT = Path(__file__).resolve().parents[1] / "robots" / "panda.yaml"
+MAP_OPTIONS = {"metric": "pose", "fit": "lstsq", "select_variance": True, "refine": 0.3}
+
+
+def add_parser(sub) -> None:
+    from ..bench import SOLVERS
+
+    p = sub.add_parser("bench", help="run the planner and peer IK solvers on one problem set",
+                       description="Run the same seeded reaching problems through the map "
+                       "planner (open loop, sensed hand, with refinement), the exact body, "
+                       "Pinocchio's damped-least-squares loop and pink; print one table of "
+                       "success within 1 mm / 1 cm, time per problem (CPU time of this "
+                       "process), joint and hand path lengths and limit violations.")
+    p.add_argument("--robot", type=Path, default=DEFAULT_ROBOT, help="robot file (Panda)")
+    p.add_argument("--map", type=Path, help="map file; trained with the robot file's settings "
+                   f"and {MAP_OPTIONS} and written there when it does not exist "
+                   "(default: a map trained in memory)")
+    p.add_argument("--elements", type=int, help="override map.elements when training")
+    p.add_argument("--count", type=int, default=500, help="problems per target kind")
+    p.add_argument("--seed", type=int, default=0, help="seed of the problem set")
+    p.add_argument("--kinds", nargs="+", choices=("position", "pose"),
+                   default=["position", "pose"])
+    p.add_argument("--solvers", nargs="+", choices=SOLVERS, default=list(SOLVERS),
+                   metavar="SOLVER", help=f"subset of: {', '.join(SOLVERS)}")
+    p.add_argument("--json", type=Path, help="write every per-problem result here")
+    p.add_argument("--markdown", type=Path, help="write the table here as well")
+    p.add_argument("--quiet", action="store_true", help="no progress line")
+    p.set_defaults(func=run)
+
+
+def _map(args, robot):
+    from ..map import CorticalMap, evaluate, train
+
+    if args.map is not None and args.map.is_file():
+        return CorticalMap.load(args.map, robot=robot)
+    s = robot.map_settings
+    if args.elements:
+        s = s.model_copy(update={"elements": args.elements})
+    print(f"training a map of {robot.name} (M={s.elements}, {MAP_OPTIONS}) ...", flush=True)
+    cmap = train(robot, s, **MAP_OPTIONS)
+    ev = evaluate(cmap, robot, 2000, seed=s.seed + 1)
+    cmap.meta["accuracy"] = {k: ev[k] for k in ("mean", "median", "p95", "max", "count")}
+    print(f"trained in {cmap.meta['train_seconds']:.1f} s; held-out median hand error "
+          f"{ev['median'] * 1e3:.1f} mm", flush=True)
+    if args.map is not None:
+        cmap.save(args.map)
+        print(f"wrote {args.map}")
+    return cmap
+
+
+def run(args: argparse.Namespace) -> int:
+    from ..bench import format_table, run_bench, summarize_results
+    from ..errors import SpecError
+    from ..files import atomic_output, check_output_path
+    from ..robot import Robot
+
+    if args.count < 1:
+        raise SpecError("expected a positive number", key="--count", got=args.count)
+    for out in (args.json, args.markdown, args.map):
+        if out is not None:
+            check_output_path(out)
+    if "pink" in args.solvers:
+        try:
+            import pink  # noqa: F401
+            import qpsolvers
+
+            if "daqp" not in qpsolvers.available_solvers:
+                raise ImportError("daqp")
+        except ImportError as exc:
+            raise SpecError(f"pink needs the bench extra (pip install .[bench]): {exc}",
+                            key="--solvers") from None
+    robot = Robot.from_file(args.robot)
+    cmap = _map(args, robot)
+    progress = None
+    if not args.quiet:
+        bars: dict[str, Progress] = {}
+
+        def progress(label, done, total):
+            bars.setdefault(label, Progress(label))(done, total)
+
+    results = run_bench(robot, cmap, args.kinds, args.count, args.seed, args.solvers, progress)
+    rows = summarize_results(results)
+    threads = os.environ.get("OMP_NUM_THREADS", "unset")
+    head = (f"cortical bench: {robot.name}, {args.count} problems per kind, seed {args.seed}, "
+            f"map M={cmap.size} ({cmap.meta.get('variant', {}).get('fit', '?')} fit, metric "
+            f"{cmap.meta.get('variant', {}).get('metric', 'none')}); times are CPU time of "
+            f"one process (OMP_NUM_THREADS={threads})\n")
+    table = format_table(rows)
+    print(head)
+    print(table)
+    if args.markdown is not None:
+        with atomic_output(args.markdown, "w") as f:
+            f.write(head + "\n" + table)
+    if args.json is not None:
+        with atomic_output(args.json, "w") as f:
+            json.dump({"rows": rows, "results": [
+                {k: v for k, v in vars(r).items() if k != "extra"} | {
+                    "success_1mm": r.success_1mm, "success_1cm": r.success_1cm}
+                for r in results]}, f, indent=1, default=float)
+    return 0

@@ -1,0 +1,510 @@
+"""Benchmarks: the map's cost and accuracy against exact Pinocchio, and ``cortical bench``.
+
+Two parts:
+
+* Large maps (:func:`smooth_path`, :func:`step_cost`, :func:`exact_cost`,
+  :func:`plot_error_vs_elements`, :func:`plot_step_time`): the per-step cost of the descent on
+  a map (one population code and one forward model with its Jacobian, K = 1) as the number
+  of elements M grows, always next to the cost of the exact body (Pinocchio's forward
+  kinematics and Jacobians) measured in the same process, as a ratio.
+* The solver bench (:func:`problems`, :func:`run_bench`, :func:`format_table`): one seeded
+  problem set (Panda, fixed start, reachable targets: forward kinematics of random postures
+  within the joint limits) through the map planner in each mode, the exact body, a Pinocchio
+  damped-least-squares loop and pink, with one table of success, time and path metrics.
+
+Timings of the large-map part are wall-clock on one core (set ``OMP_NUM_THREADS=1`` before
+numpy is imported for a single-threaded BLAS), the best of a few repeats of short chunks,
+because a shared machine adds noise that only ever slows a run down. The solver bench
+measures each problem's CPU time of the process (``time.process_time``), which a loaded
+machine does not inflate.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from .files import atomic_output
+from .map import CorticalMap
+
+__all__ = [
+    "smooth_path",
+    "step_cost",
+    "plain_step",
+    "plain_cost",
+    "exact_cost",
+    "plot_error_vs_elements",
+    "plot_step_time",
+    "Problem",
+    "problems",
+    "SolverResult",
+    "SOLVERS",
+    "MAP_MODES",
+    "CLOCK",
+    "dls_solve",
+    "pink_solve",
+    "map_solve",
+    "run_bench",
+    "summarize_results",
+    "format_table",
+]
+
+
+# ---------------------------------------------------------------------------- large maps
+def smooth_path(robot, steps: int = 2000, seed: int = 0, *, segments: int = 10,
+                lower=None, upper=None) -> np.ndarray:
+    """A descent-like posture path (steps, N) [rad]: minimum-jerk moves between ``segments``
+    random postures in the joint box, each joint moving at most a few hundredths of a radian
+    per step (the planner's steps are capped at 0.05 rad)."""
+    lo = robot.lower if lower is None else np.asarray(lower, float)
+    hi = robot.upper if upper is None else np.asarray(upper, float)
+    rng = np.random.default_rng(seed)
+    inner_lo, inner_hi = lo + 0.2 * (hi - lo), hi - 0.2 * (hi - lo)
+    way = rng.uniform(inner_lo, inner_hi, size=(segments + 1, robot.nq))
+    per = max(2, steps // segments)
+    tau = np.linspace(0, 1, per, endpoint=False)
+    s = 10 * tau**3 - 15 * tau**4 + 6 * tau**5
+    path = np.concatenate([a + s[:, None] * (b - a) for a, b in zip(way[:-1], way[1:],
+                                                                    strict=True)])
+    return path[:steps]
+
+
+def _best_of(fn: Callable[[], None], repeats: int) -> float:
+    best = math.inf
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        best = min(best, time.perf_counter() - t0)
+    return best
+
+
+def _chunked(fn: Callable[[np.ndarray], None], path: np.ndarray, repeats: int,
+             chunk: int = 25) -> float:
+    """Seconds per posture of ``fn(chunk_of_path)``: the path is cut into chunks, each chunk
+    timed ``repeats`` times, and the best time of each chunk summed. On a shared machine a
+    run is only ever slowed down, so the best of short runs is the closest to the true cost."""
+    total = 0.0
+    for a in range(0, len(path), chunk):
+        part = path[a: a + chunk]
+        total += _best_of(lambda part=part: fn(part), repeats)
+    return total / len(path)
+
+
+def step_cost(cmap: CorticalMap, path: np.ndarray, repeats: int = 9) -> dict:
+    """Per-step cost of the descent on the map along ``path`` (P, N): population code (warm-
+    started k-nearest search) plus forward model and Jacobian, K = 1.
+
+    Returns seconds per step (chunks of 25 steps, best of ``repeats`` each), and the
+    fraction of steps that needed a fresh tree query (over one pass).
+    """
+    def run(part):
+        for mu in part:
+            code = cmap.population_code(mu)
+            cmap.forward_jacobian(mu, code)
+
+    cmap.population_code(path[0])  # build the tree and the affine cache outside the timing
+    if cmap.first_order:
+        _ = cmap.affine
+    sec = _chunked(run, path, repeats)
+    cmap._warm = None
+    cmap._last = None
+    n = 0
+    for mu in path:
+        before = cmap._warm
+        cmap.population_code(mu)
+        n += cmap._warm is not before
+    return {"seconds": sec, "requery_fraction": n / len(path)}
+
+
+def plain_step(cmap: CorticalMap, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The straightforward numpy step (the reference for the warm-started one): a fresh
+    KD-tree query of the k nearest elements, then einsum products, no caches."""
+    z = mu if cmap.metric is None else mu * cmap.metric
+    d, idx = cmap.tree.query(z, k=cmap.neighbours or cmap.size)
+    lg = -(d * d) / (2 * cmap.variance)
+    U = np.exp(lg - lg.max())
+    U /= U.sum()
+    P = cmap.motor[idx]
+    mbar = U @ P
+    if cmap.jacobian is None:
+        local = cmap.sensory[idx]
+        J = np.zeros((cmap.sensory.shape[1], mu.size))
+    else:
+        Ji = cmap.jacobian[idx]
+        local = cmap.sensory[idx] + np.einsum("jsn,jn->js", Ji, mu - P)
+        J = np.einsum("j,jsn->sn", U, Ji)
+    beta = U @ local
+    dU = U[:, None] * (P - mbar) * (cmap.metric_sq / cmap.variance)
+    return beta, J + local.T @ dU
+
+
+def plain_cost(cmap: CorticalMap, path: np.ndarray, repeats: int = 9) -> float:
+    """Seconds per step of :func:`plain_step` along ``path`` (chunks, best of ``repeats``)."""
+    cmap.tree  # noqa: B018 (build outside the timing)
+    return _chunked(lambda part: [plain_step(cmap, mu) for mu in part], path, repeats)
+
+
+def exact_cost(robot, path: np.ndarray, repeats: int = 9) -> dict:
+    """Per-call cost of the exact body in the same process [s] (chunks, best of ``repeats``):
+
+    ``fk``: pin.forwardKinematics + updateFramePlacements (the hand placement);
+    ``fk_jac``: pin.computeJointJacobians + updateFramePlacements + getFrameJacobian (what a
+    closed-loop IK step or the sensed hand needs);
+    ``observe_jacobian``: the toolkit's Robot.observe_jacobian (observables and their
+    Jacobian, the orientation sensor included).
+    """
+    model, data, fid = robot.model, robot.data, robot.frame_id
+    qs = np.array([robot.configuration(m) for m in path])
+
+    def fk(part):
+        for q in part:
+            pin.forwardKinematics(model, data, q)
+            pin.updateFramePlacements(model, data)
+
+    def fk_jac(part):
+        for q in part:
+            pin.computeJointJacobians(model, data, q)
+            pin.updateFramePlacements(model, data)
+            pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)
+
+    def obs(part):
+        for m in part:
+            robot.observe_jacobian(m)
+
+    return {"fk": _chunked(fk, qs, repeats), "fk_jac": _chunked(fk_jac, qs, repeats),
+            "observe_jacobian": _chunked(obs, path, repeats)}
+
+
+def _save_figure(fig, path: str | Path) -> Path:
+    path = Path(path)
+    with atomic_output(path) as f:
+        fig.savefig(f, format="png", dpi=120)
+    return path
+
+
+def plot_error_vs_elements(results: dict[str, Sequence[tuple[int, float]]], path: str | Path,
+                           *, title: str = "Panda, whole joint range: held-out hand error",
+                           target: float | None = 0.020) -> Path:
+    """Median hand error [m] against M for each variant: ``{variant: [(M, error), ...]}``."""
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(6.4, 4.6), layout="constrained")
+    ax = fig.subplots()
+    for name, pts in results.items():
+        pts = sorted(pts)
+        ax.plot([p[0] for p in pts], [1000 * p[1] for p in pts], "o-", label=name)
+    if target is not None:
+        ax.axhline(1000 * target, color="0.5", ls="--", lw=1, label=f"{1000 * target:g} mm")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    from matplotlib.ticker import FormatStrFormatter, NullFormatter
+
+    ax.set_xticks(sorted({p[0] for pts in results.values() for p in pts}))
+    ax.xaxis.set_major_formatter(FormatStrFormatter("%g"))
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    ax.yaxis.set_major_formatter(FormatStrFormatter("%g"))
+    ax.yaxis.set_minor_formatter(FormatStrFormatter("%g"))
+    ax.set_xlabel("elements M")
+    ax.set_ylabel("median hand error [mm]")
+    ax.set_title(title)
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save_figure(fig, path)
+
+
+def plot_step_time(rows: Sequence[dict], path: str | Path) -> Path:
+    """Per-step time [us] against M: warm-started step, plain numpy step, exact Pinocchio.
+
+    rows: dicts with ``M``, ``step`` [s], ``plain`` [s], ``fk_jac`` [s].
+    """
+    from matplotlib.figure import Figure
+
+    rows = sorted(rows, key=lambda r: r["M"])
+    M = [r["M"] for r in rows]
+    fig = Figure(figsize=(6.4, 4.6), layout="constrained")
+    ax = fig.subplots()
+    ax.plot(M, [1e6 * r["step"] for r in rows], "o-", label="map step (warm-started k-nearest)")
+    ax.plot(M, [1e6 * r["plain"] for r in rows], "s--", label="map step (plain numpy)")
+    ax.plot(M, [1e6 * r["fk_jac"] for r in rows], "k:", label="Pinocchio FK + Jacobian")
+    ax.set_xscale("log")
+    ax.set_xlabel("elements M")
+    ax.set_ylabel("time per descent step [us]")
+    ax.set_ylim(bottom=0)
+    ax.set_title("Panda: cost of one descent step (one core)")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(fontsize=8)
+    return _save_figure(fig, path)
+
+
+# ---------------------------------------------------------------------------- the solver bench
+CLOCK = time.process_time  # CPU time of this process [s]: one thread with OMP_NUM_THREADS=1
+
+@dataclass(frozen=True)
+class Problem:
+    """One reaching problem: from ``start`` (N,) [rad] to the hand placement of ``posture``.
+
+    position: (3,) target hand position [m]; rotation: (3, 3) target hand rotation for a
+    full-pose problem, else None.
+    """
+
+    index: int
+    start: np.ndarray
+    position: np.ndarray
+    rotation: np.ndarray | None
+    posture: np.ndarray
+
+    @property
+    def kind(self) -> str:
+        return "position" if self.rotation is None else "pose"
+
+
+def problems(robot, count: int = 500, seed: int = 0, kind: str = "position",
+             start: str | Sequence[float] = "ready") -> list[Problem]:
+    """A seeded problem set: fixed start, targets = forward kinematics of postures drawn
+    uniformly within the URDF joint limits (``default_rng(seed)``), so every target is
+    reachable. ``kind``: "position" or "pose" (position and orientation)."""
+    if kind not in ("position", "pose"):
+        from .errors import SpecError
+
+        raise SpecError("expected 'position' or 'pose'", key="kind", got=kind)
+    q0 = robot.posture(start if isinstance(start, str) else list(start), key="start")
+    rng = np.random.default_rng(seed)
+    mu = rng.uniform(robot.limits_lower, robot.limits_upper, size=(count, robot.nq))
+    out = []
+    for i, m in enumerate(mu):
+        M = robot.hand_pose(m)
+        rot = M.rotation.copy() if kind == "pose" else None
+        out.append(Problem(i, q0.copy(), M.translation.copy(), rot, m))
+    return out
+
+
+@dataclass
+class SolverResult:
+    """What one solver did on one problem (errors from exact forward kinematics)."""
+
+    solver: str
+    problem: int
+    kind: str
+    seconds: float
+    position_error: float
+    orientation_error: float
+    within_limits: bool
+    joint_path: float
+    hand_ratio: float
+    restarts: int = 0
+    extra: dict = field(default_factory=dict)
+
+    @property
+    def success_1mm(self) -> bool:
+        rot_ok = self.kind == "position" or self.orientation_error <= 0.01
+        return self.within_limits and self.position_error <= 1e-3 and rot_ok
+
+    @property
+    def success_1cm(self) -> bool:
+        rot_ok = self.kind == "position" or self.orientation_error <= 0.1
+        return self.within_limits and self.position_error <= 1e-2 and rot_ok
+
+
+def _result(robot, solver: str, problem: Problem, path: np.ndarray, seconds: float,
+            restarts: int = 0, hand: np.ndarray | None = None) -> SolverResult:
+    path = np.atleast_2d(path)
+    final = robot.hand_pose(path[-1])
+    pos_err = float(np.linalg.norm(final.translation - problem.position))
+    rot_err = 0.0
+    if problem.rotation is not None:
+        rot_err = float(np.linalg.norm(pin.log3(problem.rotation @ final.rotation.T)))
+    tol = 1e-9
+    within = bool(np.all(path >= robot.limits_lower - tol) and np.all(path <= robot.limits_upper
+                                                                      + tol))
+    joint_path = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+    hand = robot.hand_position(path) if hand is None else hand
+    straight = float(np.linalg.norm(problem.position - hand[0]))
+    hand_len = float(np.linalg.norm(np.diff(hand, axis=0), axis=1).sum())
+    ratio = hand_len / straight if straight > 1e-9 else float("nan")
+    return SolverResult(solver, problem.index, problem.kind, seconds, pos_err, rot_err, within,
+                        joint_path, ratio, restarts)
+
+
+# ---- Pinocchio's damped least squares (the classic closed-loop IK of its examples)
+def dls_solve(robot, problem: Problem, *, eps: float = 1e-5, iterations: int = 1000,
+              dt: float = 0.1, damp: float = 1e-12) -> tuple[np.ndarray, float]:
+    """Pinocchio's example loop: v = -J^T (J J^T + damp I)^-1 e, q <- integrate(q, v dt).
+
+    Position targets: e = x(q) - x_T with the hand's position Jacobian (world-aligned);
+    pose targets: e = log6(oMf^-1 oMdes) with J = -Jlog6(iMd^-1) J_local (the example's
+    6-D error). Added to the example: q is clipped to the URDF limits after each step (the
+    example has no limits; a violation would count as a failure). Returns the path
+    (iterations, N) and the solve time [s].
+    """
+    model, data, fid = robot.model, robot.data, robot.frame_id
+    lo, hi = robot.limits_lower, robot.limits_upper
+    qi, vi = robot._q_index, robot._v_index
+    q = robot.configuration(problem.start)
+    path = [problem.start.copy()]
+    t0 = CLOCK()
+    oMdes = None if problem.rotation is None else pin.SE3(problem.rotation, problem.position)
+    for _ in range(iterations):
+        pin.computeJointJacobians(model, data, q)
+        pin.updateFramePlacements(model, data)
+        oMf = data.oMf[fid]
+        if oMdes is None:
+            err = oMf.translation - problem.position
+            J = pin.getFrameJacobian(model, data, fid, pin.LOCAL_WORLD_ALIGNED)[:3, vi]
+        else:
+            iMd = oMf.actInv(oMdes)
+            err = pin.log6(iMd).vector
+            J = -pin.Jlog6(iMd.inverse()) @ pin.getFrameJacobian(model, data, fid,
+                                                                  pin.LOCAL)[:, vi]
+        if np.linalg.norm(err) < eps:
+            break
+        v = -J.T @ np.linalg.solve(J @ J.T + damp * np.eye(len(err)), err)
+        mu = np.clip(q[qi] + dt * v, lo, hi)
+        q[qi] = mu
+        path.append(mu)
+    return np.asarray(path), CLOCK() - t0
+
+
+# ---- pink: differential IK with a frame task and a posture task, configuration limits on
+def pink_solve(robot, problem: Problem, *, dt: float = 0.05, iterations: int = 400,
+               eps: float = 1e-5, solver: str = "daqp", posture_cost: float = 1e-5,
+               lm_damping: float = 1e-3) -> tuple[np.ndarray, float]:
+    """pink.solve_ik with a FrameTask on the hand (orientation cost 0 for position targets)
+    and a PostureTask towards the start (cost 1e-5: at 1e-3 it holds the hand a few mm off
+    the target on a quarter of the problems), limits = pink's defaults (configuration and
+    velocity limits of the URDF). Integrates until the error is below ``eps`` [m] (and
+    [rad]) or ``iterations`` steps. Needs ``pip install .[bench]`` (pin-pink, qpsolvers
+    with daqp). Returns the path and the solve time [s]."""
+    import pink
+    from pink.tasks import FrameTask, PostureTask
+
+    model, data = robot.model, robot.data
+    qi = robot._q_index
+    t0 = CLOCK()
+    config = pink.Configuration(model, data, robot.configuration(problem.start))
+    frame = FrameTask(robot.end_effector, position_cost=1.0,
+                      orientation_cost=0.0 if problem.rotation is None else 1.0,
+                      lm_damping=lm_damping)
+    rot = problem.rotation if problem.rotation is not None else np.eye(3)
+    frame.set_target(pin.SE3(rot, problem.position))
+    posture = PostureTask(cost=posture_cost)
+    posture.set_target(robot.configuration(problem.start))
+    tasks = [frame, posture]
+    path = [problem.start.copy()]
+    for _ in range(iterations):
+        M = config.get_transform_frame_to_world(robot.end_effector)
+        e = np.linalg.norm(M.translation - problem.position)
+        if problem.rotation is not None:
+            e = max(e, np.linalg.norm(pin.log3(problem.rotation @ M.rotation.T)))
+        if e < eps:
+            break
+        v = pink.solve_ik(config, tasks, dt, solver=solver, safety_break=False)
+        config.integrate_inplace(v, dt)
+        path.append(config.q[qi].copy())
+    return np.asarray(path), CLOCK() - t0
+
+
+# ---- the map planner
+MAP_MODES = {
+    "map open loop": {"hand": "map", "refine": False},
+    "map sensed hand": {"hand": "sensed", "refine": False},
+    "map + refinement": {"hand": "sensed", "refine": True},
+    "exact body": {"hand": "exact", "refine": False},
+}
+
+
+def map_solve(robot, cmap, problem: Problem, mode: str, *, orientation_weight: float = 0.05,
+              restarts: int = 8, **overrides):
+    """The toolkit's planner (``cortical.planner.Planner``) in one of ``MAP_MODES``: target
+    field (with orientation for pose problems) on the map, joint box = the map's range.
+    Returns (trajectory postures, seconds, hand positions, restarts used)."""
+    from .fields import TargetField
+    from .planner import Planner, PlannerSettings
+    from .task import TargetSpec
+
+    opts = dict(MAP_MODES[mode])
+    opts.update(overrides)
+    s = PlannerSettings(restarts=restarts if opts.get("refine") else 0, **opts)
+    ow = orientation_weight if problem.rotation is not None else 0.0
+    t0 = CLOCK()
+    planner = Planner(robot, cmap, [TargetField(1.0, ow)], s)
+    res = planner.plan(problem.start, [TargetSpec(problem.position, problem.rotation)])
+    sec = CLOCK() - t0
+    ref = res.summary.get("refine") or {}
+    return res.trajectory.postures, sec, res.trajectory.hand, int(ref.get("restarts_used", 0))
+
+
+SOLVERS = (*MAP_MODES, "pinocchio DLS", "pink")
+
+
+def run_bench(robot, cmap, kinds: Sequence[str] = ("position", "pose"), count: int = 500,
+              seed: int = 0, solvers: Sequence[str] = SOLVERS,
+              progress: Callable[[str, int, int], None] | None = None) -> list[SolverResult]:
+    """Run every solver on the same seeded problems, in one process. Returns one
+    :class:`SolverResult` per (solver, problem)."""
+    out = []
+    for kind in kinds:
+        probs = problems(robot, count, seed, kind)
+        for name in solvers:
+            for p in probs:
+                if name == "pinocchio DLS":
+                    path, sec = dls_solve(robot, p)
+                    out.append(_result(robot, name, p, path, sec))
+                elif name == "pink":
+                    path, sec = pink_solve(robot, p)
+                    out.append(_result(robot, name, p, path, sec))
+                else:
+                    path, sec, hand, used = map_solve(robot, cmap, p, name)
+                    out.append(_result(robot, name, p, path, sec, used, hand))
+                if progress is not None:
+                    progress(f"{kind} {name}", p.index + 1, len(probs))
+    return out
+
+
+def summarize_results(results: Sequence[SolverResult]) -> list[dict]:
+    """One row per (kind, solver): successes within 1 mm (pose: and 0.01 rad) and 1 cm
+    (pose: and 0.1 rad), median and p95 time per problem [s], median joint path [rad],
+    median hand path / straight line, limit violations."""
+    rows = []
+    keys = list(dict.fromkeys((r.kind, r.solver) for r in results))
+    for kind, solver in keys:
+        rs = [r for r in results if r.kind == kind and r.solver == solver]
+        t = np.array([r.seconds for r in rs])
+        rows.append({
+            "kind": kind, "solver": solver, "count": len(rs),
+            "ok_1mm": sum(r.success_1mm for r in rs), "ok_1cm": sum(r.success_1cm for r in rs),
+            "median_s": float(np.median(t)), "p95_s": float(np.percentile(t, 95)),
+            "joint_path": float(np.median([r.joint_path for r in rs])),
+            "hand_ratio": float(np.nanmedian([r.hand_ratio for r in rs])),
+            "violations": sum(not r.within_limits for r in rs),
+            "restarts": sum(r.restarts for r in rs),
+        })
+    return rows
+
+
+def format_table(rows: Sequence[dict], reference: str = "pinocchio DLS") -> str:
+    """A Markdown table of :func:`summarize_results` rows, with time ratios against
+    ``reference`` (same kind) and success counts."""
+    lines = []
+    for kind in dict.fromkeys(r["kind"] for r in rows):
+        rk = [r for r in rows if r["kind"] == kind]
+        ref = next((r for r in rk if r["solver"] == reference), None)
+        what = "within 1 mm" if kind == "position" else "within 1 mm and 0.01 rad"
+        what_cm = "within 1 cm" if kind == "position" else "within 1 cm and 0.1 rad"
+        lines += [f"**{kind} targets** ({rk[0]['count']} problems)", "",
+                  f"| solver | {what} | {what_cm} | median ms | p95 ms | time / {reference} "
+                  "| joint path rad | hand path / line | limit violations |",
+                  "|---|---|---|---|---|---|---|---|---|"]
+        for r in rk:
+            ratio = r["median_s"] / ref["median_s"] if ref else float("nan")
+            lines.append(
+                f"| {r['solver']} | {r['ok_1mm']}/{r['count']} | {r['ok_1cm']}/{r['count']} | "
+                f"{1e3 * r['median_s']:.2f} | {1e3 * r['p95_s']:.2f} | {ratio:.1f} | "
+                f"{r['joint_path']:.2f} | {r['hand_ratio']:.2f} | {r['violations']} |")
+        lines.append("")
+    return "\n".join(lines)
