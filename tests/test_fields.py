@@ -146,3 +146,17 @@ def test_target_field_samples_are_half_squared_distances(planar2, planar2_map):
     e = TargetField(1.0).samples(planar2_map, idx, ctx)
     expected = 0.5 * ((planar2_map.sensory[:, :3] - ctx.virtual_target) ** 2).sum(1)
     assert np.allclose(e, expected)
+
+
+def test_sampled_gradient_on_weighted_metric_map(planar3, planar3_map):
+    """With per-joint weights w in eq. 1's norm, the gradient carries w^2 (FD check)."""
+    w = np.array([1.0, 0.7, 0.2])
+    cmap = CorticalMap(planar3_map.motor, planar3_map.sensory, 0.05, metric=w)
+    field = TargetField(1.0)
+    rng = np.random.default_rng(4)
+    for mu in planar3.sample(4, rng):
+        ctx = context(planar3, mu)
+        code = cmap.population_code(mu)
+        _, g = sampled_gradient(field.samples(cmap, code.index[0], ctx), cmap, mu, code)
+        num = fd_grad(lambda m: reconstructed(field, cmap, m, ctx), mu)
+        assert np.allclose(g, num, rtol=1e-4, atol=1e-8)

@@ -82,14 +82,15 @@ def sampled_gradient(
         code: population code at mu (K = 1).
         form: "exact" (eq. 7 first form, with mu_bar) or "paper" (eq. 6, mu in place of mu_bar).
     Returns:
-        (value, grad (N,)).
+        (value, grad (N,)). On a map with per-joint weights w in eq. 1's norm the gradient
+        carries w^2 elementwise (``cmap.metric_sq``).
     """
     U = code.weights[0]
     P = cmap.motor[code.index[0]]
     eu = samples * U
     value = float(eu.sum())
     center = code.mean_motor[0] if form == "exact" else mu
-    grad = (eu @ P - eu.sum() * center) / cmap.variance
+    grad = cmap.metric_sq * (eu @ P - eu.sum() * center) / cmap.variance
     return value, grad
 
 

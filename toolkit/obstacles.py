@@ -93,20 +93,21 @@ def map_hash(cmap: CorticalMap) -> str:
 
 def first_order_value_and_gradient(
     d: np.ndarray, g: np.ndarray, P: np.ndarray, U: np.ndarray, center: np.ndarray,
-    mu: np.ndarray, variance: float, margin: float,
+    mu: np.ndarray, variance: float, margin: float, scale: np.ndarray | float = 1.0,
 ) -> tuple[float, np.ndarray]:
     """eps(mu) = sum_i rho(d_i + g_i . (mu - mu_i)) U_i and its gradient (N,).
 
     Args:
         d: (k,) element distances [m]; g: (k, N) their gradients [m/rad]; P: (k, N) the
         elements' prototypes [rad]; U: (k,) activations; center: (N,) mu_bar (eq. 7 first
-        form) or mu (eq. 6); mu: (N,) posture [rad]; variance: sigma^2 [rad^2]; margin: d0 [m].
+        form) or mu (eq. 6); mu: (N,) posture [rad]; variance: sigma^2 [rad^2]; margin: d0 [m];
+        scale: (N,) the map's squared per-joint weights of eq. 1's norm (``metric_sq``).
     """
     local_d = d + np.einsum("kn,kn->k", g, mu - P)
     e, slope = repulsion(local_d, margin)
     eu = e * U
     value = float(eu.sum())
-    grad = (U * slope) @ g + (eu @ P - eu.sum() * center) / variance
+    grad = (U * slope) @ g + scale * (eu @ P - eu.sum() * center) / variance
     return value, grad
 
 
@@ -318,14 +319,16 @@ class ObstacleField(Field):
         """Value and gradient (N,) of the field on the map at mu (N,) (eq. 4 / first order)."""
         mu = np.asarray(mu, float)
         variance = cmap.variance
+        scale = cmap.metric_sq  # dU/dmu carries the map's per-joint weights (ones by default)
         if self.variance is not None:
             variance = self.activation_variance(cmap)
             if self.neighbours is None:  # the code's elements, re-weighted
                 idx = np.asarray(code.index[0])
-                d2 = ((cmap.motor[idx] - mu) ** 2).sum(-1)
             else:
-                dist, idx = cmap.tree.query(mu, k=min(self.neighbours, cmap.size))
-                idx, d2 = np.atleast_1d(idx), np.atleast_1d(dist) ** 2
+                query = mu if cmap.metric is None else cmap.metric * mu  # the tree's coordinates
+                _, idx = cmap.tree.query(query, k=min(self.neighbours, cmap.size))
+                idx = np.atleast_1d(idx)
+            d2 = (((cmap.motor[idx] - mu) ** 2) * scale).sum(-1)
             U = softmax_logits(-d2[None] / (2.0 * variance))[0]
             code = PopulationCode(idx[None], U[None], (U @ cmap.motor[idx])[None])
         idx, U = code.index[0], code.weights[0]
@@ -334,9 +337,10 @@ class ObstacleField(Field):
         self.samples(cmap, idx, ctx)  # prepares / fills lazily
         if self.order == 0:
             eu = self.values[idx] * U
-            return float(eu.sum()), (eu @ P - eu.sum() * center) / variance
+            return float(eu.sum()), scale * (eu @ P - eu.sum() * center) / variance
         return first_order_value_and_gradient(
-            self.distances[idx], self.gradients[idx], P, U, center, mu, variance, self.margin)
+            self.distances[idx], self.gradients[idx], P, U, center, mu, variance, self.margin,
+            scale)
 
     def activation_variance(self, cmap: CorticalMap) -> float:
         """sigma^2 [rad^2] of the field's activation on ``cmap`` (see ``variance``)."""
