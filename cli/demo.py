@@ -8,7 +8,6 @@ self-contained HTML replay into DIR (default ``out/demo``).
 from __future__ import annotations
 
 import argparse
-import tempfile
 from pathlib import Path
 
 from .common import Progress
@@ -37,12 +36,17 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..errors import SpecError
+    from ..files import atomic_output
     from ..map import evaluate, train
     from ..planner import plan_task
     from ..robot import Robot
     from ..task import load_task
     from .plan import collision_check, print_summary
 
+    if args.elements < 1:
+        raise SpecError("expected a number of elements >= 1", key="--elements",
+                        got=args.elements)
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     robot_file = Path(__file__).resolve().parents[1] / "robots" / "planar3.yaml"
@@ -60,9 +64,8 @@ def run(args: argparse.Namespace) -> int:
     print(f"    median hand error {ev['median'] * 1000:.1f} mm ({ev['median_pct']:.2f} % of "
           f"reach), wrote {map_file}")
     task_file = out / "demo_task.yaml"
-    with tempfile.NamedTemporaryFile("w", dir=out, delete=False, suffix=".tmp") as f:
+    with atomic_output(task_file, "w") as f:
         f.write(DEMO_TASK.format(robot=robot_file, map=map_file.resolve()))
-    Path(f.name).replace(task_file)
     print(f"2/4 planning {task_file}")
     task = load_task(task_file)
     result = plan_task(task, robot=robot, cmap=cmap)

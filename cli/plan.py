@@ -6,8 +6,9 @@ import argparse
 import math
 from pathlib import Path
 
-from ..errors import MapError
+from ..errors import MapError, TrajectoryError
 from ..files import check_output_path
+from ..trajectory import FORMATS
 from .common import Progress
 
 
@@ -106,6 +107,11 @@ def run(args: argparse.Namespace) -> int:
     if args.output is None:
         out.parent.mkdir(parents=True, exist_ok=True)
     check_output_path(out)
+    if out.suffix.lower() not in FORMATS:  # before planning, not after
+        raise TrajectoryError(f"unknown trajectory format '{out.suffix}'; expected one of "
+                              f"{', '.join(FORMATS)}", file=out)
+    if args.plots is not None:
+        args.plots.mkdir(parents=True, exist_ok=True)
     robot = Robot.from_file(task.robot_file)
     overrides = {k: getattr(args, k) for k in ("hand", "gradient", "refine")
                  if getattr(args, k) is not None}
@@ -122,7 +128,6 @@ def run(args: argparse.Namespace) -> int:
         from ..replay import write_plan_plots
         from .snapshots import field_snapshots
 
-        args.plots.mkdir(parents=True, exist_ok=True)
         for p in write_plan_plots(robot, cmap, traj, field_snapshots(cmap, traj), args.plots):
             print(f"wrote {p}")
     if args.replay:

@@ -5,6 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+import numpy as np
+
 from ..errors import OutputError, SpecError
 from ..files import check_output_path
 from ..spec import MapSettings
@@ -27,20 +29,31 @@ def add_parser(sub) -> None:
     p.add_argument("--epochs", type=int, help="override map.epochs")
     p.add_argument("--seed", type=int, help="override map.seed")
     p.add_argument("--holdout", type=int, default=2000, help="held-out postures for accuracy")
+    p.add_argument("--region", action="store_true",
+                   help="with a task file: train a regional map of the postures the task needs "
+                   "(joint box around the start and an exact solution of each target, +- "
+                   "--half-width; hand box around the start and targets + 0.1 m)")
+    p.add_argument("--half-width", type=float, default=0.3,
+                   help="joint half-width of the region [rad] (default 0.3)")
     p.add_argument("--quiet", action="store_true", help="no progress line")
     p.set_defaults(func=run)
 
 
-def resolve(args) -> tuple[object, Path]:
-    """Robot and output path from a robot file or a task file."""
+def resolve(args) -> tuple[object, Path, dict]:
+    """Robot, output path and region options (for ``train``) from a robot or task file."""
     from ..files import load_yaml
     from ..robot import Robot
 
     data, _ = load_yaml(args.robot, kind="robot or task file")
+    region: dict = {}
     if "urdf" in data:
+        if args.region:
+            raise SpecError("--region needs a task file (it trains the region the task needs)",
+                            key="--region", file=args.robot)
         robot = Robot.from_file(args.robot)
         out = args.output or Path("maps") / f"{robot.name}.npz"
     elif "robot" in data:
+        from ..map import task_region
         from ..task import load_task
 
         task = load_task(args.robot)
@@ -48,10 +61,29 @@ def resolve(args) -> tuple[object, Path]:
         out = args.output or task.map_file
         if out is None:
             raise SpecError("the task names no map; give -o MAP.npz", file=args.robot, key="map")
+        if args.region:
+            if not (args.half_width > 0):
+                raise SpecError("expected a positive half-width [rad]", key="--half-width",
+                                got=args.half_width)
+            start = robot.posture(task.start if isinstance(task.start, str)
+                                  else list(task.start), key="start", file=task.file)
+            region = task_region(robot, start, [t.position for t in task.targets],
+                                 half_width=args.half_width)
+            # widen the joint box to hold an exact solution of every target (damped least
+            # squares from the start), so the descent and the refinement can reach them
+            from ..planner import refine
+
+            for t in task.targets:
+                goal, info = refine(robot, start, t, robot.limits_lower, robot.limits_upper)
+                if info["converged"]:
+                    region["lower"] = np.maximum(robot.limits_lower, np.minimum(
+                        region["lower"], goal - args.half_width)).tolist()
+                    region["upper"] = np.minimum(robot.limits_upper, np.maximum(
+                        region["upper"], goal + args.half_width)).tolist()
     else:
         raise SpecError("expected a robot file (with 'urdf') or a task file (with 'robot')",
                         file=args.robot)
-    return robot, out
+    return robot, out, region
 
 
 def _make_folder(folder: Path, what: str) -> None:
@@ -88,7 +120,7 @@ def run(args: argparse.Namespace) -> int:
     if args.holdout < 1:
         raise SpecError("expected a number of postures >= 1", key="--holdout",
                         got=args.holdout)
-    robot, out = resolve(args)
+    robot, out, region = resolve(args)
     if args.output is None and str(out.parent) not in ("", "."):
         _make_folder(out.parent, "map folder")
     check_output_path(out)
@@ -98,8 +130,13 @@ def run(args: argparse.Namespace) -> int:
     print(f"training a map of {robot.name}: M={settings.elements} elements, "
           f"{settings.postures} postures x {settings.epochs} epochs, order {settings.order}, "
           f"seed {settings.seed}")
+    if region:
+        print(f"region: joints {np.round(region['lower'], 3).tolist()} .. "
+              f"{np.round(region['upper'], 3).tolist()} rad, hand box "
+              f"{np.round(region['workspace'][0], 3).tolist()} .. "
+              f"{np.round(region['workspace'][1], 3).tolist()} m")
     progress = None if args.quiet else Progress("train")
-    cmap = train(robot, settings, progress=progress)
+    cmap = train(robot, settings, progress=progress, **region)
     ev = evaluate(cmap, robot, count=args.holdout, seed=settings.seed + 1)
     cmap.meta["accuracy"] = {k: ev[k] for k in ("mean", "median", "p95", "max", "reach",
                                                 "count", "seed")}

@@ -16,7 +16,11 @@ map:
   rate: [0.3, 0.05]
   variance: [0.3, 0.05]
   order: 1
-  batch: 2048
+  batch: 4096
   neighbours: 32
   init: postures
+  metric: pose          # eq. 1's norm weighted by how much each joint moves the hand
+  fit: lstsq            # sensory values fitted by least squares on fresh postures
+  select_variance: true # sigma^2 chosen on held-out postures, stored in the map file
+  refine: 0.3           # 30 % of the elements placed where the error is largest
   seed: 0

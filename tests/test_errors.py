@@ -442,8 +442,6 @@ def test_output_is_a_folder(ws, capsys):
     assert "output path is a folder" in err
 
 
-@pytest.mark.xfail(reason="needs the trajectory.py fix of issue 7's report (zipfile errors "
-                   "while reading arrays escape); remove this marker once applied", strict=False)
 def test_trajectory_file_damaged(ws, capsys):
     from cortical.trajectory import Trajectory
 
@@ -588,12 +586,6 @@ def test_public_names_exist(module):
         assert hasattr(mod, name), f"cortical.{module}.{name}"
 
 
-_NEEDS_PLANNER_FIX = pytest.mark.xfail(
-    reason="needs the planner.py change of issue 7's report (pass file=task.file, use "
-    "Robot.check_limits); remove this marker once applied", strict=False)
-
-
-@_NEEDS_PLANNER_FIX
 def test_posture_errors_name_the_task_file(ws, capsys):
     p = task_file(ws, "posture2.yaml", REACH.replace("start: home", "start: hme"))
     (err,), _ = run(capsys, ["plan", p, "-o", ws / "o.npz"])

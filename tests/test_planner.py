@@ -155,7 +155,7 @@ def test_refine_reaches_panda_poses_with_map_seeds(panda, panda_map):
 def test_candidate_postures_are_near_the_goal(panda, panda_map):
     from cortical.inverse import candidate_postures
 
-    goal = panda_map.sensory[17, :3] + 0.001
+    goal = panda_map.forward(panda_map.motor[17])[:3] + 0.001
     cands = candidate_postures(panda_map, goal, None, k=4)
     assert cands.shape == (4, panda.nq)
     d = np.linalg.norm(panda_map.forward(cands)[:, :3] - goal, axis=1)

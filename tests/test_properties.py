@@ -305,10 +305,7 @@ def trajectory_bytes():
     return out
 
 
-@pytest.mark.xfail(reason="needs the trajectory.py fix of issue 7's report (zipfile's "
-                   "BadZipFile/NotImplementedError while reading arrays escape); remove this "
-                   "marker once applied", strict=False)
-@settings(FAST, phases=[Phase.explicit, Phase.generate])  # no shrinking while it is expected
+@settings(FAST)
 @given(data=st.data())
 def test_damaged_trajectory_files_raise_trajectory_errors(scratch, trajectory_bytes, data):
     from cortical.trajectory import Trajectory

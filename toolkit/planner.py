@@ -197,7 +197,8 @@ def build_fields(robot, cmap: CorticalMap | None, task: Task, start: np.ndarray)
         lo, hi = _box(robot, cmap)
         fields.append(JointLimitField(lo, hi, f.joint_limits.weight, f.joint_limits.margin))
     if f.repulsion is not None:
-        posture = robot.posture(f.repulsion.posture, key="fields.repulsion.posture")
+        posture = robot.posture(f.repulsion.posture, key="fields.repulsion.posture",
+                                file=task.file)
         fields.append(RepulsionField(posture, f.repulsion.weight, f.repulsion.width))
     if f.obstacles is not None and task.obstacles:
         from .geometry import RobotGeometry
@@ -530,14 +531,8 @@ def plan_task(task: Task, robot=None, cmap: CorticalMap | None = None,
             cmap = CorticalMap.load(task.map_file, robot=robot)
     settings = replace(settings_from_task(task), **overrides)
     start = robot.posture(task.start if isinstance(task.start, str) else list(task.start),
-                          key="start")
-    if not robot.within_limits(start):
-        from .errors import SpecError
-
-        bad = [n for n, v, a, b in zip(robot.joint_names, start, robot.limits_lower,
-                                       robot.limits_upper, strict=True) if not a <= v <= b]
-        raise SpecError(f"start posture is outside the joint limits at {bad}", key="start",
-                        file=task.file, got=list(start))
+                          key="start", file=task.file)
+    robot.check_limits(start, key="start", file=task.file, what="start posture")
     fields = build_fields(robot, cmap, task, start)
     planner = Planner(robot, cmap, fields, settings, validator=_collision_validator(robot, task))
     result = planner.plan(start, task.targets)

@@ -84,11 +84,20 @@ class MapSettings(Strict):
         "random", description="initial motor prototypes: uniform in range, or training postures"
     )
     seed: Int = Field(0, ge=0, description="seed of numpy.random.default_rng for training")
-
-    @field_validator("rate", "variance")
-    @classmethod
-    def _check_pair(cls, v):
-        return v
+    # Accuracy variants for large maps (see cortical.map.TRAIN_OPTIONS and docs/bench.md).
+    metric: Literal["none", "position", "pose"] | list[FiniteFloat] = Field(
+        "none", description="per-joint weights of eq. 1's norm ('none' is the paper's)")
+    fit: Literal["average", "taylor", "lstsq"] | None = Field(
+        None, description="sensory values; None: taylor for first-order maps, else average")
+    refine: FiniteFloat = Field(0.0, ge=0, lt=1,
+                                description="fraction of elements placed where the error is largest")
+    select_variance: bool | list[PositiveFloat] = Field(
+        False, description="choose sigma^2 on held-out postures (True, or candidates)")
+    fit_postures: Int | None = Field(None, ge=1, description="fresh postures for the fit")
+    holdout: Int = Field(2000, ge=1, description="held-out postures for select_variance")
+    iterations: Int = Field(60, ge=1, description="iterations of the least-squares fit")
+    workspace: tuple[list[FiniteFloat], list[FiniteFloat]] | None = Field(
+        None, description="hand box [[x, y, z], [x, y, z]] [m]: train on postures inside it")
 
 
 Vector = list[FiniteFloat]

@@ -18,7 +18,7 @@ import numpy as np
 from pydantic import Field, model_validator
 
 from .errors import SpecError
-from .files import key_line, load_yaml, sha256_text
+from .files import key_line, load_yaml, missing_file_hint, sha256_text
 from .spec import FiniteFloat, PositiveFloat, Strict, check_vector, validate
 
 __all__ = ["Task", "TargetSpec", "load_task", "TaskFile", "HAND_MODES", "GRADIENT_FORMS",
@@ -207,11 +207,15 @@ def load_task(path: str | Path) -> Task:
     """Read and validate a task file. Raises SpecError naming the file, line and key."""
     path = Path(path)
     data, lines = load_yaml(path, kind="task file")
+    if "urdf" in data and "robot" not in data:
+        raise SpecError("this is a robot file; a task file names a 'robot', a 'start' and a "
+                        "'target' (see the README, 'Task files')", file=path)
     spec: TaskFile = validate(TaskFile, data, file=path, lines=lines)
     base = path.resolve().parent
     robot_file = (base / spec.robot).resolve()
     if not robot_file.is_file():
-        raise SpecError(f"robot file not found: {robot_file}", key="robot", file=path,
+        raise SpecError(f"robot file not found: {robot_file}{missing_file_hint(robot_file)}",
+                        key="robot", file=path,
                         line=key_line(lines, ("robot",)), expected="an existing robot YAML",
                         got=spec.robot)
     map_file = (base / spec.map).resolve() if spec.map else None

@@ -17,6 +17,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import zipfile
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
@@ -62,6 +63,9 @@ class Trajectory:
                                   f"{len(self.joint_names)} joint names")
         if len(t) == 0:
             raise TrajectoryError("trajectory has no samples")
+        if not isinstance(self.meta, dict):
+            raise TrajectoryError(f"trajectory metadata must be a mapping, got "
+                                  f"{type(self.meta).__name__}")
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(q))):
             raise TrajectoryError("trajectory holds NaN or infinite values")
         if np.any(np.diff(t) < 0):
@@ -145,7 +149,8 @@ class Trajectory:
             if exc.file is None:
                 raise TrajectoryError(exc.message, file=path) from None
             raise
-        except (ValueError, KeyError, TypeError, OSError, EOFError) as exc:
+        except (ValueError, KeyError, TypeError, OSError, EOFError, zipfile.BadZipFile,
+                NotImplementedError) as exc:  # zipfile raises these two for damaged archives
             raise TrajectoryError(f"cannot read trajectory ({type(exc).__name__}: {exc})",
                                   file=path) from None
         raise TrajectoryError(f"unknown trajectory format '{suffix}'; expected one of "
@@ -153,7 +158,6 @@ class Trajectory:
 
     @classmethod
     def _load_npz(cls, path):
-        import zipfile
         try:
             z = np.load(path, allow_pickle=False)
         except zipfile.BadZipFile as exc:
