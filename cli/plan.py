@@ -61,7 +61,8 @@ def print_summary(result, out: Path) -> None:
           f"{s['final_error'] * 1000:.3f} mm (tolerance {s['tolerance'] * 1000:.3g} mm, exact FK)")
     if "orientation_error" in s:
         print(f"  orientation error   {math.degrees(s['orientation_error']):.3f} deg")
-    print(f"  hand path           {s['path_length']:.4f} m, {s['path_ratio']:.3f} x the straight line")
+    print(f"  hand path           {s['path_length']:.4f} m, {s['path_ratio']:.3f} x the "
+          "straight line")
     print(f"  sideways deviation  {s['deviation'] * 1000:.2f} mm")
     print(f"  orientation drift   {math.degrees(s['orientation_drift']):.2f} deg")
     print(f"  joint-limit margin  {s['limit_margin']:.4f} rad")
@@ -115,7 +116,8 @@ def run(args: argparse.Namespace) -> int:
     robot = Robot.from_file(task.robot_file)
     overrides = {k: getattr(args, k) for k in ("hand", "gradient", "refine")
                  if getattr(args, k) is not None}
-    if overrides.get("hand") == "exact" and task.map_file is not None and not task.map_file.is_file():
+    no_map = task.map_file is not None and not task.map_file.is_file()
+    if overrides.get("hand") == "exact" and no_map:
         cmap = None
     else:
         cmap = load_or_train_map(task, robot, args.train)

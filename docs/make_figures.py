@@ -99,19 +99,27 @@ def planar2_figures(out: Path) -> list[Path]:
             plot_errors(ev, robot, out / "errors_planar2.png")]
 
 
+def _plan(task_name: str, robot, cmap):
+    from cortical.planner import plan_task
+    from cortical.task import load_task
+
+    return plan_task(load_task(ROOT / "tasks" / f"{task_name}.yaml"), robot=robot,
+                     cmap=cmap).trajectory
+
+
 def planar3_figures(out: Path, robot=None, cmap=None, plain=None, parallel=None) -> list[Path]:
-    """Figure 3 and 4 pictures; pass real planner trajectories as ``plain``/``parallel``."""
+    """Figure 3 and 4 pictures from real plans of the shipped tasks planar3_reach and
+    planar3_parallel_strong (or the trajectories given as ``plain``/``parallel``)."""
     robot = robot or Robot.from_file(ROOT / "robots/planar3.yaml")
-    start, target = [0.2, 1.2, 1.2], [0.6, 2.0, 0.0]
-    plain = plain or tracking_motion(robot, start, target)
-    parallel = parallel or tracking_motion(robot, start, target, parallel=1.0)
+    cmap = cmap or train(robot)
+    plain = plain or _plan("planar3_reach", robot, cmap)
+    parallel = parallel or _plan("planar3_parallel_strong", robot, cmap)
     written = [
         plot_sticks(robot, plain, out / "sticks_planar3.png",
-                    title="planar3, target only: stick figure every 0.2 s"),
+                    title="planar3, target field only (tasks/planar3_reach.yaml)"),
         plot_sticks(robot, parallel, out / "sticks_planar3_parallel.png",
-                    title="planar3, target + parallelism: stick figure every 0.2 s"),
+                    title="planar3, target + parallelism 3.0 (tasks/planar3_parallel_strong.yaml)"),
     ]
-    cmap = cmap or train(robot)
     written.append(plot_field(cmap, target_field_snapshots(cmap, plain),
                               out / "field_planar3.png", plain,
                               label="target field ε_i = ½|x_v − β_i|² [m²]"))
@@ -119,10 +127,20 @@ def planar3_figures(out: Path, robot=None, cmap=None, plain=None, parallel=None)
 
 
 def panda_screenshot(out: Path) -> Path:
+    """A replay of the shipped shelf scene (planned on maps/panda.npz, trained if missing)."""
+    from cortical.map import CorticalMap
+
     robot = Robot.from_file(ROOT / "robots/panda.yaml")
-    traj = panda_motion(robot)
+    map_file = ROOT / "maps" / "panda.npz"
+    if map_file.is_file():
+        cmap = CorticalMap.load(map_file, robot)
+    else:
+        map_file.parent.mkdir(exist_ok=True)
+        cmap = train(robot)
+        cmap.save(map_file)
+    traj = _plan("panda_shelf", robot, cmap)
     with tempfile.TemporaryDirectory() as tmp:
-        html = export_html(traj, Path(tmp) / "replay.html", robot, frame=len(traj) // 2)
+        html = export_html(traj, Path(tmp) / "replay.html", robot, frame=int(len(traj) * 0.6))
         return screenshot(html, out / "replay_panda.png", width=900, height=600)
 
 

@@ -6,7 +6,6 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from cortical.map import train
 from cortical.robot import Robot
 

@@ -81,7 +81,8 @@ def test_bad_input_is_one_line_exit_2(workspace, capsys):
     task.write_text((workspace / "tasks/planar2_reach.yaml").read_text() + "colour: red\n")
     assert main(["plan", str(task)]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 1 and "colour" in err[0] and "allowed" in err[0] and "Traceback" not in err[0]
+    assert len(err) == 1 and "colour" in err[0] and "allowed" in err[0]
+    assert "Traceback" not in err[0]
 
 
 def test_map_for_another_robot(workspace, capsys):

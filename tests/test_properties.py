@@ -39,7 +39,7 @@ from cortical.fields import (
 from cortical.map import CorticalMap
 from cortical.robot import Robot
 from cortical.task import load_task
-from hypothesis import HealthCheck, Phase, given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -6,7 +6,8 @@ A field puts a sample e_i on every element, in relation to its prototype (mu_i, 
 
     grad eps(mu) = sum_i e_i dU_i/dmu = (1/sigma^2) sum_i (mu_i - mu_bar) e_i U_i
 
-so the descent of eq. 5 is  mu_dot = -gamma grad eps = (gamma/sigma^2) sum_i (mu_bar - mu_i) e_i U_i.
+so the descent of eq. 5 is
+    mu_dot = -gamma grad eps = (gamma/sigma^2) sum_i (mu_bar - mu_i) e_i U_i.
 The paper's eq. 6 replaces mu_bar by mu (``form="paper"``); the difference,
 (mu - mu_bar) e_bar / sigma^2, depends on the field's absolute level and pushes the posture
 away from the prototypes (see docs and the planner's comparison).
@@ -156,7 +157,8 @@ class TargetField(Field):
         e = 0.5 * ((x - ctx.virtual_target) ** 2).sum(-1)
         if self._uses_rotation(ctx):
             R = cmap.sensory[index, 3:12]
-            e = e + 0.5 * self.orientation_weight * ((R - ctx.target_rotation.reshape(-1)) ** 2).sum(-1)
+            dR = R - ctx.target_rotation.reshape(-1)
+            e = e + 0.5 * self.orientation_weight * (dR**2).sum(-1)
         return e
 
     def _residual(self, beta: np.ndarray, ctx: Context) -> tuple[np.ndarray, np.ndarray]:

@@ -75,6 +75,15 @@ def atomic_output(path: str | Path, mode: str = "wb") -> Iterator[object]:
         raise OutputError(f"cannot write in folder '{folder}': {exc.strerror or exc}",
                           file=path) from None
     try:
+        # mkstemp creates 0600 files; give the output the mode a plain open() would (or keep
+        # the mode of the file it replaces)
+        try:
+            perm = os.stat(path).st_mode & 0o777
+        except OSError:
+            umask = os.umask(0)
+            os.umask(umask)
+            perm = 0o666 & ~umask
+        os.chmod(tmp, perm)
         try:
             f = os.fdopen(fd, mode)
         except BaseException:

@@ -3,9 +3,10 @@
 Section 2 of the paper: a forward model learned first, the inverse obtained from it. Here the
 simplest inverse lookup: the elements whose predicted observables beta_hat(mu_i) (the map's
 forward model at their prototypes) lie nearest to the goal (hand position, and rotation when
-given) propose their motor prototypes mu_i as starting postures. The planner's refinement uses them as restarts when the descent ends in a posture
-from which damped least squares cannot reach the goal (typically a joint limit between the
-current and the goal branch of the inverse kinematics).
+given) propose their motor prototypes mu_i as starting postures. The planner's refinement
+uses them as restarts when the descent ends in a posture from which damped least squares
+cannot reach the goal (typically a joint limit between the current and the goal branch of
+the inverse kinematics).
 """
 
 from __future__ import annotations

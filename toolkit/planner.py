@@ -98,7 +98,8 @@ class PlannerSettings:
     Attributes:
         dt: time step [s]; duration: virtual target travel time per target [s];
         hold: extra time to settle after each target [s]; gain: gamma of eq. 5
-        [1/(s m^2)], None = :func:`auto_gain` at the start posture; max_step: largest joint step per dt [rad];
+        [1/(s m^2)], None = :func:`auto_gain` at the start posture; max_step: largest
+        joint step per dt [rad];
         profile: "minimum_jerk" or "linear"; hand: "map", "sensed" or "exact";
         gradient: "exact" or "paper"; refine: damped least squares at the end;
         tolerance: success radius [m]; orientation_tolerance [rad]; restarts: when the

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Annotated, Any, Literal
 
 import pydantic
-from pydantic import BaseModel, ConfigDict, Field, field_validator
+from pydantic import BaseModel, ConfigDict, Field
 
 from .errors import SpecError, UnknownKeyError
 from .files import key_line, load_yaml
@@ -89,8 +89,8 @@ class MapSettings(Strict):
         "none", description="per-joint weights of eq. 1's norm ('none' is the paper's)")
     fit: Literal["average", "taylor", "lstsq"] | None = Field(
         None, description="sensory values; None: taylor for first-order maps, else average")
-    refine: FiniteFloat = Field(0.0, ge=0, lt=1,
-                                description="fraction of elements placed where the error is largest")
+    refine: FiniteFloat = Field(
+        0.0, ge=0, lt=1, description="fraction of elements placed where the error is largest")
     select_variance: bool | list[PositiveFloat] = Field(
         False, description="choose sigma^2 on held-out postures (True, or candidates)")
     fit_postures: Int | None = Field(None, ge=1, description="fresh postures for the fit")

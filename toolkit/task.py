@@ -178,7 +178,8 @@ class Task:
 def rpy_to_matrix(rpy) -> np.ndarray:
     """Fixed-axis roll-pitch-yaw [rad] to a rotation matrix, R = Rz(y) Ry(p) Rx(r)."""
     r, p, y = rpy
-    cr, sr, cp, sp, cy, sy = math.cos(r), math.sin(r), math.cos(p), math.sin(p), math.cos(y), math.sin(y)
+    cr, sr, cp, sp = math.cos(r), math.sin(r), math.cos(p), math.sin(p)
+    cy, sy = math.cos(y), math.sin(y)
     return np.array([
         [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
         [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],

@@ -57,7 +57,8 @@ class Trajectory:
         t = np.asarray(self.times, float)
         q = np.asarray(self.postures, float)
         if t.ndim != 1 or q.ndim != 2 or len(t) != len(q):
-            raise TrajectoryError(f"times (T,) and postures (T, N) disagree: {t.shape} vs {q.shape}")
+            raise TrajectoryError(f"times (T,) and postures (T, N) disagree: {t.shape} vs "
+                                  f"{q.shape}")
         if q.shape[1] != len(self.joint_names):
             raise TrajectoryError(f"postures have {q.shape[1]} columns for "
                                   f"{len(self.joint_names)} joint names")
@@ -125,7 +126,8 @@ class Trajectory:
             w.writerow(header)
             for row in np.hstack(cols):
                 w.writerow([repr(float(v)) for v in row])
-            buf.write("# cortical: " + json.dumps(self.meta, sort_keys=True, default=_jsonable) + "\n")
+            meta = json.dumps(self.meta, sort_keys=True, default=_jsonable)
+            buf.write("# cortical: " + meta + "\n")
             with atomic_output(path, "w") as f:
                 f.write(buf.getvalue())
         return path
