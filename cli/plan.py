@@ -57,7 +57,7 @@ def load_or_train_map(task, robot, train_missing: bool):
 
 def print_summary(result, out: Path) -> None:
     s = result.summary
-    print(f"{'reached' if result.reached else 'NOT reached'}: final hand error "
+    print(f"{'reached' if s['reached'] else 'NOT reached'}: final hand error "
           f"{s['final_error'] * 1000:.3f} mm (tolerance {s['tolerance'] * 1000:.3g} mm, exact FK)")
     if "orientation_error" in s:
         print(f"  orientation error   {math.degrees(s['orientation_error']):.3f} deg")
@@ -77,7 +77,7 @@ def print_summary(result, out: Path) -> None:
               f"clearance {clear_txt}")
         for c in (col.get("collisions") or [])[:5]:
             print(f"    collision at t={c[0]:.3f} s: {c[1]} / {c[2]}")
-    print(f"wrote {out}")
+    print(f"status: {result.status}; wrote {out}")
 
 
 def collision_check(task, robot, traj):
