@@ -18,6 +18,7 @@ import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
+
 from cortical.fields import JointLimitField, TargetField  # noqa: E402
 from cortical.map import CorticalMap, train  # noqa: E402
 from cortical.planner import Planner, PlannerSettings  # noqa: E402

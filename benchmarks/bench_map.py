@@ -24,6 +24,7 @@ import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
+
 from cortical.bench import exact_cost, smooth_path, step_cost  # noqa: E402
 from cortical.map import CorticalMap, evaluate, train  # noqa: E402
 from cortical.robot import Robot  # noqa: E402

@@ -20,6 +20,7 @@ import time
 from pathlib import Path
 
 import numpy as np
+
 from cortical.geometry import RobotGeometry, pair_distance
 from cortical.map import CorticalMap, train
 from cortical.obstacles import ObstacleField

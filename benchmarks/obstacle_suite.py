@@ -34,6 +34,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+
 from cortical.check import check_trajectory
 from cortical.files import atomic_output
 from cortical.geometry import RobotGeometry

@@ -17,6 +17,7 @@ from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
+
 from cortical.map import train
 from cortical.planner import plan_task
 from cortical.robot import Robot

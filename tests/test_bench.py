@@ -7,6 +7,7 @@ import json
 
 import numpy as np
 import pytest
+
 from cortical.bench import (
     Problem,
     _result,

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+
 from cortical.check import check_trajectory, densify
 from cortical.cli.main import main
 from cortical.errors import TrajectoryError

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from cortical.cli.main import main
 from cortical.map import CorticalMap
 from cortical.trajectory import Trajectory

@@ -16,6 +16,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from cortical.cli.main import main
 from cortical.errors import (
     CorticalError,

@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from cortical.errors import MapError, OutputError, SpecError, TrajectoryError
 from cortical.figures import (
     DPI,

@@ -8,6 +8,7 @@ from pathlib import Path
 import fcl
 import numpy as np
 import pytest
+
 from cortical.errors import SpecError, UnknownKeyError
 from cortical.geometry import RobotGeometry, pair_distance
 from cortical.robot import Robot

@@ -9,6 +9,7 @@ import zipfile
 import numpy as np
 import pytest
 from conftest import ROBOTS
+
 from cortical.errors import MapError, MapMismatchError, SpecError, UnknownKeyError, UnknownNameError
 from cortical.map import (
     CorticalMap,

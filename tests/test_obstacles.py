@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from cortical.fields import Context, sampled_gradient
 from cortical.geometry import RobotGeometry
 from cortical.map import train

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+
 from cortical.fields import Context, JointLimitField, ParallelismField, TargetField
 from cortical.planner import Planner, PlannerSettings, VirtualTarget, minimum_jerk, refine
 from cortical.task import TargetSpec

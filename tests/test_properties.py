@@ -27,6 +27,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
 from cortical.errors import CorticalError
 from cortical.fields import (
     Context,
@@ -39,8 +42,6 @@ from cortical.fields import (
 from cortical.map import CorticalMap
 from cortical.robot import Robot
 from cortical.task import load_task
-from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 
 ROOT = Path(__file__).resolve().parents[1]
 _EXPLORE = int(os.environ.get("CORTICAL_PROPERTY_EXAMPLES", "0") or 0)

@@ -16,6 +16,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 import umsgpack
+
 from cortical.cli.main import main
 from cortical.errors import OutputError, SpecError, TrajectoryError
 from cortical.replay import (

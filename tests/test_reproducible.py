@@ -13,6 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from cortical.cli.main import main
 from cortical.map import CorticalMap, train
 from cortical.planner import plan_task

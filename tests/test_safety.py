@@ -18,6 +18,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from cortical.files import PAUSE_ENV, atomic_output
 from cortical.map import CorticalMap
 

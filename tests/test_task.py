@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from cortical.errors import SpecError, UnknownKeyError
 from cortical.task import load_task, rpy_to_matrix
 

@@ -9,7 +9,6 @@ are errors that name the key, the allowed ones and the closest match.
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Literal
@@ -19,6 +18,7 @@ from pydantic import Field, model_validator
 
 from .errors import SpecError
 from .files import key_line, load_yaml, missing_file_hint, sha256_text
+from .rotations import quaternion_to_matrix, rpy_to_matrix
 from .spec import FiniteFloat, PositiveFloat, Strict, check_vector, validate
 
 __all__ = ["Task", "TargetSpec", "load_task", "TaskFile", "HAND_MODES", "GRADIENT_FORMS",
@@ -175,28 +175,11 @@ class Task:
         return _replace(self, **changes)
 
 
-def rpy_to_matrix(rpy) -> np.ndarray:
-    """Fixed-axis roll-pitch-yaw [rad] to a rotation matrix, R = Rz(y) Ry(p) Rx(r)."""
-    r, p, y = rpy
-    cr, sr, cp, sp = math.cos(r), math.sin(r), math.cos(p), math.sin(p)
-    cy, sy = math.cos(y), math.sin(y)
-    return np.array([
-        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
-        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
-        [-sp, cp * sr, cp * cr],
-    ])
-
-
 def rotation_from(spec: OrientationSpec) -> np.ndarray:
     """Rotation matrix (3, 3) of an orientation spec (rpy or quaternion [x, y, z, w])."""
     if spec.rpy is not None:
         return rpy_to_matrix(spec.rpy)
-    x, y, z, w = np.asarray(spec.quaternion, float) / np.linalg.norm(spec.quaternion)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+    return quaternion_to_matrix(spec.quaternion)
 
 
 def _target(t: TargetFile) -> TargetSpec:
