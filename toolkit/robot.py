@@ -258,7 +258,7 @@ class Robot:
             raise UnknownNameError("frame", end_effector, _unique(frames), file=src,
                                    key="end_effector")
         self.end_effector = end_effector
-        self.frame_id = self.model.getFrameId(end_effector)
+        self.frame_id = frame_id(self.model, end_effector)
         self._sensors = self._sensor_layout(list(sensors or ["position"]), frames, src)
         self.sensors = tuple(sensors or ["position"])
         self.limits_lower = self.model.lowerPositionLimit[self._q_index].copy()
@@ -358,7 +358,7 @@ class Robot:
                     raise UnknownNameError("frame", fr, _unique(frames), file=src, key="sensors")
                 kinds.append(fr)
                 names += [f"{fr}.x", f"{fr}.y", f"{fr}.z"]
-                fids.append(self.model.getFrameId(fr))
+                fids.append(frame_id(self.model, fr))
             else:
                 raise SpecError(f"unknown sensor '{s}'; valid: {', '.join(SENSOR_KINDS)}",
                                 key="sensors", file=src, expected=SENSOR_KINDS, got=s)
@@ -598,3 +598,20 @@ _SKEW[1, 0, 2], _SKEW[0, 1, 2] = 1, -1
 
 def _unique(names):
     return list(dict.fromkeys(names))
+
+
+_FRAME_PREFERENCE = (pin.FrameType.BODY, pin.FrameType.FIXED_JOINT, pin.FrameType.OP_FRAME,
+                     pin.FrameType.JOINT, pin.FrameType.SENSOR)
+
+
+def frame_id(model: pin.Model, name: str) -> int:
+    """Index of the frame ``name``; when a URDF gives a link and a joint the same name, the
+    link's (BODY) frame, then a fixed joint's, an operational frame's, a joint's."""
+    matches = [i for i, f in enumerate(model.frames) if f.name == name]
+    if len(matches) == 1:
+        return matches[0]
+    for kind in _FRAME_PREFERENCE:
+        for i in matches:
+            if model.frames[i].type == kind:
+                return i
+    return matches[0]
