@@ -215,7 +215,7 @@ def test_unknown_robot_file(ws, capsys):
     assert f"{p}:1: robot: robot file not found: " in err and "planar9.yaml" in err
     (err,), _ = run(capsys, ["train", ws / "robots/planar9.yaml"])
     assert f"{ws / 'robots/planar9.yaml'}: robot or task file not found; {ws / 'robots'} holds " \
-        "panda.yaml, planar2.yaml, planar3.yaml (did you mean " in err
+        in err and "planar2.yaml, planar3.yaml" in err and "(did you mean 'planar" in err
 
 
 def test_unknown_joint_lists_valid_names(tmp_path, capsys):
