@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
 
 import numpy as np
@@ -20,9 +19,6 @@ from cortical.bench import (
     summarize_results,
 )
 from cortical.cli.main import main
-
-HAVE_PINK = importlib.util.find_spec("pink") is not None and importlib.util.find_spec(
-    "daqp") is not None
 
 
 def test_problems_are_seeded_and_reachable(panda):
@@ -67,7 +63,6 @@ def test_pose_success_needs_orientation(panda):
     assert not r.success_1mm and r.success_1cm
 
 
-@pytest.mark.skipif(not HAVE_PINK, reason="pink / daqp not installed (pip install .[bench])")
 def test_pink_reaches_a_position_target(panda):
     p = problems(panda, 1, seed=1)[0]
     path, sec = pink_solve(panda, p)

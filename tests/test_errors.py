@@ -509,11 +509,7 @@ def test_debug_shows_the_exception(ws):
 
 @pytest.mark.parametrize("verb", ["check", "replay"])
 def test_other_verbs_one_line(ws, capsys, verb):
-    """Verbs added by other issues follow the same rules, when present in this build."""
-    import importlib.util
-
-    if importlib.util.find_spec(f"cortical.cli.{verb}") is None:
-        pytest.skip(f"no '{verb}' verb in this build")
+    """The verbs of the other issues follow the same rules."""
     args = {"check": ["check", ws / "tasks/planar2_reach.yaml", ws / "absent.csv"],
             "replay": ["replay", ws / "absent.npz", "--html", ws / "r.html"]}[verb]
     (err,), _ = run(capsys, args)
