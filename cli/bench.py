@@ -46,7 +46,7 @@ def add_parser(sub) -> None:
 
 
 def _map(args, robot):
-    from ..map import CorticalMap, evaluate, train
+    from ..map import CorticalMap, accuracy_summary, evaluate, train
 
     if args.map is not None and args.map.is_file():
         return CorticalMap.load(args.map, robot=robot)
@@ -56,7 +56,7 @@ def _map(args, robot):
     print(f"training a map of {robot.name} (M={s.elements}, {MAP_OPTIONS}) ...", flush=True)
     cmap = train(robot, s, **MAP_OPTIONS)
     ev = evaluate(cmap, robot, 2000, seed=s.seed + 1)
-    cmap.meta["accuracy"] = {k: ev[k] for k in ("mean", "median", "p95", "max", "count")}
+    cmap.meta["accuracy"] = accuracy_summary(ev)
     print(f"trained in {cmap.meta['train_seconds']:.1f} s; held-out median hand error "
           f"{ev['median'] * 1e3:.1f} mm", flush=True)
     if args.map is not None:

@@ -36,14 +36,13 @@ def load_task_scene(path: Path):
 def run(args: argparse.Namespace) -> int:
     from ..check import check_trajectory
     from ..errors import TrajectoryError
-    from ..geometry import RobotGeometry
     from ..scene import Scene
     from ..trajectory import Trajectory
 
     robot, obstacles = load_task_scene(args.task)
     traj = Trajectory.load(args.trajectory)
     try:
-        report = check_trajectory(RobotGeometry(robot), Scene(obstacles), traj,
+        report = check_trajectory(robot.collision_geometry, Scene(obstacles), traj,
                                   max_link_step=args.max_link_step,
                                   self_collision=args.self_collision)
     except TrajectoryError as exc:

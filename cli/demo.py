@@ -37,9 +37,11 @@ def add_parser(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..errors import SpecError
+    from ..figures import plot_errors, plot_map
     from ..files import atomic_output
-    from ..map import evaluate, train
+    from ..map import accuracy_summary, evaluate, train
     from ..planner import plan_task
+    from ..replay import export_html, write_plan_plots
     from ..robot import Robot
     from ..task import load_task
     from .plan import collision_check, print_summary
@@ -59,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
     cmap = train(robot, settings, progress=Progress("train"))
     ev = evaluate(cmap, robot, seed=settings.seed + 1)
     map_file = out / "planar3.npz"
-    cmap.meta["accuracy"] = {k: ev[k] for k in ("mean", "median", "p95", "max", "reach")}
+    cmap.meta["accuracy"] = accuracy_summary(ev)
     cmap.save(map_file)
     print(f"    median hand error {ev['median'] * 1000:.1f} mm ({ev['median_pct']:.2f} % of "
           f"reach), wrote {map_file}")
@@ -76,23 +78,11 @@ def run(args: argparse.Namespace) -> int:
     print_summary(result, out / "trajectory.csv")
     written = []
     print("3/4 figures")
-    try:
-        from ..figures import plot_errors, plot_map
-        from ..replay import write_plan_plots
-        from .snapshots import field_snapshots
-
-        written += [plot_map(cmap, robot, out / "map.png"),
-                    plot_errors(ev, robot, out / "errors.png")]
-        written += list(write_plan_plots(robot, cmap, traj, field_snapshots(cmap, traj), out))
-    except ImportError as exc:
-        print(f"    figures unavailable in this build ({exc})")
+    written += [plot_map(cmap, robot, out / "map.png"),
+                plot_errors(ev, robot, out / "errors.png")]
+    written += write_plan_plots(robot, cmap, traj, None, out)
     print("4/4 replay")
-    try:
-        from ..replay import export_html
-
-        written.append(export_html(traj, out / "replay.html", robot=robot))
-    except ImportError as exc:
-        print(f"    replay unavailable in this build ({exc})")
+    written.append(export_html(traj, out / "replay.html", robot=robot))
     for p in written:
         print(f"wrote {p}")
     return 0 if result.reached else 1

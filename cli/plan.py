@@ -35,7 +35,7 @@ def add_parser(sub) -> None:
 
 def load_or_train_map(task, robot, train_missing: bool):
     """The task's map, trained (and saved) first when missing and ``train_missing``."""
-    from ..map import CorticalMap, evaluate, train
+    from ..map import CorticalMap, accuracy_summary, evaluate, train
 
     if task.map_file is None or task.map_file.is_file():
         return None if task.map_file is None else CorticalMap.load(task.map_file, robot=robot)
@@ -47,8 +47,7 @@ def load_or_train_map(task, robot, train_missing: bool):
     task.map_file.parent.mkdir(parents=True, exist_ok=True)
     cmap = train(robot, progress=Progress("train"))
     ev = evaluate(cmap, robot, seed=robot.map_settings.seed + 1)
-    cmap.meta["accuracy"] = {k: ev[k] for k in ("mean", "median", "p95", "max", "reach",
-                                                "count", "seed")}
+    cmap.meta["accuracy"] = accuracy_summary(ev)
     cmap.save(task.map_file)
     print(f"wrote {task.map_file}: median hand error {ev['median'] * 1000:.1f} mm "
           f"({ev['median_pct']:.2f} % of reach)")
@@ -84,13 +83,10 @@ def collision_check(task, robot, traj):
     """Check a trajectory against the task's obstacles and for self-collision.
 
     Returns (trajectory with meta['collision'] set, ok)."""
-    try:
-        from ..check import check_trajectory
-        from ..geometry import RobotGeometry
-        from ..scene import Scene
-    except ImportError:  # geometry not available in this build
-        return traj, True
-    report = check_trajectory(RobotGeometry(robot), Scene(task.obstacles), traj)
+    from ..check import check_trajectory
+    from ..scene import Scene
+
+    report = check_trajectory(robot.collision_geometry, Scene(task.obstacles), traj)
     info = report.to_dict()
     traj = traj.with_meta(collision=info)
     if not report.ok:
@@ -128,9 +124,8 @@ def run(args: argparse.Namespace) -> int:
     print_summary(result, out)
     if args.plots is not None:
         from ..replay import write_plan_plots
-        from .snapshots import field_snapshots
 
-        for p in write_plan_plots(robot, cmap, traj, field_snapshots(cmap, traj), args.plots):
+        for p in write_plan_plots(robot, cmap, traj, None, args.plots):
             print(f"wrote {p}")
     if args.replay:
         from ..replay import replay_after_plan

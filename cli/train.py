@@ -115,7 +115,7 @@ def settings_from_args(robot, args) -> MapSettings:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..map import evaluate, train
+    from ..map import accuracy_summary, evaluate, train
 
     if args.holdout < 1:
         raise SpecError("expected a number of postures >= 1", key="--holdout",
@@ -138,8 +138,7 @@ def run(args: argparse.Namespace) -> int:
     progress = None if args.quiet else Progress("train")
     cmap = train(robot, settings, progress=progress, **region)
     ev = evaluate(cmap, robot, count=args.holdout, seed=settings.seed + 1)
-    cmap.meta["accuracy"] = {k: ev[k] for k in ("mean", "median", "p95", "max", "reach",
-                                                "count", "seed")}
+    cmap.meta["accuracy"] = accuracy_summary(ev)
     cmap.save(out)
     print(f"trained in {cmap.meta['train_seconds']:.1f} s; wrote {out}")
     print(f"held-out hand error over {ev['count']} postures (vs exact forward kinematics), "

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from numerics import central_difference
 
 from cortical.fields import (
     Context,
@@ -20,15 +21,6 @@ def reconstructed(field, cmap, mu, ctx):
     """eps(mu) = sum_i e_i U_i(mu), evaluated directly from eq. 1 and eq. 4."""
     code = cmap.population_code(mu)
     return float(field.samples(cmap, code.index[0], ctx) @ code.weights[0])
-
-
-def fd_grad(f, mu, h=1e-6):
-    g = np.zeros_like(mu)
-    for j in range(mu.size):
-        e = np.zeros_like(mu)
-        e[j] = h
-        g[j] = (f(mu + e) - f(mu - e)) / (2 * h)
-    return g
 
 
 def context(robot, mu, cmap=None, hand="map"):
@@ -57,7 +49,7 @@ def test_sampled_gradient_matches_finite_differences(planar2, planar2_map, index
         code = cmap.population_code(mu)
         v, g = sampled_gradient(field.samples(cmap, code.index[0], ctx), cmap, mu, code, "exact")
         assert v == pytest.approx(reconstructed(field, cmap, mu, ctx), rel=1e-12)
-        num = fd_grad(lambda m: reconstructed(field, cmap, m, ctx), mu)
+        num = central_difference(lambda m: reconstructed(field, cmap, m, ctx), mu)
         assert np.allclose(g, num, rtol=1e-4, atol=1e-7 * max(1, np.abs(num).max()))
 
 
@@ -86,7 +78,10 @@ def test_exact_gradient_matches_finite_differences(planar3, index):
     for mu in planar3.sample(4, rng):
         ctx = context(planar3, mu, hand="exact")
         v, g = field.exact(planar3, mu, ctx)
-        num = fd_grad(lambda m: field.exact(planar3, m, context(planar3, m, hand="exact"))[0], mu)
+        def value(m):
+            return field.exact(planar3, m, context(planar3, m, hand="exact"))[0]
+
+        num = central_difference(value, mu)
         assert np.allclose(g, num, rtol=1e-5, atol=1e-7)
 
 
@@ -102,7 +97,7 @@ def test_panda_orientation_fields_gradients(panda):
                 return Context(t=0, mu=m, virtual_target=np.array([0.4, 0.1, 0.5]), start=mu0,
                                start_rotation=R0, target_rotation=target_R, hand="exact")
             v, g = field.exact(panda, mu, ctx_at(mu))
-            num = fd_grad(lambda m: field.exact(panda, m, ctx_at(m))[0], mu)
+            num = central_difference(lambda m: field.exact(panda, m, ctx_at(m))[0], mu)
             assert np.allclose(g, num, rtol=1e-5, atol=1e-7)
 
 
@@ -119,7 +114,7 @@ def test_first_order_target_gradient(planar3, planar3_map):
             return 0.5 * float(((planar3_map.forward(m)[:3] - ctx.virtual_target) ** 2).sum())
 
         assert v == pytest.approx(f(mu))
-        assert np.allclose(g, fd_grad(f, mu, 1e-7), rtol=1e-3, atol=1e-6)
+        assert np.allclose(g, central_difference(f, mu, 1e-7), rtol=1e-3, atol=1e-6)
 
 
 def test_joint_limit_field_zero_inside_and_repels(planar2):
@@ -159,5 +154,5 @@ def test_sampled_gradient_on_weighted_metric_map(planar3, planar3_map):
         ctx = context(planar3, mu)
         code = cmap.population_code(mu)
         _, g = sampled_gradient(field.samples(cmap, code.index[0], ctx), cmap, mu, code)
-        num = fd_grad(lambda m: reconstructed(field, cmap, m, ctx), mu)
+        num = central_difference(lambda m: reconstructed(field, cmap, m, ctx), mu)
         assert np.allclose(g, num, rtol=1e-4, atol=1e-8)

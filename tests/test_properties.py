@@ -29,6 +29,7 @@ import pytest
 import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from numerics import central_difference
 
 from cortical.errors import CorticalError
 from cortical.fields import (
@@ -364,15 +365,6 @@ def _fields(cmap, mu, rng):
     ]
 
 
-def _fd(f, mu, h=1e-6):
-    g = np.zeros_like(mu)
-    for j in range(mu.size):
-        e = np.zeros_like(mu)
-        e[j] = h
-        g[j] = (f(mu + e) - f(mu - e)) / (2 * h)
-    return g
-
-
 @FAST
 @given(case=small_maps())
 def test_sampled_field_gradients_match_finite_differences(case):
@@ -390,7 +382,7 @@ def test_sampled_field_gradients_match_finite_differences(case):
         value, grad = sampled_gradient(e[code.index[0]], cmap, mu, code, form="exact")
         assert value == pytest.approx(eps(mu), rel=1e-12, abs=1e-12)
         scale = max(1.0, float(np.abs(e).max()) / cmap.variance)
-        np.testing.assert_allclose(grad, _fd(eps, mu), rtol=1e-5, atol=1e-6 * scale,
+        np.testing.assert_allclose(grad, central_difference(eps, mu), rtol=1e-5, atol=1e-6 * scale,
                                    err_msg=type(field).__name__)
 
 
@@ -401,7 +393,7 @@ def test_first_order_map_gradients_match_finite_differences(case):
     ctx, fields = _fields(cmap, mu, rng)
     beta, J = cmap.forward_jacobian(mu)
     np.testing.assert_allclose(beta, cmap.forward(mu), rtol=1e-12, atol=1e-12)
-    J_fd = np.stack([_fd(lambda m, s=s: float(cmap.forward(m)[s]), mu)
+    J_fd = np.stack([central_difference(lambda m, s=s: float(cmap.forward(m)[s]), mu)
                      for s in range(beta.size)])
     np.testing.assert_allclose(J, J_fd, rtol=1e-5, atol=1e-5)
     for field in fields[:2]:  # target and parallelism: their first-order forms
@@ -412,7 +404,7 @@ def test_first_order_map_gradients_match_finite_differences(case):
             return field.map_value_and_gradient(cmap, m, c, ctx)[0]
 
         value, grad = field.map_value_and_gradient(cmap, mu, code, ctx)
-        np.testing.assert_allclose(grad, _fd(eps, mu), rtol=1e-5, atol=1e-5,
+        np.testing.assert_allclose(grad, central_difference(eps, mu), rtol=1e-5, atol=1e-5,
                                    err_msg=type(field).__name__)
 
 
@@ -436,5 +428,5 @@ def test_k_nearest_gradients_match_finite_differences(case, k):
 
         code = knn.population_code(mu)
         _, grad = sampled_gradient(field.samples(knn, code.index[0], ctx), knn, mu, code)
-        np.testing.assert_allclose(grad, _fd(eps, mu, h=1e-7), rtol=1e-4, atol=1e-5,
+        np.testing.assert_allclose(grad, central_difference(eps, mu, h=1e-7), rtol=1e-4, atol=1e-5,
                                    err_msg=type(field).__name__)

@@ -343,7 +343,7 @@ def target_field_snapshots(cmap, trajectory, count: int = 3) -> list[tuple[float
                                                                              np.ndarray]]:
     """The target-distance field eps_i = 1/2 |x_v(t) - beta_i|^2 [m^2] sampled on the
     elements when the virtual target is at its initial, intermediate and final positions
-    (``count`` instants evenly spaced in time).
+    (``count`` instants evenly spaced over its motion, which ends where it last moves).
 
     Returns:
         [(t [s], samples (M,), x_v (3,) [m]), ...]
@@ -351,7 +351,10 @@ def target_field_snapshots(cmap, trajectory, count: int = 3) -> list[tuple[float
     if trajectory.virtual_target is None:
         raise TrajectoryError("the trajectory has no virtual target path")
     times = trajectory.times
-    picks = np.linspace(times[0], times[-1], max(int(count), 1))
+    moving = np.flatnonzero(np.linalg.norm(np.diff(trajectory.virtual_target, axis=0), axis=1)
+                            > 1e-12)
+    end = times[moving[-1] + 1] if moving.size else times[-1]
+    picks = np.linspace(times[0], end, max(int(count), 1))
     out = []
     for t in picks:
         k = int(np.argmin(np.abs(times - t)))

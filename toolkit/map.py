@@ -59,6 +59,7 @@ __all__ = [
     "schedule",
     "train",
     "evaluate",
+    "accuracy_summary",
     "sensitivity_metric",
     "sample_region",
     "fit_offsets",
@@ -946,6 +947,14 @@ def train(
     if workspace is not None:
         meta["region"] = {"workspace": workspace}
     return CorticalMap(motor, sensory, variance, jacobian, meta, metric=metric)
+
+
+ACCURACY_KEYS = ("mean", "median", "p95", "max", "reach", "count", "seed")
+
+
+def accuracy_summary(evaluation: dict) -> dict:
+    """The scalar part of :func:`evaluate`'s result, as recorded in a map's ``meta.accuracy``."""
+    return {k: evaluation[k] for k in ACCURACY_KEYS}
 
 
 def evaluate(cmap: CorticalMap, robot, count: int = 2000, seed: int = 1) -> dict:

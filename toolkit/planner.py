@@ -202,11 +202,10 @@ def build_fields(robot, cmap: CorticalMap | None, task: Task, start: np.ndarray)
                                 file=task.file)
         fields.append(RepulsionField(posture, f.repulsion.weight, f.repulsion.width))
     if f.obstacles is not None and task.obstacles:
-        from .geometry import RobotGeometry
         from .obstacles import ObstacleField
         from .scene import Scene
 
-        geometry = RobotGeometry(robot)
+        geometry = robot.collision_geometry
         o = f.obstacles
         fields.append(ObstacleField(geometry, Scene(task.obstacles), weight=o.weight,
                                     margin=o.margin, cache_dir=_cache_dir(task), lazy=o.lazy,
@@ -506,10 +505,9 @@ def _collision_validator(robot, task: Task):
     if not task.obstacles:
         return None
     from .check import check_trajectory
-    from .geometry import RobotGeometry
     from .scene import Scene
 
-    geometry, scene = RobotGeometry(robot), Scene(task.obstacles)
+    geometry, scene = robot.collision_geometry, Scene(task.obstacles)
 
     def ok(times: np.ndarray, postures: np.ndarray) -> bool:
         seg = Trajectory(times, postures, robot.joint_names)

@@ -444,6 +444,14 @@ class Robot:
         return float(np.max(np.linalg.norm(self.hand_position(mu), axis=1)))
 
     @cached_property
+    def collision_geometry(self):
+        """The robot's collision geometry (:class:`cortical.geometry.RobotGeometry`), built
+        on first use and shared by the obstacle field, the planner and the checks."""
+        from .geometry import RobotGeometry
+
+        return RobotGeometry(self)
+
+    @cached_property
     def fingerprint(self) -> dict:
         """Identity of the body a map was trained on (URDF text hash, joints, locked, frame,
         sensors). Two robots with equal fingerprints give the same observables."""
