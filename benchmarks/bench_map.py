@@ -30,6 +30,9 @@ from cortical.map import CorticalMap, evaluate, train  # noqa: E402
 from cortical.robot import Robot  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
+# the paper's rule and values: no per-joint weights, running averages (or the body's values at
+# the prototypes for first-order maps), the final training variance, no error-driven placement
+FAITHFUL = {"metric": "none", "fit": None, "select_variance": False, "refine": 0.0}
 
 
 def rules(robot, base):
@@ -51,7 +54,7 @@ def part_rules():
                         "init": "postures"})]
     for name, upd in cases:
         robot = Robot.from_file(ROOT / "robots" / f"{name}.yaml")
-        base = robot.map_settings.model_copy(update=upd)
+        base = robot.map_settings.model_copy(update={**FAITHFUL, **upd})
         if name == "panda":  # the joint box around 'ready' the robot file's range would give
             ready = robot.postures["ready"]
             kw = {"lower": ready - 0.5, "upper": ready + 0.5}
@@ -103,7 +106,7 @@ def part_panda():
     print("\n(3) the Panda robot file's map, M = 20,000 (one core)")
     robot = Robot.from_file(ROOT / "robots" / "panda.yaml")
     ready = robot.postures["ready"]
-    variants = [("robot file settings (faithful)", {}),
+    variants = [("faithful (eq. 2, body values and Jacobians)", {}),
                 ("+ pose metric, lstsq, held-out variance, refine 0.3",
                  {"metric": "pose", "fit": "lstsq", "select_variance": True, "refine": 0.3}),
                 ("box ready +- 0.3 rad, pose metric, lstsq, held-out",
@@ -111,7 +114,7 @@ def part_panda():
                   "lower": ready - 0.3, "upper": ready + 0.3})]
     for label, opts in variants:
         t0 = time.perf_counter()
-        cmap = train(robot, robot.map_settings, **opts)
+        cmap = train(robot, robot.map_settings.model_copy(update=FAITHFUL), **opts)
         sec = time.perf_counter() - t0
         ev = evaluate(cmap, robot, 3000, seed=11)
         print(f"  {label:<54} {sec:6.1f} s  median {ev['median'] * 1e3:7.2f} mm  p95 "

@@ -153,14 +153,16 @@ def test_refine_reaches_panda_poses_with_map_seeds(panda, panda_map):
         assert panda.within_limits(q)
 
 
-def test_candidate_postures_are_near_the_goal(panda, panda_map):
+def test_candidate_postures_are_the_nearest_elements(panda, panda_map):
+    """The lookup returns the motor prototypes of the elements whose sensory prototypes lie
+    nearest to the goal, nearest first."""
     from cortical.inverse import candidate_postures
 
-    goal = panda_map.forward(panda_map.motor[17])[:3] + 0.001
+    goal = panda_map.sensory[17, :3] + 0.001
     cands = candidate_postures(panda_map, goal, None, k=4)
-    assert cands.shape == (4, panda.nq)
-    d = np.linalg.norm(panda_map.forward(cands)[:, :3] - goal, axis=1)
-    assert d.min() < 0.05
+    nearest = np.argsort(np.linalg.norm(panda_map.sensory[:, :3] - goal, axis=1))[:4]
+    assert nearest[0] == 17
+    assert np.array_equal(cands, panda_map.motor[nearest])
 
 
 @pytest.mark.parametrize("hand", ["map", "sensed", "exact"])

@@ -1,12 +1,11 @@
 """The map as an inverse model: candidate postures for a sensory goal.
 
 Section 2 of the paper: a forward model learned first, the inverse obtained from it. Here the
-simplest inverse lookup: the elements whose predicted observables beta_hat(mu_i) (the map's
-forward model at their prototypes) lie nearest to the goal (hand position, and rotation when
-given) propose their motor prototypes mu_i as starting postures. The planner's refinement
-uses them as restarts when the descent ends in a posture from which damped least squares
-cannot reach the goal (typically a joint limit between the current and the goal branch of
-the inverse kinematics).
+simplest inverse lookup: the elements whose sensory prototypes beta_i lie nearest to the goal
+(hand position, and rotation when given) propose their motor prototypes mu_i as starting
+postures. The planner's refinement uses them as restarts when the descent ends in a posture
+from which damped least squares cannot reach the goal (typically a joint limit between the
+current and the goal branch of the inverse kinematics).
 """
 
 from __future__ import annotations
@@ -16,40 +15,25 @@ import weakref
 import numpy as np
 from scipy.spatial import cKDTree
 
-__all__ = ["candidate_postures", "predicted_observables", "ROTATION_SCALE"]
+__all__ = ["candidate_postures", "ROTATION_SCALE"]
 
 ROTATION_SCALE = 0.3  # [m] per unit of rotation-matrix (Frobenius) distance
 
 _trees: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def predicted_observables(cmap) -> np.ndarray:
-    """The map's own forward model at its prototypes, beta_hat(mu_i) (M, S), cached per map.
-
-    For maps whose sensory values are running averages or the body's values this is close to
-    ``sensory``; for least-squares maps (``fit: lstsq``) ``sensory`` holds fitted offsets, so
-    the prediction is what tells where an element puts the hand."""
-    cache = _trees.setdefault(cmap, {})
-    if "beta" not in cache:
-        cache["beta"] = np.concatenate([cmap.forward(cmap.motor[i: i + 4096])
-                                        for i in range(0, cmap.size, 4096)])
-    return cache["beta"]
-
-
 def _tree(cmap, with_rotation: bool) -> cKDTree:
     cache = _trees.setdefault(cmap, {})
     if with_rotation not in cache:
-        beta = predicted_observables(cmap)
-        pts = beta[:, :3]
+        pts = cmap.sensory[:, :3]
         if with_rotation:
-            pts = np.c_[pts, ROTATION_SCALE * beta[:, 3:12]]
+            pts = np.c_[pts, ROTATION_SCALE * cmap.sensory[:, 3:12]]
         cache[with_rotation] = cKDTree(pts)
     return cache[with_rotation]
 
 
 def candidate_postures(cmap, position, rotation=None, k: int = 8) -> np.ndarray:
-    """Motor prototypes (k, N) [rad] of the k elements whose predicted hand (and rotation) lie
-    nearest to the goal.
+    """Motor prototypes (k, N) [rad] of the k elements nearest to the goal in sensory space.
 
     Args:
         cmap: a CorticalMap; rotation goals need its ``orientation`` sensor (columns 3:12).
