@@ -127,21 +127,25 @@ def align_postures(trajectory: Trajectory, joint_names) -> np.ndarray:
 
 
 def densify(geometry: RobotGeometry, times: np.ndarray, postures: np.ndarray,
-            max_link_step: float) -> tuple[np.ndarray, np.ndarray]:
-    """Interpolated check postures so that no robot point moves more than max_link_step [m].
+            max_link_step: float, max_joint_step: float = math.inf
+            ) -> tuple[np.ndarray, np.ndarray]:
+    """Interpolated check postures so that no robot point moves more than max_link_step [m]
+    and no joint more than max_joint_step [rad] between two checked postures.
 
     Args:
         times: (T,) [s]; postures: (T, N) [rad] in the robot's joint order.
     Returns:
         (C,) times and (C, N) postures, the samples included, C >= T.
     """
-    if not (math.isfinite(max_link_step) and max_link_step > 0):
-        raise SpecError(f"expected a positive max_link_step [m], got {max_link_step}",
-                        key="max_link_step", expected="> 0", got=max_link_step)
+    for name, v in (("max_link_step", max_link_step), ("max_joint_step", max_joint_step)):
+        if not (v > 0) or math.isnan(v):
+            raise SpecError(f"expected a positive {name}, got {v}", key=name, expected="> 0",
+                            got=v)
     ts, qs = [times[:1]], [postures[:1]]
     for k in range(len(times) - 1):
         dq = postures[k + 1] - postures[k]
-        n = max(1, math.ceil(geometry.motion_bound(dq) / max_link_step))
+        n = max(1, math.ceil(geometry.motion_bound(dq) / max_link_step),
+                math.ceil(float(np.max(np.abs(dq), initial=0.0)) / max_joint_step))
         s = np.arange(1, n + 1) / n
         ts.append(times[k] + s * (times[k + 1] - times[k]))
         qs.append(postures[k] + s[:, None] * dq)
@@ -187,8 +191,8 @@ def check_postures(geometry: RobotGeometry, scene: Scene | None, times: np.ndarr
 
 
 def check_trajectory(geometry: RobotGeometry, scene: Scene | None, trajectory: Trajectory,
-                     max_link_step: float = 0.01, *, self_collision: bool = True
-                     ) -> CollisionReport:
+                     max_link_step: float = 0.01, *, max_joint_step: float = 0.01,
+                     self_collision: bool = True) -> CollisionReport:
     """Check a trajectory densely against the scene's obstacles and for self-collision.
 
     Args:
@@ -197,11 +201,13 @@ def check_trajectory(geometry: RobotGeometry, scene: Scene | None, trajectory: T
         trajectory: any :class:`cortical.trajectory.Trajectory` whose joint names are the
             robot's (in any order; CSV files of other tools included).
         max_link_step: no robot point moves more than this between two checks [m].
+        max_joint_step: no joint moves more than this between two checks [rad] (the
+            robometrics rule: a dense check at <= 0.01 rad joint steps).
         self_collision: also check the robot against itself.
     """
     t0 = time.perf_counter()
     postures = align_postures(trajectory, geometry.robot.joint_names)
-    times, dense = densify(geometry, trajectory.times, postures, max_link_step)
+    times, dense = densify(geometry, trajectory.times, postures, max_link_step, max_joint_step)
     fields = check_postures(geometry, scene, times, dense, self_collision=self_collision)
     return CollisionReport(samples=len(trajectory), max_link_step=float(max_link_step),
                            seconds=time.perf_counter() - t0, **fields)

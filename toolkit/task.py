@@ -89,12 +89,33 @@ class ObstacleFieldFile(Strict):
     variance: PositiveFloat | Literal["auto"] | None = "auto"
 
 
+class SelfCollisionFile(Strict):
+    weight: FiniteFloat = 1.0
+    margin: PositiveFloat = 0.03
+
+
 class FieldsFile(Strict):
     target: TargetFieldFile = Field(default_factory=TargetFieldFile)
     parallelism: WeightFile | None = None
     joint_limits: JointLimitsFile | None = Field(default_factory=JointLimitsFile)
     repulsion: RepulsionFile | None = None
     obstacles: ObstacleFieldFile | None = None
+    self_collision: SelfCollisionFile | None = None
+
+
+class NavigationFile(Strict):
+    """Tuning of the navigation field (``navigation:`` in a task file)."""
+
+    goals: int = Field(8, ge=1, description="collision-free goal postures to look for")
+    repairs: int = Field(30, ge=0, description="times a blocked path is recomputed")
+    grow: int = Field(2000, ge=0, description="elements added near the goal and the "
+                      "start-goal segment when the graph has no way")
+    clearance: FiniteFloat = Field(0.0, description="least sphere-cover clearance of a free "
+                                   "element [m]")
+    edge_step: PositiveFloat = Field(0.01, description="joint step of the dense edge check "
+                                     "[rad]")
+    weight: PositiveFloat = Field(10.0, description="weight of the posture-tracking field")
+    seed: int = 0
 
 
 class TaskFile(Strict):
@@ -119,6 +140,8 @@ class TaskFile(Strict):
     restarts: int = Field(8, ge=0)
     fields: FieldsFile = Field(default_factory=FieldsFile)
     obstacles: list[dict] = Field(default_factory=list)
+    virtual_target: Literal["auto", "navigation", "straight"] = "auto"
+    navigation: NavigationFile = Field(default_factory=NavigationFile)
     seed: int = 0
 
     @model_validator(mode="after")
@@ -163,6 +186,8 @@ class Task:
     obstacles: tuple  # tuple[cortical.scene.Obstacle, ...]
     seed: int
     raw: dict
+    virtual_target: str = "auto"
+    navigation: NavigationFile = NavigationFile()
 
     @property
     def fingerprint(self) -> str:
@@ -227,4 +252,5 @@ def load_task(path: str | Path) -> Task:
         refine=spec.refine, tolerance=spec.tolerance,
         orientation_tolerance=spec.orientation_tolerance, restarts=spec.restarts,
         fields=spec.fields, obstacles=obstacles, seed=spec.seed, raw=data,
+        virtual_target=spec.virtual_target, navigation=spec.navigation,
     )
