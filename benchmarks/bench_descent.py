@@ -20,10 +20,11 @@ from pathlib import Path  # noqa: E402
 import numpy as np  # noqa: E402
 
 from cortical.fields import JointLimitField, TargetField  # noqa: E402
-from cortical.map import CorticalMap, train  # noqa: E402
+from cortical.map import CorticalMap  # noqa: E402
 from cortical.planner import Planner, PlannerSettings  # noqa: E402
 from cortical.robot import Robot  # noqa: E402
 from cortical.task import TargetSpec  # noqa: E402
+from cortical.training import train  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 

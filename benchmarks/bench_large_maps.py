@@ -30,6 +30,7 @@ import json  # noqa: E402
 import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
+from cortical.accuracy import evaluate  # noqa: E402
 from cortical.bench import (  # noqa: E402
     exact_cost,
     plain_cost,
@@ -39,13 +40,13 @@ from cortical.bench import (  # noqa: E402
     step_cost,
 )
 from cortical.files import atomic_output  # noqa: E402
-from cortical.map import evaluate, train  # noqa: E402
 from cortical.robot import Robot  # noqa: E402
+from cortical.training import train  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 IMG = ROOT / "docs" / "img"
 
-# name -> training options (keyword arguments of cortical.map.train)
+# name -> training options (keyword arguments of cortical.training.train)
 VARIANTS = {
     "faithful (eq. 2 + Taylor)": {},
     "no last joint (metric=position)": {"metric": "position"},

@@ -25,9 +25,11 @@ from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
 
+from cortical.accuracy import evaluate  # noqa: E402
 from cortical.bench import exact_cost, smooth_path, step_cost  # noqa: E402
-from cortical.map import CorticalMap, evaluate, train  # noqa: E402
+from cortical.map import CorticalMap  # noqa: E402
 from cortical.robot import Robot  # noqa: E402
+from cortical.training import train  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 # the paper's rule and values: no per-joint weights, running averages (or the body's values at

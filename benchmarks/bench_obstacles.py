@@ -22,10 +22,11 @@ from pathlib import Path
 import numpy as np
 
 from cortical.geometry import RobotGeometry, pair_distance
-from cortical.map import CorticalMap, train
+from cortical.map import CorticalMap
 from cortical.obstacles import ObstacleField
 from cortical.robot import Robot
 from cortical.scene import Scene, parse_obstacles
+from cortical.training import train
 
 ROOT = Path(__file__).resolve().parents[1]
 BOXES = [

@@ -18,10 +18,10 @@ from pathlib import Path
 
 import numpy as np
 
-from cortical.map import train
 from cortical.planner import plan_task
 from cortical.robot import Robot
 from cortical.task import load_task
+from cortical.training import train
 
 ROOT = Path(__file__).resolve().parents[1]
 

@@ -46,7 +46,9 @@ def add_parser(sub) -> None:
 
 
 def _map(args, robot):
-    from ..map import CorticalMap, accuracy_summary, evaluate, train
+    from ..accuracy import accuracy_summary, evaluate
+    from ..map import CorticalMap
+    from ..training import train
 
     if args.map is not None and args.map.is_file():
         return CorticalMap.load(args.map, robot=robot)

@@ -36,14 +36,15 @@ def add_parser(sub) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from ..accuracy import accuracy_summary, evaluate
     from ..errors import SpecError
-    from ..figures import plot_errors, plot_map
+    from ..figures import plot_errors, plot_map, write_plan_plots
     from ..files import atomic_output
-    from ..map import accuracy_summary, evaluate, train
     from ..planner import plan_task
-    from ..replay import export_html, write_plan_plots
+    from ..replay import export_html
     from ..robot import Robot
     from ..task import load_task
+    from ..training import train
     from .plan import collision_check, print_summary
 
     if args.elements < 1:

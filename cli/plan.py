@@ -35,7 +35,9 @@ def add_parser(sub) -> None:
 
 def load_or_train_map(task, robot, train_missing: bool):
     """The task's map, trained (and saved) first when missing and ``train_missing``."""
-    from ..map import CorticalMap, accuracy_summary, evaluate, train
+    from ..accuracy import accuracy_summary, evaluate
+    from ..map import CorticalMap
+    from ..training import train
 
     if task.map_file is None or task.map_file.is_file():
         return None if task.map_file is None else CorticalMap.load(task.map_file, robot=robot)
@@ -68,14 +70,34 @@ def print_summary(result, out: Path) -> None:
     print(f"  steps               {s['steps']} descent steps, {s['plan_seconds'] * 1000:.1f} ms "
           f"({s['step_seconds'] * 1e6:.0f} us/step), hand: {s['hand_mode']}, "
           f"gradient: {s['gradient']}")
+    for nav in s.get("navigation") or ():
+        print(f"  navigation          {nav['path_elements']} elements on the graph path, "
+              f"{nav['length']:.2f} rad after shortcuts, {nav['goals']} goal postures, "
+              f"{100 * nav['free_fraction']:.0f} % of the elements free, {nav['repairs']} "
+              f"repairs, {nav['grown']} elements added, {nav['seconds'] * 1000:.0f} ms")
+        if nav.get("lateral") == "computed on load":
+            print("  note: the map file has no lateral connections; they were computed on "
+                  "load (retrain the map to store them)")
+    if s.get("message"):
+        print(f"  {s['message']}")
     col = result.trajectory.meta.get("collision")
     if col:
-        clear = col.get("min_clearance")
-        clear_txt = "n/a" if clear is None else f"{clear * 1000:.1f} mm"
-        print(f"  collision check     {'clean' if col.get('ok') else 'COLLIDING'}, minimum "
-              f"clearance {clear_txt}")
-        for c in (col.get("collisions") or [])[:5]:
-            print(f"    collision at t={c[0]:.3f} s: {c[1]} / {c[2]}")
+        def mm(v):
+            return "n/a" if v is None else f"{v * 1000:.1f} mm"
+
+        where = ""
+        if col.get("min_clearance") is not None:
+            where = (f" ({col.get('min_clearance_link')} / {col.get('min_clearance_other')} at "
+                     f"t = {col.get('min_clearance_time'):.2f} s)")
+        print(f"  collision check     {'clean' if col.get('ok') else 'COLLIDING'}; minimum "
+              f"clearance to obstacles {mm(col.get('min_clearance'))}{where}, to itself "
+              f"{mm(col.get('min_self_clearance'))}")
+        for kind, items in (("collision", col.get("collisions")),
+                            ("self-collision", col.get("self_collisions"))):
+            for c in (items or [])[:5]:
+                print(f"    {kind} from t = {c[0]:.3f} s: {c[1]} / {c[2]}")
+            if items and len(items) > 5:
+                print(f"    ... and {len(items) - 5} more {kind} pairs")
     print(f"status: {result.status}; wrote {out}")
 
 
@@ -123,7 +145,7 @@ def run(args: argparse.Namespace) -> int:
     result = type(result)(traj, result.summary, result.reached and clean, traj.meta["status"])
     print_summary(result, out)
     if args.plots is not None:
-        from ..replay import write_plan_plots
+        from ..figures import write_plan_plots
 
         for p in write_plan_plots(robot, cmap, traj, None, args.plots):
             print(f"wrote {p}")

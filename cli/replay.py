@@ -3,7 +3,7 @@
 Shows a trajectory in meshcat: with ``--html`` one self-contained page (no server, no
 network), else a live meshcat server on localhost whose URL is printed; it serves until
 Ctrl-C. The helpers that ``cortical plan --replay`` and ``--plots DIR`` call live in
-:mod:`cortical.replay` and are re-exported here.
+:mod:`cortical.replay` and :mod:`cortical.figures` and are re-exported here.
 """
 
 from __future__ import annotations
@@ -12,7 +12,8 @@ import argparse
 from pathlib import Path
 
 from ..errors import OutputError
-from ..replay import replay_after_plan, write_plan_plots  # re-exported for cli/plan.py
+from ..figures import write_plan_plots  # re-exported for cli/plan.py
+from ..replay import replay_after_plan  # re-exported for cli/plan.py
 from ..trajectory import Trajectory
 
 __all__ = ["add_parser", "run", "replay_after_plan", "write_plan_plots"]
@@ -40,18 +41,20 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 def run(args) -> int:
     from ..replay import export_html, robot_for, serve
+    from ..scene import obstacles_of
 
     trajectory = Trajectory.load(args.trajectory)
     robot = robot_for(trajectory, robot_file=args.robot)
+    obstacles = obstacles_of(trajectory)  # parsed once, here
     if args.html is not None:
         if args.html.suffix.lower() not in (".html", ".htm"):
             raise OutputError("expected an .html file name", file=args.html)
-        out = export_html(trajectory, args.html, robot)
+        out = export_html(trajectory, args.html, robot, obstacles=obstacles)
         print(f"wrote {out}")
         if args.open:
             import webbrowser
 
             webbrowser.open(out.resolve().as_uri(), new=2)
         return 0
-    serve(trajectory, robot, open_browser=args.open)
+    serve(trajectory, robot, open_browser=args.open, obstacles=obstacles)
     return 0

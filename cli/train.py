@@ -53,7 +53,7 @@ def resolve(args) -> tuple[object, Path, dict]:
         robot = Robot.from_file(args.robot)
         out = args.output or Path("maps") / f"{robot.name}.npz"
     elif "robot" in data:
-        from ..map import task_region
+        from ..accuracy import task_region
         from ..task import load_task
 
         task = load_task(args.robot)
@@ -115,7 +115,8 @@ def settings_from_args(robot, args) -> MapSettings:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..map import accuracy_summary, evaluate, train
+    from ..accuracy import accuracy_summary, evaluate
+    from ..training import train
 
     if args.holdout < 1:
         raise SpecError("expected a number of postures >= 1", key="--holdout",

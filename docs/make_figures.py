@@ -3,8 +3,8 @@
     .venv/bin/python docs/make_figures.py [--out docs/img] [--no-screenshot]
 
 Writes:
-    map_planar2.png        Figure 1 left: a planar2 map trained with cortical.map.train
-    errors_planar2.png     Figure 1 right: its error vectors (cortical.map.evaluate)
+    map_planar2.png        Figure 1 left: a planar2 map trained with cortical.training.train
+    errors_planar2.png     Figure 1 right: its error vectors (cortical.accuracy.evaluate)
     sticks_planar3.png     Figure 4: planar3 reaching, stick figures, hand and virtual target
     sticks_planar3_parallel.png   the same reach, keeping the hand's orientation
     field_planar3.png      Figure 3: the target-distance field at three instants
@@ -27,6 +27,7 @@ import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 
+from cortical.accuracy import evaluate  # noqa: E402
 from cortical.figures import (  # noqa: E402
     plot_errors,
     plot_field,
@@ -34,9 +35,9 @@ from cortical.figures import (  # noqa: E402
     plot_sticks,
     target_field_snapshots,  # noqa: E402
 )
-from cortical.map import evaluate, train  # noqa: E402
 from cortical.replay import export_html, screenshot  # noqa: E402
 from cortical.robot import Robot  # noqa: E402
+from cortical.training import train  # noqa: E402
 from cortical.trajectory import Trajectory  # noqa: E402
 
 

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from cortical.map import train
 from cortical.robot import Robot
+from cortical.training import train
 
 ROOT = Path(__file__).resolve().parents[1]
 ROBOTS = ROOT / "robots"

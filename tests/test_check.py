@@ -51,7 +51,7 @@ def test_planted_collision_between_two_samples_is_found(planar2):
     d = report.to_dict()
     assert d["status"] == "colliding" and d["collisions"][0][1] == "link1"
     # without densification the two samples alone would miss it
-    coarse = check_trajectory(geom, scene, traj, max_link_step=100.0)
+    coarse = check_trajectory(geom, scene, traj, max_link_step=100.0, max_joint_step=100.0)
     assert coarse.ok and coarse.checked_postures == 2
 
 
@@ -147,7 +147,8 @@ def test_cli_plan_writes_a_colliding_trajectory_marked_and_exits_1(tmp_path, cap
     sphere = [{"type": "sphere", "radius": 0.05, "position": [0.35, 0.2, 0.0]}]
     doc = {"robot": str(ROBOTS / "planar2.yaml"), "start": [0.0, 1.5707963], "hand": "exact",
            "target": {"position": [-0.45, 1.3, 0.0]}, "duration": 1.0, "dt": 0.01,
-           "obstacles": sphere}
+           "obstacles": sphere,
+           "fields": {"obstacles": {"weight": 0.0}}}  # no obstacle field: it collides
     task = tmp_path / "sweep.yaml"
     task.write_text(yaml.safe_dump(doc))
     out = tmp_path / "sweep.json"

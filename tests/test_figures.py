@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from cortical.accuracy import evaluate
 from cortical.errors import MapError, OutputError, SpecError, TrajectoryError
 from cortical.figures import (
     DPI,
@@ -20,9 +21,9 @@ from cortical.figures import (
     plot_sticks,
     stick_points,
     target_field_snapshots,
+    write_plan_plots,
 )
-from cortical.map import CorticalMap, evaluate
-from cortical.replay import write_plan_plots
+from cortical.map import CorticalMap
 from cortical.trajectory import Trajectory
 
 # robots: the session fixtures planar2, planar3 and panda of conftest.py

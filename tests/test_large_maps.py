@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from cortical.accuracy import evaluate
 from cortical.bench import (
     exact_cost,
     plain_step,
@@ -14,7 +15,8 @@ from cortical.bench import (
     smooth_path,
     step_cost,
 )
-from cortical.map import CorticalMap, evaluate, train
+from cortical.map import CorticalMap
+from cortical.training import train
 
 W = np.array([1.2, 1.3, 1.0, 1.1, 0.3, 0.4, 0.0])
 

@@ -10,20 +10,11 @@ import numpy as np
 import pytest
 from conftest import ROBOTS
 
+from cortical.accuracy import evaluate, task_region
 from cortical.errors import MapError, MapMismatchError, SpecError, UnknownKeyError, UnknownNameError
-from cortical.map import (
-    CorticalMap,
-    activation,
-    evaluate,
-    learning_step,
-    reconstruct,
-    sample_region,
-    sensitivity_metric,
-    softmax_logits,
-    task_region,
-    train,
-)
+from cortical.map import CorticalMap, activation, learning_step, reconstruct, softmax_logits
 from cortical.robot import Robot
+from cortical.training import sample_region, sensitivity_metric, train
 
 
 # ---------------------------------------------------------------------------- eq. 1

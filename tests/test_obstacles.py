@@ -9,11 +9,11 @@ import pytest
 
 from cortical.fields import Context, sampled_gradient
 from cortical.geometry import RobotGeometry
-from cortical.map import train
 from cortical.obstacles import ObstacleField, repulsion
 from cortical.robot import Robot
 from cortical.scene import Scene, parse_obstacles
 from cortical.spec import MapSettings
+from cortical.training import train
 
 ROBOTS = Path(__file__).resolve().parents[1] / "robots"
 MARGIN = 0.2

@@ -259,7 +259,7 @@ def test_urdf_mutations_raise_robot_errors(scratch, data):
 
 @pytest.fixture(scope="module")
 def map_bytes(planar2):
-    from cortical.map import train
+    from cortical.training import train
 
     cmap = train(planar2, planar2.map_settings.model_copy(
         update={"elements": 20, "postures": 100, "epochs": 1}))

@@ -23,13 +23,13 @@ from cortical.replay import (
     CHROMIUM,
     build_viewer,
     export_html,
-    obstacle_transform,
     recording_visualizer,
     robot_for,
     screenshot,
     serve,
 )
 from cortical.robot import Robot
+from cortical.scene import obstacle_transform
 from cortical.trajectory import Trajectory
 
 ROOT = Path(__file__).resolve().parent.parent

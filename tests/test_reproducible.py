@@ -15,9 +15,10 @@ import numpy as np
 import pytest
 
 from cortical.cli.main import main
-from cortical.map import CorticalMap, train
+from cortical.map import CorticalMap
 from cortical.planner import plan_task
 from cortical.task import load_task
+from cortical.training import train
 from cortical.trajectory import Trajectory
 
 ROOT = Path(__file__).resolve().parents[1]

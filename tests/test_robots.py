@@ -7,11 +7,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from cortical.accuracy import evaluate
 from cortical.fields import JointLimitField, TargetField
-from cortical.map import evaluate, train
 from cortical.planner import Planner, PlannerSettings
 from cortical.robot import Robot
 from cortical.task import TargetSpec
+from cortical.training import train
 
 ROBOTS = sorted((Path(__file__).resolve().parents[1] / "robots").glob("*.yaml"))
 

@@ -69,7 +69,7 @@ def leftovers(folder: Path, name: str) -> list[Path]:
 @pytest.fixture()
 def old_map(tmp_path, planar2):
     """A valid map file that the subprocess will try to overwrite, and its arrays."""
-    from cortical.map import train
+    from cortical.training import train
 
     cmap = train(planar2, planar2.map_settings.model_copy(
         update={"elements": 25, "postures": 200, "epochs": 1, "seed": 7}))
@@ -186,7 +186,7 @@ def test_every_writer_goes_through_atomic_output():
 
 def test_saved_map_equals_original(tmp_path, planar2):
     """Round trip of the file format itself: arrays bit for bit, meta equal."""
-    from cortical.map import train
+    from cortical.training import train
 
     cmap = train(planar2, planar2.map_settings.model_copy(
         update={"elements": 20, "postures": 100, "epochs": 1}))

@@ -21,7 +21,7 @@ and Jacobians), which is the reference every benchmark compares to.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
@@ -35,11 +35,9 @@ __all__ = [
     "ParallelismField",
     "JointLimitField",
     "RepulsionField",
+    "PostureField",
     "sampled_gradient",
-    "FORMS",
 ]
-
-FORMS = ("exact", "paper")
 
 
 @dataclass
@@ -56,6 +54,8 @@ class Context:
         sensed: (S,) exact observables at mu (proprioception), or None when not sensed.
         sensed_jacobian: (S, N) exact d beta / d mu at mu, or None.
         hand: "map", "sensed" or "exact": where the target field takes the hand from.
+        virtual_posture: (N,) the posture of the virtual target mu_v(t) [rad] while it moves
+            along a navigation route, else None.
     """
 
     t: float
@@ -67,7 +67,7 @@ class Context:
     sensed: np.ndarray | None = None
     sensed_jacobian: np.ndarray | None = None
     hand: str = "sensed"
-    extra: dict = field(default_factory=dict)
+    virtual_posture: np.ndarray | None = None
 
 
 def sampled_gradient(
@@ -307,3 +307,29 @@ class RepulsionField(Field):
     def exact(self, robot, mu, ctx):
         v, g = self.value_at(mu)
         return float(v), g
+
+
+class PostureField(Field):
+    """Attraction to the virtual target's posture on a navigation route:
+    eps_pos = 1/2 |mu - mu_v(t)|^2 [rad^2] while ``ctx.virtual_posture`` is set, else 0.
+
+    Samples: e_i = 1/2 |mu_i - mu_v|^2. It makes the descent follow the route the navigation
+    field found (the hand target alone leaves the arm's redundancy free to cut corners).
+    """
+
+    name = "posture"
+
+    def samples(self, cmap, index, ctx):
+        if ctx.virtual_posture is None:
+            return np.zeros(np.shape(index))
+        d = cmap.motor[index] - ctx.virtual_posture
+        return 0.5 * (d * d).sum(-1)
+
+    def exact(self, robot, mu, ctx):
+        if ctx.virtual_posture is None:
+            return 0.0, np.zeros_like(mu)
+        d = mu - ctx.virtual_posture
+        return 0.5 * float(d @ d), d
+
+    def map_value_and_gradient(self, cmap, mu, code, ctx, form="exact"):
+        return self.exact(None, mu, ctx)

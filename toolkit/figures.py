@@ -8,10 +8,13 @@
     :func:`plot_sticks`  Figure 4: the arm as a stick figure at intervals along a motion, the
                          hand path and the virtual target path.
     :func:`plot_series`  a line plot (benchmarks: error or time against M).
+    :func:`write_plan_plots`  ``cortical plan --plots DIR``: Figure 4 and Figure 3 of a plan.
 
 Workspace plots use equal aspect and metres. Planar arms (every link in the base's x-y plane)
 are drawn in that plane; other robots in two projections, x-y (top) and x-z (side).
-Every file goes through :func:`cortical.files.atomic_output`.
+Every file goes through :func:`cortical.files.atomic_output`. Obstacles are
+:class:`cortical.scene.Obstacle` objects (a trajectory's ``meta["obstacles"]`` is parsed once,
+by :func:`cortical.scene.obstacles_of`).
 """
 
 from __future__ import annotations
@@ -29,8 +32,9 @@ from matplotlib.figure import Figure
 from matplotlib.patches import Circle, Polygon
 from scipy.spatial import ConvexHull, cKDTree
 
-from .errors import MapError, SpecError, TrajectoryError
+from .errors import MapError, OutputError, SpecError, TrajectoryError
 from .files import atomic_output
+from .scene import Obstacle, as_obstacle, load_mesh, obstacles_of
 
 __all__ = [
     "plot_map",
@@ -42,6 +46,7 @@ __all__ = [
     "stick_points",
     "is_planar",
     "obstacle_outline",
+    "write_plan_plots",
     "DPI",
 ]
 
@@ -126,43 +131,33 @@ def _workspace_axes(ax, i: int, j: int, adjustable: str = "datalim") -> None:
     ax.grid(True, alpha=0.3)
 
 
-def obstacle_outline(obstacle: dict, index: int, axes: tuple[int, int]) -> np.ndarray:
+def obstacle_outline(obstacle: Obstacle | Mapping, index: int, axes: tuple[int, int]
+                     ) -> np.ndarray:
     """Outline (P, 2) [m] of an obstacle's projection on the plane of base axes ``axes``
-    (the convex hull of its projected surface points; a mesh's hull for a mesh)."""
-    from .replay import obstacle_transform
+    (the convex hull of its projected surface points; a mesh's hull for a mesh).
 
-    key = f"obstacles[{index}]"
-    kind = obstacle.get("type")
-    T = obstacle_transform(obstacle, index)
+    ``obstacle``: a :class:`cortical.scene.Obstacle`, or one obstacle mapping (parsed by
+    :func:`cortical.scene.as_obstacle`, errors naming ``obstacles[index]``)."""
+    ob = as_obstacle(obstacle, index)
     u = np.linspace(0, 2 * np.pi, 48, endpoint=False)
-    if kind == "box":
-        size = np.asarray(obstacle.get("size", []), float)
-        if size.shape != (3,):
-            raise SpecError("expected 3 numbers", key=f"{key}.size", got=obstacle.get("size"))
+    if ob.type == "box":
         corners = np.array([[sx, sy, sz] for sx in (-1, 1) for sy in (-1, 1) for sz in (-1, 1)])
-        local = 0.5 * corners * size
-    elif kind == "sphere":
-        r = float(obstacle["radius"])
+        local = 0.5 * corners * ob.size
+    elif ob.type == "sphere":
         g = np.array([[np.cos(a) * np.cos(b), np.sin(a) * np.cos(b), np.sin(b)]
                       for a in u for b in np.linspace(-np.pi / 2, np.pi / 2, 13)])
-        local = r * g
-    elif kind in ("cylinder", "capsule"):
-        r, h = float(obstacle["radius"]), float(obstacle["length"])
+        local = ob.radius * g
+    elif ob.type in ("cylinder", "capsule"):
+        r, h = ob.radius, ob.length
         ring = np.stack([r * np.cos(u), r * np.sin(u), np.zeros_like(u)], 1)
         local = np.vstack([ring + [0, 0, -h / 2], ring + [0, 0, h / 2]])
-        if kind == "capsule":
+        if ob.type == "capsule":
             ball = np.array([[np.cos(a) * np.cos(b), np.sin(a) * np.cos(b), np.sin(b)]
                              for a in u for b in np.linspace(-np.pi / 2, np.pi / 2, 13)]) * r
             local = np.vstack([local, ball + [0, 0, -h / 2], ball + [0, 0, h / 2]])
-    elif kind == "mesh":
-        import trimesh
-
-        m = trimesh.load(obstacle["file"], force="mesh")
-        scale = obstacle.get("scale", 1.0)
-        local = np.asarray(m.vertices) * (np.asarray(scale, float) if not
-                                          isinstance(scale, int | float) else float(scale))
-    else:
-        raise SpecError(f"unknown obstacle type {kind!r}", key=f"{key}.type", got=kind)
+    else:  # mesh
+        local = np.asarray(load_mesh(ob.file, ob.scale, key=f"obstacles[{index}].file").vertices)
+    T = ob.transform
     world = local @ T[:3, :3].T + T[:3, 3]
     flat = world[:, list(axes)]
     try:
@@ -172,13 +167,14 @@ def obstacle_outline(obstacle: dict, index: int, axes: tuple[int, int]) -> np.nd
     return flat[hull.vertices]
 
 
-def _draw_task(ax, meta: dict, axes: tuple[int, int], label: bool) -> None:
-    for i, ob in enumerate(meta.get("obstacles") or []):
+def _draw_task(ax, obstacles: Sequence[Obstacle], targets, axes: tuple[int, int],
+               label: bool) -> None:
+    for i, ob in enumerate(obstacles):
         poly = Polygon(obstacle_outline(ob, i, axes), closed=True, facecolor=OBSTACLE_COLOR,
                        alpha=0.3, edgecolor=OBSTACLE_COLOR,
                        label="obstacle" if label and i == 0 else None)
         ax.add_patch(poly)
-    targets = np.asarray(meta.get("targets") or [], float).reshape(-1, 3)
+    targets = np.asarray(targets or [], float).reshape(-1, 3)
     if len(targets):
         ax.plot(targets[:, axes[0]], targets[:, axes[1]], "*", color=TARGET_COLOR, ms=16,
                 mec="k", mew=0.6, label="target" if label else None, zorder=5)
@@ -238,7 +234,8 @@ def plot_errors(evaluation: Mapping, robot, path: str | Path, *, max_arrows: int
     """Figure 1 (right): error vectors e = beta - beta_hat at the exact hand positions.
 
     Args:
-        evaluation: :func:`cortical.map.evaluate`'s dict, with 'exact' and 'estimate' (K, 3) [m].
+        evaluation: :func:`cortical.accuracy.evaluate`'s dict, with 'exact' and 'estimate'
+            (K, 3) [m].
         max_arrows: at most this many arrows (the first ones; evaluate's postures are random).
     Arrows are magnified by a stated factor so that they are visible; colour is |e| [mm].
     """
@@ -288,10 +285,11 @@ def _check_map(cmap, robot) -> None:
 
 # ---------------------------------------------------------------------------- Figure 4
 def plot_sticks(robot, trajectory, path: str | Path, every: int | None = None, *,
-                title: str | None = None) -> Path:
+                title: str | None = None, obstacles: Sequence[Obstacle] | None = None) -> Path:
     """Figure 4: the arm as a stick figure every ``every`` samples (default: about 12
     pictures, always the last posture), light to dark with time, the hand path (solid), the
-    virtual target path (dashed), the targets and the obstacles of ``trajectory.meta``.
+    virtual target path (dashed), the targets of ``trajectory.meta`` and the obstacles
+    (:class:`cortical.scene.Obstacle` objects; None parses ``trajectory.meta['obstacles']``).
     Hand positions are recomputed by forward kinematics when the trajectory has none."""
     if tuple(trajectory.joint_names) != tuple(robot.joint_names):
         raise TrajectoryError(f"trajectory joints {list(trajectory.joint_names)} are not the "
@@ -301,6 +299,8 @@ def plot_sticks(robot, trajectory, path: str | Path, every: int | None = None, *
         every = max(1, round((T - 1) / 11)) if T > 1 else 1
     if not isinstance(every, int) or every < 1:
         raise SpecError("'every' must be a positive whole number of samples", got=every)
+    obstacles = obstacles_of(trajectory) if obstacles is None else tuple(obstacles)
+    targets = trajectory.meta.get("targets")
     idx = list(range(0, T, every))
     if idx[-1] != T - 1:
         idx.append(T - 1)
@@ -312,7 +312,7 @@ def plot_sticks(robot, trajectory, path: str | Path, every: int | None = None, *
     fig, axs = _figure(len(panels))
     shades = colormaps["Greys"](np.linspace(0.35, 1.0, len(idx)))
     for n, (ax, (i, j)) in enumerate(zip(axs, panels, strict=True)):
-        _draw_task(ax, trajectory.meta, (i, j), label=n == 0)
+        _draw_task(ax, obstacles, targets, (i, j), label=n == 0)
         for s, c in zip(sticks, shades, strict=True):
             ax.plot(s[:, i], s[:, j], "-", color=c, lw=1.8, solid_capstyle="round", zorder=2)
             ax.plot(s[1:-1, i], s[1:-1, j], "o", color=c, ms=3.5, zorder=3)
@@ -448,3 +448,31 @@ def plot_series(xs, ys_by_label: Mapping, path: str | Path, xlabel: str, ylabel:
     if title:
         ax.set_title(title, fontsize=10)
     return _save(fig, path)
+
+
+# ---------------------------------------------------------------------------- for `cortical plan`
+def write_plan_plots(robot, cmap, trajectory, snapshots, folder: str | Path, *,
+                     obstacles: Sequence[Obstacle] | None = None) -> list[Path]:
+    """``cortical plan ... --plots DIR``: write ``sticks.png`` and ``field.png`` into ``folder``.
+
+    Args:
+        robot: the robot (planar arms in their plane; others in x-y and x-z projections).
+        cmap: the map, or None (then only ``sticks.png``).
+        snapshots: [(t [s], samples (M,), virtual_target (3,) [m]), ...] as in
+            :func:`plot_field`; None computes the target-distance field at the virtual
+            target's first, middle and last positions; [] writes no field picture.
+        obstacles: as in :func:`plot_sticks`.
+    Returns:
+        the files written. Raises OutputError if ``folder`` does not exist.
+    """
+    folder = Path(folder)
+    if not folder.is_dir():
+        raise OutputError("plots folder does not exist", file=folder)
+    written = [plot_sticks(robot, trajectory, folder / "sticks.png", obstacles=obstacles)]
+    if cmap is not None:
+        if snapshots is None and trajectory.virtual_target is not None:
+            snapshots = target_field_snapshots(cmap, trajectory)
+        if snapshots:
+            written.append(plot_field(cmap, snapshots, folder / "field.png", trajectory,
+                                      label="target field ε_i = ½|x_v − β_i|² [m²]"))
+    return written

@@ -11,11 +11,16 @@ current and the goal branch of the inverse kinematics).
 from __future__ import annotations
 
 import weakref
+from typing import TYPE_CHECKING
 
 import numpy as np
+import pinocchio as pin
 from scipy.spatial import cKDTree
 
-__all__ = ["candidate_postures", "ROTATION_SCALE"]
+if TYPE_CHECKING:
+    from .task import TargetSpec
+
+__all__ = ["candidate_postures", "refine", "ROTATION_SCALE"]
 
 ROTATION_SCALE = 0.3  # [m] per unit of rotation-matrix (Frobenius) distance
 
@@ -48,3 +53,65 @@ def candidate_postures(cmap, position, rotation=None, k: int = 8) -> np.ndarray:
     k = min(k, cmap.size)
     _, idx = _tree(cmap, with_rot).query(goal, k=k)
     return cmap.motor[np.atleast_1d(idx)].copy()
+
+
+def refine(robot, mu: np.ndarray, target: TargetSpec, lower: np.ndarray, upper: np.ndarray, *,
+           tolerance: float = 1e-5, rotation_tolerance: float = 1e-5, damping: float = 1e-3,
+           iterations: int = 200, max_step: float = 0.5, seeds: np.ndarray | None = None,
+           restarts: int = 0, seed: int = 0) -> tuple[np.ndarray, dict]:
+    """Damped least squares on the exact model, from mu (N,), staying in the joint box.
+
+    dq = J^T (J J^T + (damping^2 + |e|^2 / 2) I)^-1 e, with e the hand position error [m]
+    (and the rotation error log3(R_T R^T) [rad] when the target has an orientation); the
+    damping grows with the error (Levenberg-Marquardt style) so far-away goals take safe
+    steps, and each step is capped at ``max_step`` [rad] and clipped to the box.
+
+    When it does not converge, it restarts from ``seeds`` ((K, N) postures, e.g. the map's
+    :func:`cortical.inverse.candidate_postures`), then from ``restarts`` postures drawn with
+    ``default_rng(seed)`` in the box, and keeps the first that converges (else the best).
+
+    Returns (posture (N,), info dict: iterations, converged, restarts_used, error).
+    """
+    def solve(q0):
+        q = np.clip(np.asarray(q0, float).copy(), lower, upper)
+        best = (np.inf, q.copy())
+        for it in range(iterations):
+            M, J = robot.hand_jacobian(q)
+            e = target.position - M.translation
+            if target.rotation is not None:
+                e = np.r_[e, pin.log3(target.rotation @ M.rotation.T)]
+                Jt = J
+            else:
+                Jt = J[:3]
+            pos_err = float(np.linalg.norm(e[:3]))
+            rot_err = float(np.linalg.norm(e[3:])) if len(e) > 3 else 0.0
+            score = pos_err + 0.1 * rot_err
+            if score < best[0]:
+                best = (score, q.copy())
+            if pos_err < tolerance and rot_err < rotation_tolerance:
+                return q, it, True
+            A = Jt @ Jt.T + (damping**2 + 0.5 * float(e @ e)) * np.eye(len(e))
+            dq = Jt.T @ np.linalg.solve(A, e)
+            peak = np.max(np.abs(dq))
+            if peak > max_step:
+                dq *= max_step / peak
+            q = np.clip(q + dq, lower, upper)
+        return best[1], iterations, False
+
+    q, its, ok = solve(mu)
+    info = {"iterations": its, "converged": ok, "restarts_used": 0}
+    starts = [] if seeds is None else list(np.atleast_2d(seeds))
+    if restarts:
+        rng = np.random.default_rng(seed)
+        starts += list(rng.uniform(lower, upper, size=(restarts, len(lower))))
+    for r, q0 in enumerate(starts if not ok else []):
+        q2, its2, ok2 = solve(q0)
+        info["iterations"] += its2
+        info["restarts_used"] = r + 1
+        if ok2:
+            q, ok = q2, True
+            break
+    info["converged"] = ok
+    M = robot.hand_pose(q)
+    info["error"] = float(np.linalg.norm(target.position - M.translation))
+    return q, info

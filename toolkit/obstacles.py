@@ -74,7 +74,8 @@ from .geometry import RobotGeometry
 from .map import CorticalMap, PopulationCode, softmax_logits
 from .scene import Scene
 
-__all__ = ["ObstacleField", "repulsion", "first_order_value_and_gradient", "auto_variance",
+__all__ = ["ObstacleField", "SphereObstacleField", "SelfCollisionField", "repulsion",
+           "first_order_value_and_gradient", "auto_variance",
            "map_hash", "CACHE_VERSION"]
 
 CACHE_VERSION = 2
@@ -383,3 +384,90 @@ class ObstacleField(Field):
         return (f"ObstacleField(weight={self.weight}, margin={self.margin}, "
                 f"{len(self.scene)} obstacles, order={self.order}, variance={self.variance}, "
                 f"evaluate={self.evaluate!r}, lazy={self.lazy})")
+
+
+class _SphereField(Field):
+    """Base of the fields evaluated on the robot's sphere cover at the current posture.
+
+    They are exact-only (``evaluate = "exact"``): sphere centres and their Jacobians come from
+    the body's forward kinematics at mu (:meth:`cortical.clearance.SphereCover.centers_jacobian`),
+    and the repulsion rho of every sphere distance below the margin adds up.
+    """
+
+    evaluate = "exact"
+
+    def __init__(self, cover, weight: float = 1.0, margin: float = 0.05) -> None:
+        super().__init__(weight)
+        if not (math.isfinite(margin) and margin > 0):
+            raise SpecError(f"expected a positive margin [m], got {margin}",
+                            key=f"fields.{self.name}.margin", expected="> 0", got=margin)
+        self.cover = cover
+        self.margin = float(margin)
+
+    def samples(self, cmap, index, ctx):
+        raise CorticalError(f"the {self.name} field is evaluated on the body, not sampled")
+
+
+class SphereObstacleField(_SphereField):
+    """eps_obs = sum over spheres p and obstacles o of rho(d_po), rho of :func:`repulsion`.
+
+    d_po: signed distance from sphere p of the cover to obstacle o [m]; its gradient in the
+    sphere centre is taken by central differences (h = 0.1 mm) of the same distance function
+    (exact for the planes and curves of the primitives away from their edges), then carried to
+    the joints by the centre's Jacobian.
+    """
+
+    name = "obstacles"
+
+    def __init__(self, cover, scene: Scene, weight: float = 1.0, margin: float = 0.05) -> None:
+        super().__init__(cover, weight, margin)
+        self.scene = scene
+
+    def exact(self, robot, mu, ctx):
+        from .clearance import sphere_distances
+
+        if len(self.scene) == 0:
+            return 0.0, np.zeros_like(mu)
+        c, J = self.cover.centers_jacobian(mu)
+        r = self.cover.radius
+        d = sphere_distances(c[None], r, self.scene)[0]          # (P, O)
+        near = np.nonzero(d.min(axis=1) < self.margin)[0]
+        if not len(near):
+            return 0.0, np.zeros_like(mu)
+        h = 1e-4
+        cn = c[near]
+        probe = np.concatenate([cn[None] + h * e[:, None, :] for e in (np.eye(3), -np.eye(3))])
+        dp = sphere_distances(probe, r[near], self.scene)        # (6, n, O)
+        grad_c = (dp[:3] - dp[3:]) / (2 * h)                    # (3, n, O)
+        e, slope = repulsion(d[near], self.margin)               # (n, O)
+        g_c = np.einsum("no,kno->nk", slope, grad_c)                # (n, 3)
+        grad = np.einsum("nk,nkj->j", g_c, J[near])
+        return float(e.sum()), grad
+
+
+class SelfCollisionField(_SphereField):
+    """eps_self = sum over the cover's self pairs (p, q) of rho(|c_p - c_q| - r_p - r_q).
+
+    The gradient is exact: rho'(d) n^T (J_p - J_q), n the unit vector from c_q to c_p.
+    """
+
+    name = "self_collision"
+
+    def exact(self, robot, mu, ctx):
+        pairs = self.cover.self_pairs
+        if len(pairs) == 0:
+            return 0.0, np.zeros_like(mu)
+        c, J = self.cover.centers_jacobian(mu)
+        r = self.cover.radius
+        diff = c[pairs[:, 0]] - c[pairs[:, 1]]
+        dist = np.linalg.norm(diff, axis=1)
+        d = dist - r[pairs[:, 0]] - r[pairs[:, 1]]
+        near = np.nonzero(d < self.margin)[0]
+        if not len(near):
+            return 0.0, np.zeros_like(mu)
+        e, slope = repulsion(d[near], self.margin)
+        n = diff[near] / np.maximum(dist[near], 1e-12)[:, None]
+        p, q = pairs[near, 0], pairs[near, 1]
+        dJ = J[p] - J[q]                                         # (n, 3, N)
+        grad = np.einsum("n,nk,nkj->j", slope, n, dJ)
+        return float(e.sum()), grad

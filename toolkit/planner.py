@@ -33,10 +33,13 @@ from .fields import (
     Field,
     JointLimitField,
     ParallelismField,
+    PostureField,
     RepulsionField,
     TargetField,
 )
+from .inverse import refine
 from .map import CorticalMap
+from .navigation import NoPathError, RouteTarget
 from .task import GRADIENT_FORMS, HAND_MODES, TargetSpec, Task
 from .trajectory import Trajectory
 
@@ -51,6 +54,7 @@ __all__ = [
     "summarize",
     "plan_task",
     "settings_from_task",
+    "uses_navigation",
     "auto_gain",
 ]
 
@@ -166,11 +170,12 @@ def auto_gain(robot, fields: list[Field], ctx: Context, dt: float, factor: float
             m[j] += sgn * h
             g = np.zeros(n)
             for f in fields:
-                if f.name == "obstacles":
-                    continue  # zero far from obstacles; bounded by max_step near them
+                if f.name in ("obstacles", "self_collision"):
+                    continue  # zero far from contact; bounded by max_step near it
                 sub = Context(t=ctx.t, mu=m, virtual_target=ctx.virtual_target,
                               start=ctx.start, target_rotation=ctx.target_rotation,
-                              start_rotation=ctx.start_rotation)
+                              start_rotation=ctx.start_rotation,
+                              virtual_posture=ctx.virtual_posture)
                 g += f.weight * f.exact(robot, m, sub)[1]
             grads.append(g)
         H[:, j] = (grads[0] - grads[1]) / (2 * h)
@@ -201,16 +206,52 @@ def build_fields(robot, cmap: CorticalMap | None, task: Task, start: np.ndarray)
         posture = robot.posture(f.repulsion.posture, key="fields.repulsion.posture",
                                 file=task.file)
         fields.append(RepulsionField(posture, f.repulsion.weight, f.repulsion.width))
-    if f.obstacles is not None and task.obstacles:
-        from .obstacles import ObstacleField
+    if task.obstacles:
+        from .obstacles import ObstacleField, SphereObstacleField
         from .scene import Scene
+        from .task import ObstacleFieldFile
 
-        geometry = robot.collision_geometry
-        o = f.obstacles
-        fields.append(ObstacleField(geometry, Scene(task.obstacles), weight=o.weight,
-                                    margin=o.margin, cache_dir=_cache_dir(task), lazy=o.lazy,
-                                    order=o.order, variance=o.variance, evaluate=o.evaluate))
+        o = f.obstacles or ObstacleFieldFile()
+        scene = Scene(task.obstacles)
+        if o.evaluate == "spheres":
+            from .clearance import sphere_cover
+
+            fields.append(SphereObstacleField(sphere_cover(robot.collision_geometry), scene,
+                                              o.weight, o.margin))
+        else:
+            fields.append(ObstacleField(robot.collision_geometry, scene, weight=o.weight,
+                                        margin=o.margin, cache_dir=_cache_dir(task),
+                                        lazy=o.lazy, order=o.order, variance=o.variance,
+                                        evaluate=o.evaluate))
+    from .task import SelfCollisionFile
+
+    sc = f.self_collision or SelfCollisionFile()  # on by default; weight 0 switches it off
+    if sc.weight != 0.0 and robot.collision_geometry.self_pairs:
+        from .clearance import sphere_cover
+        from .obstacles import SelfCollisionField
+
+        fields.append(SelfCollisionField(sphere_cover(robot.collision_geometry), sc.weight,
+                                         sc.margin))
+    if uses_navigation(task, cmap):
+        fields.append(PostureField(task.navigation.weight))
     return [fl for fl in fields if fl.weight != 0.0]
+
+
+def uses_navigation(task: Task, cmap: CorticalMap | None) -> bool:
+    """Whether the task's virtual target follows the navigation field (``virtual_target``:
+    ``navigation``, or ``auto`` with obstacles) rather than a straight line; it needs a map."""
+    if cmap is None or task.virtual_target == "straight":
+        return False
+    return task.virtual_target == "navigation" or bool(task.obstacles)
+
+
+def navigation_settings(task: Task):
+    from .navigation import NavigationSettings
+
+    n = task.navigation
+    return NavigationSettings(goals=n.goals, repairs=n.repairs, grow=n.grow,
+                              clearance=n.clearance, edge_step=n.edge_step, connect=n.connect,
+                              shortcuts=n.shortcuts, seed=n.seed)
 
 
 def _cache_dir(task: Task) -> Path | None:
@@ -236,10 +277,15 @@ class Planner:
         cmap: the :class:`cortical.map.CorticalMap` (may be None with hand="exact").
         fields: weighted fields (eq. 8).
         settings: :class:`PlannerSettings`.
+        validator: a check of a motion segment (times, postures) -> bool, used to reject a
+            refinement that would collide.
+        navigator: None for the straight virtual target, or a callable (mu, target, lower,
+            upper) -> :class:`cortical.navigation.Route` (the navigation field's way there),
+            which the virtual target then follows.
     """
 
     def __init__(self, robot, cmap: CorticalMap | None, fields: list[Field],
-                 settings: PlannerSettings, validator=None) -> None:
+                 settings: PlannerSettings, validator=None, navigator=None) -> None:
         from .errors import SpecError
 
         if cmap is None and settings.hand != "exact":
@@ -249,6 +295,7 @@ class Planner:
         self.fields = list(fields)
         self.settings = settings
         self.validator = validator
+        self.navigator = navigator
         self.lower, self.upper = _box(robot, cmap)
         self.gain = settings.gain
         self._auto_gain = settings.gain is None
@@ -305,37 +352,61 @@ class Planner:
         t0 = time.perf_counter()
         vts.append(self.hand_estimate(mu))
         pots.append(np.nan)
+        routes: list[dict] = []
+        no_path = None
         for target in targets:
             x0 = self.hand_estimate(mu)
-            R0 = robot.hand_pose(mu).rotation.copy() if target.rotation is not None else None
-            vt = VirtualTarget(x0, np.asarray(target.position, float), s.duration, s.profile,
-                               R0, target.rotation)
-            segments.append((x0, np.asarray(target.position, float)))
+            goal = np.asarray(target.position, float)
+            segments.append((x0, goal))
+            route = None
+            duration = s.duration
+            if self.navigator is not None:
+                try:
+                    route = self.navigator(mu, target, self.lower, self.upper)
+                except NoPathError as exc:
+                    no_path = exc.message
+                    break
+                # the route's peak joint speed (1.875 L / T for minimum jerk) stays below
+                # half the step cap
+                duration = max(s.duration, 3.75 * route.length * s.dt / s.max_step)
+                vt = RouteTarget(robot, route.postures, duration, target.rotation)
+                routes.append({**route.info, "length": route.length,
+                               "duration": duration,
+                               "postures": route.postures.tolist()})
+            else:
+                R0 = robot.hand_pose(mu).rotation.copy() if target.rotation is not None else None
+                vt = VirtualTarget(x0, goal, s.duration, s.profile, R0, target.rotation)
             ctx = Context(t=0.0, mu=mu, virtual_target=x0, start=np.asarray(start, float),
                           start_rotation=start_rot, hand=s.hand)
             if self._auto_gain:
                 ctx.virtual_target = robot.hand_position(mu)
                 ctx.target_rotation = target.rotation
+                ctx.virtual_posture = mu.copy() if route is not None else None
                 self.gain = auto_gain(robot, self.fields, ctx, s.dt)
-            n_move = int(round(s.duration / s.dt))
+            n_move = int(round(duration / s.dt))
             n_max = n_move + int(round(s.hold / s.dt))
             for k in range(1, n_max + 1):
                 tl = k * s.dt
                 ctx.t, ctx.mu = tl, mu
-                ctx.virtual_target = vt.position(tl)
-                ctx.target_rotation = vt.rotation(tl)
+                if route is not None and k > n_move:  # the last stretch: the plain hand target
+                    ctx.virtual_target, ctx.virtual_posture = goal, None
+                    ctx.target_rotation = target.rotation
+                else:
+                    ctx.virtual_target = vt.position(tl)
+                    ctx.target_rotation = vt.rotation(tl)
+                    ctx.virtual_posture = vt.posture(tl) if route is not None else None
                 mu, value, dmu = self.step(mu, ctx)
                 t += s.dt
                 steps += 1
                 times.append(t)
                 postures.append(mu.copy())
-                vts.append(ctx.virtual_target.copy())
+                vts.append(np.array(ctx.virtual_target, float))
                 pots.append(value)
                 if k > n_move and np.max(np.abs(dmu)) < s.settle:
                     break
         descent_seconds = time.perf_counter() - t0
         refine_info = {}
-        if s.refine:
+        if s.refine and no_path is None:
             t1 = time.perf_counter()
             last = targets[-1]
             seeds = None
@@ -372,74 +443,20 @@ class Planner:
                             tolerance=s.tolerance, orientation_tolerance=s.orientation_tolerance)
         summary.update(steps=steps, descent_seconds=descent_seconds, plan_seconds=plan_seconds,
                        step_seconds=descent_seconds / max(steps, 1), gain=self.gain,
-                       hand_mode=s.hand, gradient=s.gradient, refine=refine_info or None)
+                       hand_mode=s.hand, gradient=s.gradient, refine=refine_info or None,
+                       virtual_target="navigation" if self.navigator is not None else "straight")
+        if routes:
+            summary["navigation"] = [{k: v for k, v in r.items() if k != "postures"}
+                                     for r in routes]
+        if no_path is not None:
+            summary["reached"] = False
+            summary["message"] = no_path
         reached = bool(summary["reached"])
-        status = "reached" if reached else "not_reached"
+        status = "reached" if reached else ("no_path" if no_path else "not_reached")
         traj = traj.with_meta(status=status, summary=summary)
+        if routes:
+            traj = traj.with_meta(navigation=routes)
         return PlanResult(traj, summary, reached, status)
-
-
-# ---------------------------------------------------------------------------- refinement
-def refine(robot, mu: np.ndarray, target: TargetSpec, lower: np.ndarray, upper: np.ndarray, *,
-           tolerance: float = 1e-5, rotation_tolerance: float = 1e-5, damping: float = 1e-3,
-           iterations: int = 200, max_step: float = 0.5, seeds: np.ndarray | None = None,
-           restarts: int = 0, seed: int = 0) -> tuple[np.ndarray, dict]:
-    """Damped least squares on the exact model, from mu (N,), staying in the joint box.
-
-    dq = J^T (J J^T + (damping^2 + |e|^2 / 2) I)^-1 e, with e the hand position error [m]
-    (and the rotation error log3(R_T R^T) [rad] when the target has an orientation); the
-    damping grows with the error (Levenberg-Marquardt style) so far-away goals take safe
-    steps, and each step is capped at ``max_step`` [rad] and clipped to the box.
-
-    When it does not converge, it restarts from ``seeds`` ((K, N) postures, e.g. the map's
-    :func:`cortical.inverse.candidate_postures`), then from ``restarts`` postures drawn with
-    ``default_rng(seed)`` in the box, and keeps the first that converges (else the best).
-
-    Returns (posture (N,), info dict: iterations, converged, restarts_used, error).
-    """
-    def solve(q0):
-        q = np.clip(np.asarray(q0, float).copy(), lower, upper)
-        best = (np.inf, q.copy())
-        for it in range(iterations):
-            M, J = robot.hand_jacobian(q)
-            e = target.position - M.translation
-            if target.rotation is not None:
-                e = np.r_[e, pin.log3(target.rotation @ M.rotation.T)]
-                Jt = J
-            else:
-                Jt = J[:3]
-            pos_err = float(np.linalg.norm(e[:3]))
-            rot_err = float(np.linalg.norm(e[3:])) if len(e) > 3 else 0.0
-            score = pos_err + 0.1 * rot_err
-            if score < best[0]:
-                best = (score, q.copy())
-            if pos_err < tolerance and rot_err < rotation_tolerance:
-                return q, it, True
-            A = Jt @ Jt.T + (damping**2 + 0.5 * float(e @ e)) * np.eye(len(e))
-            dq = Jt.T @ np.linalg.solve(A, e)
-            peak = np.max(np.abs(dq))
-            if peak > max_step:
-                dq *= max_step / peak
-            q = np.clip(q + dq, lower, upper)
-        return best[1], iterations, False
-
-    q, its, ok = solve(mu)
-    info = {"iterations": its, "converged": ok, "restarts_used": 0}
-    starts = [] if seeds is None else list(np.atleast_2d(seeds))
-    if restarts:
-        rng = np.random.default_rng(seed)
-        starts += list(rng.uniform(lower, upper, size=(restarts, len(lower))))
-    for r, q0 in enumerate(starts if not ok else []):
-        q2, its2, ok2 = solve(q0)
-        info["iterations"] += its2
-        info["restarts_used"] = r + 1
-        if ok2:
-            q, ok = q2, True
-            break
-    info["converged"] = ok
-    M = robot.hand_pose(q)
-    info["error"] = float(np.linalg.norm(target.position - M.translation))
-    return q, info
 
 
 # ---------------------------------------------------------------------------- summary
@@ -533,7 +550,14 @@ def plan_task(task: Task, robot=None, cmap: CorticalMap | None = None,
                           key="start", file=task.file)
     robot.check_limits(start, key="start", file=task.file, what="start posture")
     fields = build_fields(robot, cmap, task, start)
-    planner = Planner(robot, cmap, fields, settings, validator=_collision_validator(robot, task))
+    navigator = None
+    if uses_navigation(task, cmap) and settings.hand != "exact":
+        from .navigation import navigator_for
+        from .scene import Scene
+
+        navigator = navigator_for(robot, cmap, Scene(task.obstacles), navigation_settings(task))
+    planner = Planner(robot, cmap, fields, settings, validator=_collision_validator(robot, task),
+                      navigator=navigator)
     result = planner.plan(start, task.targets)
     meta = {
         "robot_file": str(task.robot_file),

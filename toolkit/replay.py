@@ -43,6 +43,7 @@ with warnings.catch_warnings():  # meshcat 0.3.2 imports a module pyzmq deprecat
 from .errors import OutputError, SpecError, TrajectoryError
 from .files import atomic_output
 from .robot import Robot
+from .scene import Obstacle, load_mesh, obstacles_of
 from .trajectory import Trajectory
 
 __all__ = [
@@ -52,10 +53,8 @@ __all__ = [
     "export_html",
     "serve",
     "robot_for",
-    "obstacle_transform",
     "scene_points",
     "replay_after_plan",
-    "write_plan_plots",
     "screenshot",
     "CHROMIUM",
     "CHROMIUM_FLAGS",
@@ -221,26 +220,6 @@ def robot_for(trajectory: Trajectory, robot: Robot | None = None,
     return robot
 
 
-def obstacle_transform(obstacle: dict, index: int = 0) -> np.ndarray:
-    """Placement (4, 4) of an obstacle dict in the base frame, from ``position`` [m] and
-    ``rpy`` [rad] (R = Rz(y) Ry(p) Rx(r), as URDF) or ``quaternion`` [x, y, z, w]."""
-    key = f"obstacles[{index}]"
-    T = np.eye(4)
-    T[:3, 3] = _vector(obstacle.get("position", [0.0, 0.0, 0.0]), 3, f"{key}.position")
-    if "rpy" in obstacle and "quaternion" in obstacle:
-        raise SpecError("give either 'rpy' or 'quaternion', not both", key=key)
-    if "rpy" in obstacle:
-        r, p, y = _vector(obstacle["rpy"], 3, f"{key}.rpy")
-        T[:3, :3] = pin.rpy.rpyToMatrix(r, p, y)
-    elif "quaternion" in obstacle:
-        x, y, z, w = _vector(obstacle["quaternion"], 4, f"{key}.quaternion")
-        n = math.sqrt(x * x + y * y + z * z + w * w)
-        if n == 0:
-            raise SpecError("quaternion must not be zero", key=f"{key}.quaternion")
-        T[:3, :3] = pin.Quaternion(w / n, x / n, y / n, z / n).toRotationMatrix()
-    return T
-
-
 def _vector(value, n: int, key: str) -> np.ndarray:
     try:
         arr = np.asarray(value, dtype=float).reshape(-1)
@@ -251,36 +230,19 @@ def _vector(value, n: int, key: str) -> np.ndarray:
     return arr
 
 
-def _positive(obstacle: dict, name: str, key: str) -> float:
-    if name not in obstacle:
-        raise SpecError(f"missing '{name}'", key=key)
-    v = obstacle[name]
-    if not isinstance(v, int | float) or not math.isfinite(v) or v <= 0:
-        raise SpecError(f"'{name}' must be a positive number [m]", key=f"{key}.{name}", got=v)
-    return float(v)
-
-
-def _obstacle_geometry(obstacle: dict, index: int):
+def _obstacle_geometry(ob: Obstacle, index: int):
     """meshcat geometry and its intrinsic transform (4, 4) (meshcat's cylinders are along y)."""
-    key = f"obstacles[{index}]"
-    if not isinstance(obstacle, dict):
-        raise SpecError("an obstacle must be a mapping", key=key, got=obstacle)
-    kind = obstacle.get("type")
     along_z = np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]])
-    if kind == "box":
-        return mg.Box(_vector(obstacle.get("size"), 3, f"{key}.size").tolist()), np.eye(4)
-    if kind == "sphere":
-        return mg.Sphere(_positive(obstacle, "radius", key)), np.eye(4)
-    if kind == "cylinder":
-        return mg.Cylinder(_positive(obstacle, "length", key),
-                           _positive(obstacle, "radius", key)), along_z
-    if kind == "capsule":
-        return _capsule(_positive(obstacle, "length", key), _positive(obstacle, "radius", key)), \
-            np.eye(4)
-    if kind == "mesh":
-        return _mesh(obstacle, key), np.eye(4)
-    raise SpecError(f"unknown obstacle type {kind!r}; valid: box, sphere, cylinder, capsule, "
-                    "mesh", key=f"{key}.type", got=kind)
+    if ob.type == "box":
+        return mg.Box([float(v) for v in ob.size]), np.eye(4)
+    if ob.type == "sphere":
+        return mg.Sphere(ob.radius), np.eye(4)
+    if ob.type == "cylinder":
+        return mg.Cylinder(ob.length, ob.radius), along_z
+    if ob.type == "capsule":
+        return _capsule(ob.length, ob.radius), np.eye(4)
+    m = load_mesh(ob.file, ob.scale, key=f"obstacles[{index}].file")
+    return mg.TriangularMeshGeometry(np.asarray(m.vertices), np.asarray(m.faces)), np.eye(4)
 
 
 def _capsule(length: float, radius: float) -> mg.TriangularMeshGeometry:
@@ -289,23 +251,6 @@ def _capsule(length: float, radius: float) -> mg.TriangularMeshGeometry:
 
     m = trimesh.creation.capsule(height=length, radius=radius, count=[24, 24])
     return mg.TriangularMeshGeometry(np.asarray(m.vertices), np.asarray(m.faces))
-
-
-def _mesh(obstacle: dict, key: str) -> mg.TriangularMeshGeometry:
-    import trimesh
-
-    file = obstacle.get("file")
-    if not file or not Path(file).is_file():
-        raise SpecError(f"mesh file not found: {file}", key=f"{key}.file", got=file)
-    try:
-        m = trimesh.load(file, force="mesh")
-    except Exception as exc:  # trimesh raises many kinds on bad files
-        raise SpecError(f"cannot read mesh ({type(exc).__name__}: {exc})", key=f"{key}.file",
-                        file=file) from None
-    scale = obstacle.get("scale", 1.0)
-    scale = np.full(3, float(scale)) if isinstance(scale, int | float) else \
-        _vector(scale, 3, f"{key}.scale")
-    return mg.TriangularMeshGeometry(np.asarray(m.vertices) * scale, np.asarray(m.faces))
 
 
 # ---------------------------------------------------------------------------- robot geometry
@@ -429,6 +374,7 @@ def build_viewer(
     frame: int | None = None,
     include_robot: bool = True,
     loop: bool = True,
+    obstacles: tuple[Obstacle, ...] | None = None,
 ) -> meshcat.Visualizer:
     """Draw a trajectory's scene in a meshcat viewer and animate it at the recorded times.
 
@@ -440,12 +386,15 @@ def build_viewer(
             animation; None animates the whole motion.
         include_robot: False leaves out the robot's meshes (an otherwise identical scene).
         loop: repeat the animation forever (else play it once).
+        obstacles: the scene's :class:`cortical.scene.Obstacle` objects; None parses the
+            trajectory's ``meta['obstacles']`` (:func:`cortical.scene.obstacles_of`).
     Returns:
         the Visualizer. Everything is drawn under ``viewer["cortical"]`` (replaced on each
         call); ``viewer`` itself is translated so that the scene's centre is at the origin,
         where meshcat's camera aims.
     """
     robot = robot_for(trajectory, robot)
+    obstacles = obstacles_of(trajectory) if obstacles is None else tuple(obstacles)
     vis = viewer if viewer is not None else recording_visualizer()
     T = len(trajectory)
     if frame is not None and not -T <= frame < T:
@@ -457,13 +406,13 @@ def build_viewer(
     points = [scene_points(robot, trajectory.postures[_keyframe_indices(T, 50)]), hand]
 
     # obstacles and targets
-    for i, ob in enumerate(trajectory.meta.get("obstacles") or []):
+    for i, ob in enumerate(obstacles):
         geometry, intrinsic = _obstacle_geometry(ob, i)
         node = root["obstacles"][f"obstacle_{i}"]
         material = mg.MeshLambertMaterial(color=OBSTACLE_COLOR, opacity=0.6, transparent=True)
         node["shape"].set_object(geometry, material)
         node["shape"].set_transform(intrinsic)
-        placement = obstacle_transform(ob, i)
+        placement = ob.transform
         node.set_transform(placement)
         points.append(placement[None, :3, 3])
     for i, tgt in enumerate(trajectory.meta.get("targets") or []):
@@ -535,13 +484,16 @@ def export_html(
     *,
     frame: int | None = None,
     include_robot: bool = True,
+    obstacles: tuple[Obstacle, ...] | None = None,
 ) -> Path:
     """Write the replay as one self-contained HTML file (no server, no network).
 
-    ``frame`` and ``include_robot`` as in :func:`build_viewer`. Written atomically.
+    ``frame``, ``include_robot`` and ``obstacles`` as in :func:`build_viewer`. Written
+    atomically.
     """
     path = Path(path)
-    vis = build_viewer(trajectory, robot, frame=frame, include_robot=include_robot)
+    vis = build_viewer(trajectory, robot, frame=frame, include_robot=include_robot,
+                       obstacles=obstacles)
     task = trajectory.meta.get("task_file")
     name = Path(task).stem if task else trajectory.meta.get("robot", "trajectory")
     text = vis.window.html(title=f"cortical replay: {name}")
@@ -557,17 +509,20 @@ def serve(
     *,
     stop=None,
     out=None,
+    obstacles: tuple[Obstacle, ...] | None = None,
 ) -> str:
     """Serve the replay with a live meshcat server on localhost until Ctrl-C.
 
     Prints the URL to ``out`` (default stdout). ``stop``, a ``threading.Event``, also ends
-    it (for callers that run it in a thread). Returns the URL once the server is stopped.
+    it (for callers that run it in a thread). ``obstacles`` as in :func:`build_viewer`.
+    Returns the URL once the server is stopped.
     """
     import sys
 
     out = out or sys.stdout
     robot = robot_for(trajectory, robot)
-    recorder = build_viewer(trajectory, robot)  # check everything before starting a server
+    # check everything before starting a server
+    recorder = build_viewer(trajectory, robot, obstacles=obstacles)
     vis = meshcat.Visualizer()
     for packed in recorder.window.commands():
         vis.window.send(_Packed(packed))
@@ -614,34 +569,6 @@ class _Packed:
 def replay_after_plan(trajectory: Trajectory, robot: Robot | None = None) -> str:
     """``cortical plan ... --replay``: serve the planned motion live until Ctrl-C."""
     return serve(trajectory, robot, open_browser=False)
-
-
-def write_plan_plots(robot: Robot, cmap, trajectory: Trajectory, snapshots,
-                     folder: str | Path) -> list[Path]:
-    """``cortical plan ... --plots DIR``: write ``sticks.png`` and ``field.png`` into ``folder``.
-
-    Args:
-        robot: the robot (planar arms in their plane; others in x-y and x-z projections).
-        cmap: the map, or None (then only ``sticks.png``).
-        snapshots: [(t [s], samples (M,), virtual_target (3,) [m]), ...] as in
-            :func:`cortical.figures.plot_field`; None computes the target-distance field at the
-            virtual target's first, middle and last positions; [] writes no field picture.
-    Returns:
-        the files written. Raises OutputError if ``folder`` does not exist.
-    """
-    from .figures import plot_field, plot_sticks, target_field_snapshots
-
-    folder = Path(folder)
-    if not folder.is_dir():
-        raise OutputError("plots folder does not exist", file=folder)
-    written = [plot_sticks(robot, trajectory, folder / "sticks.png")]
-    if cmap is not None:
-        if snapshots is None and trajectory.virtual_target is not None:
-            snapshots = target_field_snapshots(cmap, trajectory)
-        if snapshots:
-            written.append(plot_field(cmap, snapshots, folder / "field.png", trajectory,
-                                      label="target field ε_i = ½|x_v − β_i|² [m²]"))
-    return written
 
 
 # ---------------------------------------------------------------------------- screenshots

@@ -14,6 +14,12 @@ and on every one ``position: [x, y, z]`` [m] (default [0, 0, 0]) plus at most on
 ``rpy: [roll, pitch, yaw]`` [rad] (fixed axes as in URDF: R = Rz(yaw) Ry(pitch) Rx(roll)) or
 ``quaternion: [x, y, z, w]`` (scalar last, normalized on reading). No orientation = identity.
 
+:func:`parse_obstacles` validates such a list once and gives :class:`Obstacle` objects, each
+with its placement (:attr:`Obstacle.transform`); everything downstream (the scene, the
+pictures of :mod:`cortical.figures`, the replay of :mod:`cortical.replay`) takes those objects.
+A trajectory records its task's obstacles as mappings in ``meta["obstacles"]``
+(:meth:`Obstacle.to_dict`, absolute mesh paths); :func:`obstacles_of` parses them back.
+
 :class:`Scene` holds the python-fcl collision objects and, for pruning, a cheap lower bound on
 the distance from any point to each obstacle (:meth:`Scene.lower_bound`).
 """
@@ -37,6 +43,9 @@ __all__ = [
     "Obstacle",
     "Scene",
     "parse_obstacles",
+    "as_obstacle",
+    "obstacles_of",
+    "obstacle_transform",
     "rpy_to_matrix",
     "quaternion_to_matrix",
     "trimesh_to_fcl",
@@ -69,6 +78,8 @@ class Obstacle:
         position: (3,) centre [m].
         rotation: (3, 3) orientation, obstacle frame -> base frame.
         orientation: ('rpy', (3,)) or ('quaternion', (4,)) as given, for :meth:`to_dict`.
+        transform: (4, 4) homogeneous placement, obstacle frame -> base frame (a property,
+            from ``rotation`` and ``position``).
     """
 
     type: str
@@ -81,6 +92,11 @@ class Obstacle:
     scale: np.ndarray | None = None
     convex: bool = False
     orientation: tuple = ("rpy", (0.0, 0.0, 0.0))
+
+    @property
+    def transform(self) -> np.ndarray:
+        """(4, 4) homogeneous placement, obstacle frame -> base frame: [[R, p], [0, 1]]."""
+        return _homogeneous(self.rotation, self.position)
 
     def to_dict(self) -> dict:
         """The normalized mapping (absolute mesh path), the input of the scene fingerprint."""
@@ -103,6 +119,13 @@ class Obstacle:
         return f"Obstacle({json.dumps(self.to_dict())})"
 
 
+def _homogeneous(rotation: np.ndarray, position: np.ndarray) -> np.ndarray:
+    T = np.eye(4)
+    T[:3, :3] = rotation
+    T[:3, 3] = position
+    return T
+
+
 def _number(value, key, file, *, positive=True) -> float:
     if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
         raise SpecError(f"expected a finite number, got {value!r}", key=key, file=file,
@@ -116,9 +139,29 @@ def _number(value, key, file, *, positive=True) -> float:
 def _vector(value, n, key, file, *, positive=False) -> np.ndarray:
     if not isinstance(value, list | tuple) or len(value) != n:
         got = len(value) if isinstance(value, list | tuple) else type(value).__name__
-        raise SpecError(f"expected a list of {n} numbers, got {got}", key=key, file=file,
+        raise SpecError(f"expected a list of {n} numbers, got {got} (it must hold {n} finite "
+                        "numbers)", key=key, file=file,
                         expected=n, got=value)
     return np.array([_number(v, key, file, positive=positive) for v in value])
+
+
+def _parse_pose(raw: dict, where: str, file) -> tuple[np.ndarray, np.ndarray, tuple]:
+    """Position (3,) [m], rotation (3, 3) and orientation as given, from a mapping's
+    ``position`` and ``rpy`` or ``quaternion`` (other keys are not looked at)."""
+    if "rpy" in raw and "quaternion" in raw:
+        raise SpecError("give either 'rpy' or 'quaternion', not both", key=f"{where}.quaternion",
+                        file=file)
+    position = _vector(raw.get("position", [0.0, 0.0, 0.0]), 3, f"{where}.position", file)
+    if "quaternion" in raw:
+        q = _vector(raw["quaternion"], 4, f"{where}.quaternion", file)
+        nq = float(np.linalg.norm(q))
+        if nq < 1e-9:
+            raise SpecError("quaternion [x, y, z, w] must not be zero", key=f"{where}.quaternion",
+                            file=file, got=raw["quaternion"])
+        q = q / nq
+        return position, quaternion_to_matrix(q), ("quaternion", tuple(q))
+    rpy = _vector(raw.get("rpy", [0.0, 0.0, 0.0]), 3, f"{where}.rpy", file)
+    return position, rpy_to_matrix(rpy), ("rpy", tuple(rpy))
 
 
 def _parse_one(raw, i: int, key: str, file, base_dir: Path | None) -> Obstacle:
@@ -140,23 +183,9 @@ def _parse_one(raw, i: int, key: str, file, base_dir: Path | None) -> Obstacle:
             raise UnknownKeyError(f"{where}.{k}", allowed, file=file)
     for k in required:
         if k not in raw:
-            raise SpecError("required key is missing", key=f"{where}.{k}", file=file,
-                            expected="a value")
-    if "rpy" in raw and "quaternion" in raw:
-        raise SpecError("give either 'rpy' or 'quaternion', not both", key=f"{where}.quaternion",
-                        file=file)
-    position = _vector(raw.get("position", [0.0, 0.0, 0.0]), 3, f"{where}.position", file)
-    if "quaternion" in raw:
-        q = _vector(raw["quaternion"], 4, f"{where}.quaternion", file)
-        nq = float(np.linalg.norm(q))
-        if nq < 1e-9:
-            raise SpecError("quaternion [x, y, z, w] must not be zero", key=f"{where}.quaternion",
-                            file=file, got=raw["quaternion"])
-        q = q / nq
-        rotation, orientation = quaternion_to_matrix(q), ("quaternion", tuple(q))
-    else:
-        rpy = _vector(raw.get("rpy", [0.0, 0.0, 0.0]), 3, f"{where}.rpy", file)
-        rotation, orientation = rpy_to_matrix(rpy), ("rpy", tuple(rpy))
+            raise SpecError(f"missing '{k}', required for a {kind}", key=f"{where}.{k}",
+                            file=file, expected="a value")
+    position, rotation, orientation = _parse_pose(raw, where, file)
     kw: dict = {}
     if kind == "box":
         kw["size"] = _vector(raw["size"], 3, f"{where}.size", file, positive=True)
@@ -212,6 +241,36 @@ def parse_obstacles(raw, *, file=None, base_dir=None, key: str = "obstacles"
         base_dir = Path(file).parent
     base_dir = Path(base_dir) if base_dir is not None else None
     return tuple(_parse_one(r, i, key, file, base_dir) for i, r in enumerate(raw))
+
+
+def as_obstacle(value, index: int = 0, *, file=None, base_dir=None,
+                key: str = "obstacles") -> Obstacle:
+    """An :class:`Obstacle` as it is, or one obstacle mapping parsed as
+    :func:`parse_obstacles` does (errors name ``obstacles[index]``)."""
+    if isinstance(value, Obstacle):
+        return value
+    if base_dir is None and file is not None:
+        base_dir = Path(file).parent
+    return _parse_one(value, index, key, file, None if base_dir is None else Path(base_dir))
+
+
+def obstacles_of(trajectory, *, base_dir=None) -> tuple[Obstacle, ...]:
+    """The obstacles a trajectory records in ``meta["obstacles"]`` (mappings, as
+    :meth:`Obstacle.to_dict` writes them), parsed once; relative mesh paths are relative to
+    ``base_dir`` (default: the working folder). Raises SpecError naming ``obstacles[i]``."""
+    return parse_obstacles(trajectory.meta.get("obstacles"), base_dir=base_dir or Path("."))
+
+
+def obstacle_transform(obstacle, index: int = 0) -> np.ndarray:
+    """Placement (4, 4) in the base frame of an :class:`Obstacle` (its :attr:`~Obstacle.transform`)
+    or of a mapping's pose keys alone: ``position`` [m] and ``rpy`` [rad] (R = Rz(y) Ry(p)
+    Rx(r), as URDF) or ``quaternion`` [x, y, z, w] (normalized)."""
+    if isinstance(obstacle, Obstacle):
+        return obstacle.transform
+    if not isinstance(obstacle, dict):
+        raise SpecError("an obstacle must be a mapping", key=f"obstacles[{index}]", got=obstacle)
+    position, rotation, _ = _parse_pose(obstacle, f"obstacles[{index}]", None)
+    return _homogeneous(rotation, position)
 
 
 # ---------------------------------------------------------------------------- fcl objects

@@ -84,7 +84,7 @@ class MapSettings(Strict):
         "random", description="initial motor prototypes: uniform in range, or training postures"
     )
     seed: Int = Field(0, ge=0, description="seed of numpy.random.default_rng for training")
-    # Accuracy variants for large maps (see cortical.map.TRAIN_OPTIONS and docs/bench.md).
+    # Accuracy variants for large maps (see cortical.training.TRAIN_OPTIONS and docs/bench.md).
     metric: Literal["none", "position", "pose"] | list[FiniteFloat] = Field(
         "none", description="per-joint weights of eq. 1's norm ('none' is the paper's)")
     fit: Literal["average", "taylor", "lstsq"] | None = Field(

@@ -81,9 +81,9 @@ class RepulsionFile(Strict):
 
 
 class ObstacleFieldFile(Strict):
-    weight: FiniteFloat = 1.0
+    weight: FiniteFloat = 0.3
     margin: PositiveFloat = 0.05
-    evaluate: Literal["map", "exact"] = "map"
+    evaluate: Literal["spheres", "map", "exact"] = "spheres"
     lazy: bool = True
     order: Literal[0, 1] = 1
     variance: PositiveFloat | Literal["auto"] | None = "auto"
@@ -104,17 +104,17 @@ class FieldsFile(Strict):
 
 
 class NavigationFile(Strict):
-    """Tuning of the navigation field (``navigation:`` in a task file)."""
+    """Tuning of the navigation field (``navigation:`` in a task file); see
+    :class:`cortical.navigation.NavigationSettings`."""
 
-    goals: int = Field(8, ge=1, description="collision-free goal postures to look for")
-    repairs: int = Field(30, ge=0, description="times a blocked path is recomputed")
-    grow: int = Field(2000, ge=0, description="elements added near the goal and the "
-                      "start-goal segment when the graph has no way")
-    clearance: FiniteFloat = Field(0.0, description="least sphere-cover clearance of a free "
-                                   "element [m]")
-    edge_step: PositiveFloat = Field(0.01, description="joint step of the dense edge check "
-                                     "[rad]")
-    weight: PositiveFloat = Field(10.0, description="weight of the posture-tracking field")
+    goals: int = Field(8, ge=1)
+    repairs: int = Field(30, ge=0)
+    grow: int = Field(2000, ge=0)
+    clearance: FiniteFloat = 0.01
+    edge_step: PositiveFloat = 0.01
+    connect: int = Field(10, ge=1)
+    shortcuts: int = Field(40, ge=0)
+    weight: PositiveFloat = 10.0
     seed: int = 0
 
 

@@ -1,0 +1,394 @@
+"""Sphere-cover clearance (cortical.clearance) against the exact FCL geometry."""
+
+from __future__ import annotations
+
+import gc
+import math
+import weakref
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+import pytest
+import trimesh
+
+from cortical.clearance import (
+    _COVERS,
+    ElementClearance,
+    _Shape,
+    _shape_cover,
+    _soa_distance,
+    box_distance,
+    capsule_distance,
+    cylinder_distance,
+    obstacle_distance,
+    scene_clearance,
+    self_clearance,
+    sphere_cover,
+    sphere_distance,
+    sphere_distances,
+)
+from cortical.clearance import (
+    _directions as directions,
+)
+from cortical.geometry import RobotGeometry, _hull
+from cortical.robot import Robot
+from cortical.scene import Scene, parse_obstacles
+
+ROBOTS = Path(__file__).resolve().parents[1] / "robots"
+NAMES = ("panda", "ur5", "xarm7")
+
+
+@pytest.fixture(scope="module")
+def bodies():
+    """name -> (robot, geometry, cover), built once for the module."""
+    out = {}
+    for name in NAMES:
+        robot = Robot.from_file(ROBOTS / f"{name}.yaml")
+        geom = robot.collision_geometry
+        out[name] = (robot, geom, sphere_cover(geom))
+    return out
+
+
+def random_obstacles(rng, count: int, kinds=("box", "sphere", "cylinder", "capsule"),
+                     reach: float = 0.8, low: float = 0.0) -> list[dict]:
+    """Seeded obstacles of the given kinds around the arm (base frame) [m]."""
+    out = []
+    for i in range(count):
+        kind = kinds[i % len(kinds)]
+        rad, ang = rng.uniform(0.25, reach), rng.uniform(-math.pi, math.pi)
+        d = {"type": kind, "position": [rad * math.cos(ang), rad * math.sin(ang),
+                                        float(rng.uniform(low, 0.9))],
+             "rpy": rng.uniform(-math.pi, math.pi, 3).tolist()}
+        if kind == "box":
+            d["size"] = rng.uniform(0.04, 0.3, 3).tolist()
+        elif kind == "sphere":
+            d["radius"] = float(rng.uniform(0.03, 0.12))
+        else:
+            d["radius"] = float(rng.uniform(0.02, 0.08))
+            d["length"] = float(rng.uniform(0.05, 0.4))
+        out.append(d)
+    return out
+
+
+def object_points(geom: RobotGeometry, surface: int = 400):
+    """Per collision object: (joint id, points (n, 3) in the joint frame) -- the hull vertices
+    of a mesh (as geometry.py reads them) plus points sampled on the hull's surface, or points
+    on a primitive's boundary."""
+    robot = geom.robot
+    full = pin.buildGeomFromUrdf(robot.full_model, str(robot.urdf_path),
+                                 pin.GeometryType.COLLISION,
+                                 package_dirs=[str(p) for p in robot.package_dirs])
+    if robot.locked_joint_ids:
+        _, full = pin.buildReducedModel(robot.full_model, full, robot.locked_joint_ids,
+                                        robot.reference_configuration)
+    out = []
+    for g, obj in enumerate(full.geometryObjects):
+        kind = type(obj.geometry).__name__
+        if kind == "Box":
+            h = np.asarray(obj.geometry.halfSide)
+            mesh = trimesh.creation.box(extents=2 * h)
+            pts = np.vstack([mesh.vertices, mesh.sample(surface, seed=g)])
+        elif kind in ("Sphere", "Cylinder", "Capsule"):
+            pytest.fail(f"no sampler for {kind}")  # the three robots have none
+        else:
+            v, faces = _hull(obj.meshPath, tuple(float(x) for x in obj.meshScale),
+                             str(robot.source or robot.urdf_path))
+            hull = trimesh.Trimesh(v, faces)
+            pts = np.vstack([v, hull.sample(surface, seed=g)])
+        out.append((int(obj.parentJoint), pts @ geom._rot[g].T + geom._trans[g]))
+    return out
+
+
+# ---------------------------------------------------------------------------- the cover
+@pytest.mark.parametrize("name", NAMES)
+def test_cover_contains_every_hull_vertex_and_surface_point(bodies, name):
+    robot, geom, cover = bodies[name]
+    assert len(np.unique(cover.obj)) == len(geom.objects)
+    for g, (joint, pts) in enumerate(object_points(geom)):
+        sel = cover.obj == g
+        assert np.all(cover.joint[sel] == joint)
+        d = np.linalg.norm(pts[:, None, :] - cover.local[sel][None], axis=2) - cover.radius[sel]
+        worst = float(np.max(np.min(d, axis=1)))
+        assert worst <= 0.0, f"{geom.names[g]}: a point is {worst:.2e} m outside its spheres"
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_cover_is_not_loose(bodies, name):
+    """Support excess of each object's spheres (over 400 directions) stays near what spheres
+    can do on these links: measured 19 / 28 / 30 mm mean, 64 / 61 / 36 mm max."""
+    _, geom, cover = bodies[name]
+    assert cover.excess.shape == (len(geom.objects),)
+    assert np.all(cover.excess > 0)
+    assert float(np.mean(cover.excess)) < 0.035
+    assert float(np.max(cover.excess)) < 0.07
+    assert np.all(np.bincount(cover.obj) <= 8)
+
+
+def test_cover_self_pairs_are_all_sphere_pairs_of_the_object_pairs(bodies):
+    _, geom, cover = bodies["panda"]
+    want = {(int(p), int(q)) for g, h in geom.self_pairs
+            for p in np.nonzero(cover.obj == g)[0] for q in np.nonzero(cover.obj == h)[0]}
+    got = {(int(p), int(q)) for p, q in cover.self_pairs}
+    assert got == want and len(cover.self_pairs) == len(want)
+
+
+def test_cover_is_memoized_per_geometry_and_settings(bodies):
+    _, geom, cover = bodies["panda"]
+    assert sphere_cover(geom) is cover
+    other = sphere_cover(geom, max_spheres=2)
+    assert other is not cover and np.all(np.bincount(other.obj) <= 2)
+    robot = Robot.from_file(ROBOTS / "planar3.yaml")
+    g3 = RobotGeometry(robot)
+    assert np.all(np.bincount(sphere_cover(g3, max_spheres=3).obj) <= 3)
+    assert g3 in _COVERS
+    alive, count = weakref.ref(g3), len(_COVERS)
+    del g3, robot
+    gc.collect()
+    assert alive() is None and len(_COVERS) == count - 1  # the memo does not keep it alive
+
+
+@pytest.mark.parametrize("kind", ["box", "cylinder", "capsule", "sphere"])
+def test_primitive_covers_contain_the_primitive(kind):
+    """Primitive objects (as Pinocchio gives them) are covered, boundary points included."""
+    D = directions()
+    if kind == "box":
+        from cortical.clearance import _box_polytope
+
+        half = np.array([0.3, 0.05, 0.02])
+        v, e = _box_polytope(half)
+        shape = _Shape("polytope", vertices=v, edges=e, truth=("box", half))
+        mesh = trimesh.creation.box(extents=2 * half)
+    elif kind == "cylinder":
+        from cortical.clearance import _prism_polytope
+
+        r, h = 0.04, 0.15
+        v, e = _prism_polytope(r, h)
+        shape = _Shape("polytope", vertices=v, edges=e, truth=("cylinder", r, h))
+        mesh = trimesh.creation.cylinder(radius=r, height=2 * h, sections=720)
+    elif kind == "capsule":
+        r, h = 0.05, 0.2
+        shape = _Shape("capsule", radius=r, half=h, truth=("capsule", r, h))
+        mesh = trimesh.creation.capsule(height=2 * h, radius=r, count=[64, 64])
+    else:
+        shape = _Shape("sphere", radius=0.07, truth=("sphere", 0.07))
+        mesh = trimesh.creation.icosphere(subdivisions=4, radius=0.07)
+    c, rad = _shape_cover(shape, 8, 0.005, D)
+    assert 1 <= len(rad) <= 8
+    pts = np.vstack([mesh.vertices, mesh.sample(3000, seed=1)])
+    d = np.min(np.linalg.norm(pts[:, None] - c[None], axis=2) - rad, axis=1)
+    assert float(d.max()) <= 1e-12
+    if kind != "sphere":  # more than the bounding sphere, less than spheres can't avoid
+        bound = float(np.max(np.linalg.norm(mesh.vertices, axis=1)))
+        assert rad.max() < bound
+
+
+# ---------------------------------------------------------------------------- point distances
+def _convex_signed_distance(mesh: trimesh.Trimesh, points: np.ndarray) -> np.ndarray:
+    """Brute force: distance to the nearest triangle, negative inside (convex mesh)."""
+    tri = mesh.triangles
+    P = np.repeat(points, len(tri), axis=0)
+    T = np.tile(tri, (len(points), 1, 1))
+    closest = trimesh.triangles.closest_point(T, P)
+    d = np.linalg.norm(closest - P, axis=1).reshape(len(points), len(tri)).min(axis=1)
+    normals = mesh.face_normals
+    inside = np.all(np.einsum("pfk,fk->pf", points[:, None, :] - tri[None, :, 0, :],
+                              normals) < 0, axis=1)
+    return np.where(inside, -d, d)
+
+
+@pytest.mark.parametrize("kind", ["box", "sphere", "cylinder", "capsule"])
+def test_point_distances_match_brute_force(kind):
+    rng = np.random.default_rng(7)
+    pts = rng.uniform(-1.0, 1.0, (200, 3))
+    if kind == "box":
+        pts *= [0.3, 0.15, 0.08]
+        half = np.array([0.2, 0.1, 0.05])
+        mesh, tol = trimesh.creation.box(extents=2 * half), 1e-9
+        got = box_distance(pts, half)
+    elif kind == "sphere":
+        mesh, tol = trimesh.creation.icosphere(subdivisions=4, radius=0.15), 2e-4
+        pts *= 0.22
+        got = sphere_distance(pts, 0.15)
+    elif kind == "cylinder":
+        mesh, tol = trimesh.creation.cylinder(radius=0.12, height=0.3, sections=256), 2e-5
+        pts *= [0.18, 0.18, 0.22]
+        got = cylinder_distance(pts, 0.12, 0.15)
+    else:
+        mesh, tol = trimesh.creation.capsule(height=0.3, radius=0.08, count=[64, 64]), 2e-4
+        pts *= [0.12, 0.12, 0.3]
+        got = capsule_distance(pts, 0.08, 0.15)
+    want = _convex_signed_distance(mesh, pts)
+    assert np.sum(want < 0) > 20 and np.sum(want > 0) > 20  # both signs are exercised
+    assert np.max(np.abs(got - want)) < tol
+
+
+def test_obstacle_distance_places_the_obstacle_and_float32_path_agrees():
+    rng = np.random.default_rng(8)
+    raw = random_obstacles(rng, 8)
+    scene = Scene(parse_obstacles(raw))
+    pts = rng.uniform(-1, 1, (400, 3))
+    for ob in scene.obstacles:
+        local = (pts - ob.position) @ ob.rotation
+        if ob.type == "box":
+            want = box_distance(local, ob.size / 2)
+        elif ob.type == "sphere":
+            want = sphere_distance(local, ob.radius)
+        elif ob.type == "cylinder":
+            want = cylinder_distance(local, ob.radius, ob.length / 2)
+        else:
+            want = capsule_distance(local, ob.radius, ob.length / 2)
+        assert np.allclose(obstacle_distance(pts, ob), want, atol=1e-12)
+        got32 = _soa_distance(pts.T.astype(np.float32), ob)
+        assert got32.dtype == np.float32 and np.max(np.abs(got32 - want)) < 2e-6
+    # against FCL for small spheres (separated and penetrating)
+    from cortical.clearance import _mesh_sphere_distances
+
+    d = sphere_distances(pts[:, None, :], np.array([0.01]), scene)[:, 0, :]
+    for o in range(len(scene)):
+        near = np.abs(d[:, o]) > 1e-3
+        fcl_d = _mesh_sphere_distances(pts[near], np.full(near.sum(), 0.01), scene, o)
+        sep = fcl_d > 0
+        assert np.allclose(d[near, o][sep], fcl_d[sep], atol=1e-5)
+
+
+# ---------------------------------------------------------------------------- bounds vs FCL
+@pytest.mark.parametrize("name", NAMES)
+def test_scene_clearance_is_a_lower_bound_of_fcl_and_close_to_it(bodies, name):
+    robot, geom, cover = bodies[name]
+    rng = np.random.default_rng(11)
+    gaps, touching = [], 0
+    for _ in range(12):
+        scene = Scene(parse_obstacles(random_obstacles(rng, 4)))
+        mu = robot.sample(12, rng)
+        sc = scene_clearance(cover.centers(mu), cover.radius, scene)
+        for k, m in enumerate(mu):
+            d = geom.scene_distance(m, scene).distance
+            if d >= 0:
+                assert sc[k] <= d + 1e-6
+                gaps.append(d - sc[k])
+            else:
+                touching += 1
+                assert sc[k] <= 0.0
+    gaps = np.array(gaps)
+    assert touching > 5 and len(gaps) > 80
+    # measured mean gap 17 / 13 / 16 mm (panda / ur5 / xarm7), 90th percentile <= 32 mm
+    assert float(np.mean(gaps)) < 0.025
+    assert float(np.percentile(gaps, 90)) < 0.045
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_self_clearance_is_a_lower_bound_of_fcl(bodies, name):
+    robot, geom, cover = bodies[name]
+    rng = np.random.default_rng(12)
+    mu = robot.sample(120, rng)
+    sc = self_clearance(cover.centers(mu), cover)
+    gaps = []
+    for k, m in enumerate(mu):
+        d = geom.self_distance(m).distance
+        if d >= 0:
+            assert sc[k] <= d + 1e-6
+            gaps.append(d - sc[k])
+        else:
+            assert sc[k] <= 0.0
+    assert len(gaps) > 60 and float(np.mean(gaps)) < 0.04
+
+
+def test_fcl_collisions_have_nonpositive_clearance(bodies):
+    """Obstacles put on the links (FCL: in collision) give every posture clearance <= 0, in
+    the dense functions and in ElementClearance."""
+    robot, geom, cover = bodies["panda"]
+    rng = np.random.default_rng(13)
+    mu = robot.sample(30, rng)
+    checked = 0
+    for k, m in enumerate(mu):
+        geom.place(m)
+        g = int(rng.integers(len(geom.objects)))
+        p = geom.t[g] + geom.R[g] @ geom._centers_obj[g]   # inside the object's hull box
+        scene = Scene(parse_obstacles([{"type": "box", "size": [0.02, 0.02, 0.02],
+                                        "position": p.tolist()}]))
+        if not geom.collides(m, scene, self_collision=False):
+            continue
+        checked += 1
+        assert scene_clearance(cover.centers(m), cover.radius, scene)[0] <= 0.0
+        assert ElementClearance(cover, mu[k:k + 1]).scene(scene)[0] <= 0.0
+    assert checked >= 15
+    mus = robot.sample(300, np.random.default_rng(14))
+    colliding = [k for k, m in enumerate(mus) if geom.collides(m)]
+    assert len(colliding) >= 3
+    ec = ElementClearance(cover, mus)
+    assert np.all(ec.self()[colliding] <= 0.0)
+
+
+# ---------------------------------------------------------------------------- derivatives
+@pytest.mark.parametrize("name", ["panda", "ur5"])
+def test_centers_jacobian_matches_central_differences(bodies, name):
+    robot, geom, cover = bodies[name]
+    rng = np.random.default_rng(15)
+    h = 1e-6
+    for m in robot.sample(3, rng):
+        c, J = cover.centers_jacobian(m)
+        assert np.allclose(c, cover.centers(m)[0], atol=1e-12)
+        fd = np.empty_like(J)
+        for j in range(len(m)):
+            e = np.zeros(len(m))
+            e[j] = h
+            fd[:, :, j] = (cover.centers(m + e)[0] - cover.centers(m - e)[0]) / (2 * h)
+        assert np.max(np.abs(J - fd)) < 1e-7
+        assert np.max(np.abs(J)) > 0.1
+
+
+def test_centers_agree_with_the_geometry_placements(bodies):
+    robot, geom, cover = bodies["xarm7"]
+    m = robot.sample(1, np.random.default_rng(16))[0]
+    R, t = geom.placements(m)
+    c = cover.centers(m)[0]
+    for p in range(cover.size):
+        g = cover.obj[p]
+        obj_local = geom._rot[g].T @ (cover.local[p] - geom._trans[g])
+        assert np.allclose(c[p], R[g] @ obj_local + t[g], atol=1e-12)
+
+
+# ---------------------------------------------------------------------------- all elements
+def test_element_clearance_equals_the_dense_clearance(bodies, tmp_path):
+    robot, geom, cover = bodies["panda"]
+    rng = np.random.default_rng(17)
+    mu = robot.sample(400, rng)
+    ec = ElementClearance(cover, mu)
+    assert ec.centers.shape == (400, cover.size, 3)
+    assert np.allclose(ec.centers, cover.centers(mu), atol=1e-6)
+    trimesh.creation.icosphere(radius=0.1).export(tmp_path / "ball.stl")
+    raw = random_obstacles(rng, 10, low=0.3) + [
+        {"type": "mesh", "file": str(tmp_path / "ball.stl"), "position": [0.4, 0.2, 0.4]},
+        {"type": "mesh", "file": str(tmp_path / "ball.stl"), "convex": True,
+         "position": [0.3, -0.3, 0.5]}]
+    dense_c = cover.centers(mu)
+    for obstacles in (raw[:10], raw):
+        scene = Scene(parse_obstacles(obstacles))
+        dense = scene_clearance(dense_c, cover.radius, scene)
+        exact = ec.scene(scene, cutoff=math.inf)
+        assert np.max(np.abs(exact - dense)) < 1e-5
+        assert np.all(exact <= dense + 1e-9)  # the float32 guard keeps it a lower bound
+        cut = float(np.quantile(dense, 0.6))
+        clipped = ec.scene(scene, cutoff=cut)
+        assert np.max(np.abs(clipped - np.minimum(dense, cut))) < 1e-5
+        assert np.any(dense < 0) and np.sum(dense > cut + 1e-3) > 50
+    assert np.all(np.isinf(ec.scene(Scene([]))))
+    s = ec.self()
+    assert ec.self() is s
+    assert np.max(np.abs(s - self_clearance(dense_c, cover))) < 1e-5
+    assert np.all(s <= self_clearance(dense_c, cover) + 1e-9)
+
+
+def test_functions_without_obstacles_or_pairs(bodies):
+    robot, _, cover = bodies["panda"]
+    c = cover.centers(robot.sample(3, np.random.default_rng(0)))
+    assert np.all(np.isinf(scene_clearance(c, cover.radius, Scene([]))))
+    assert sphere_distances(c, cover.radius, Scene([])).shape == (3, cover.size, 0)
+    robot2 = Robot.from_file(ROBOTS / "planar2.yaml")  # two links: no self pairs
+    cov2 = sphere_cover(robot2.collision_geometry)
+    assert len(cov2.self_pairs) == 0
+    c2 = cov2.centers(robot2.sample(4, np.random.default_rng(0)))
+    assert np.all(np.isinf(self_clearance(c2, cov2)))
+    assert np.all(np.isinf(ElementClearance(cov2, robot2.sample(4, np.random.default_rng(1))
+                                            ).self()))

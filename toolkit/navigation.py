@@ -1,0 +1,579 @@
+"""The navigation field: a potential spread from the goal over the map's lateral connections.
+
+A field of local potentials (eq. 8) has local minima: among obstacles the descent stops in
+front of them. The map's lateral connections (:mod:`cortical.lateral`) carry a field without
+them: the geodesic distance to the goal over the free part of the graph,
+
+    phi_i = min over free paths i -> goal of the summed connection lengths |mu_a - mu_b| [rad],
+
+computed by Dijkstra's algorithm (``scipy.sparse.csgraph``) from the goal postures, with the
+elements in collision inhibited (left out of the graph). phi is a field on the elements like
+any other (eq. 4); on the free graph its only minima are the goal elements: every free element
+with a finite phi has a neighbour with a smaller one (its predecessor towards the goal). The
+virtual target descends it: from the start it follows the chain of decreasing phi to the goal.
+
+The steps (:func:`navigate`):
+
+1. **Free elements.** The clearance of every element against the scene and against the robot
+   itself (:mod:`cortical.clearance`, a sphere cover of the links placed at every prototype);
+   an element is free when both are at least ``clearance`` [m].
+2. **Goal postures.** The map as inverse model proposes the elements whose sensory prototypes
+   lie nearest to the target; the exact refinement (damped least squares on the body) turns
+   them into postures that put the hand on the target; those that collide (python-fcl,
+   obstacles and self) are rejected. Up to ``goals`` distinct ones are kept.
+3. **The field.** Start and goals join the graph through their ``connect`` nearest free
+   elements; Dijkstra from the goals gives phi on every element.
+4. **Lazy edges.** Only the connections on the path are checked, densely (joint steps of at
+   most ``edge_step`` [rad], sphere-cover clearance); a blocked one is removed and the field
+   recomputed, at most ``repairs`` times.
+5. **Growth.** When the map is too sparse near a goal (its nearest free element farther than
+   ``sparse`` [rad]) or the free graph holds no path (a narrow passage), ``grow`` elements
+   are added around the goals and along the start-goal segment, connected to their nearest
+   nodes, and the search runs (again), at most twice more. The map grows locally,
+   for this scene only; the plan's metadata records how many elements were added.
+6. **Shortcut and smoothing.** Random shortcuts between path postures that are free, then
+   corner cutting (Chaikin) when the smoothed path stays free.
+
+The planner's virtual target then moves along the path (minimum jerk in time), see
+:class:`RouteTarget`; the descent tracks it with the target, posture, joint-limit,
+self-collision and obstacle fields, and the last stretch is the plain hand target.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import weakref
+from dataclasses import dataclass, field
+
+import numpy as np
+import scipy.sparse as sp
+from scipy.sparse.csgraph import dijkstra
+from scipy.spatial import cKDTree
+
+from .errors import CorticalError
+
+__all__ = ["NavigationSettings", "Route", "RouteTarget", "NoPathError", "navigate",
+           "goal_postures", "navigation_field", "free_elements", "segment_postures",
+           "navigator_for"]
+
+
+class NoPathError(CorticalError):
+    """The free graph holds no path from the start to a goal posture (the plan exits 1)."""
+
+
+@dataclass(frozen=True)
+class NavigationSettings:
+    """Settings of the navigation (a task file's ``navigation:`` block).
+
+    Attributes:
+        goals: collision-free goal postures to look for.
+        repairs: times a blocked path is recomputed before growing the map.
+        grow: elements added around the goals and the start-goal segment when no path exists.
+        clearance: least sphere-cover clearance of a free element and along a path [m].
+        edge_step: joint step of the dense edge check [rad].
+        connect: nearest free elements that start, goals and grown elements join.
+        shortcuts: random shortcut attempts.
+        sparse: the map grows near the goals before the first search when a goal's nearest
+            free element is farther than this [rad].
+        seed: seed of the random draws (growth, shortcuts, goal restarts).
+    """
+
+    goals: int = 8
+    repairs: int = 30
+    grow: int = 2000
+    clearance: float = 0.01
+    edge_step: float = 0.01
+    connect: int = 10
+    shortcuts: int = 40
+    sparse: float = 0.3
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class Route:
+    """A collision-free way from the start to a goal posture.
+
+    Attributes:
+        postures: (P, N) the path's postures [rad], start first, goal last (after shortcut
+            and smoothing).
+        graph_path: (Q, N) the postures of the graph path before shortcut.
+        goal: (N,) the goal posture reached.
+        field: (M,) the navigation field phi on the map's elements [rad] (inf: off the free
+            graph or unreachable).
+        free: (M,) which elements are free.
+        info: what happened (counts and seconds of each stage), for the plan's metadata.
+    """
+
+    postures: np.ndarray
+    graph_path: np.ndarray
+    goal: np.ndarray
+    field: np.ndarray
+    free: np.ndarray
+    info: dict = field(default_factory=dict)
+
+    @property
+    def length(self) -> float:
+        """Joint-space length of the path [rad]."""
+        return float(np.linalg.norm(np.diff(self.postures, axis=0), axis=1).sum())
+
+
+def segment_postures(a: np.ndarray, b: np.ndarray, step: float) -> np.ndarray:
+    """Postures (n + 1, N) from a to b (both included), no joint moving more than ``step``."""
+    n = max(1, math.ceil(float(np.max(np.abs(b - a))) / step))
+    s = np.linspace(0.0, 1.0, n + 1)[:, None]
+    return a + s * (b - a)
+
+
+class _Checker:
+    """Sphere-cover clearance of postures against a scene and the robot itself."""
+
+    def __init__(self, cover, scene, clearance: float):
+        self.cover, self.scene, self.clearance = cover, scene, clearance
+        self.postures_checked = 0
+        self.exact_checked = 0
+
+    def clear(self, mu: np.ndarray, clearance: float | None = None, *, exact: bool = True
+              ) -> np.ndarray:
+        """(K,) bool: postures mu (K, N) whose scene clearance is at least ``clearance`` [m]
+        (default: the navigation's) and that do not collide with themselves.
+
+        The sphere cover decides where it is clear (its clearance is a lower bound); where it
+        is not, python-fcl's exact distance decides (``exact``, the default) or the posture
+        counts as blocked (``exact=False``)."""
+        from .clearance import confirm_self, scene_clearance, self_clearance
+
+        mu = np.atleast_2d(mu)
+        self.postures_checked += len(mu)
+        c = self.cover.centers(mu)
+        ok = np.ones(len(mu), bool)
+        geom = self.cover.geometry
+        if len(self.scene):
+            need = self.clearance if clearance is None else clearance
+            ok = scene_clearance(c, self.cover.radius, self.scene) >= need
+            if exact:
+                for k in np.nonzero(~ok)[0]:
+                    self.exact_checked += 1
+                    ok[k] = geom.scene_distance(mu[k], self.scene, cutoff=need).distance >= need
+        sc = self_clearance(c, self.cover)
+        bad = ok & (sc <= 0)
+        if np.any(bad):
+            sc[bad] = confirm_self(self.cover, mu[bad], sc[bad])
+        return ok & (sc > 0)
+
+    def segment_free(self, a: np.ndarray, b: np.ndarray, step: float,
+                     clearance: float | None = None) -> bool:
+        """Whether the straight joint motion a -> b is clear at joint steps <= ``step``: the
+        spheres of every posture, then python-fcl for those the spheres cannot clear, the
+        postures nearest the spheres' worst first, stopping at the first blocked one."""
+        dense = segment_postures(a, b, step)
+        sphere_ok = self.clear(dense, clearance, exact=False)
+        if np.all(sphere_ok):
+            return True
+        for k in np.nonzero(~sphere_ok)[0]:
+            if not self.clear(dense[k], clearance)[0]:
+                return False
+        return True
+
+
+_element_clearance: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _elements(cmap, cover):
+    from .clearance import ElementClearance
+
+    per_map = _element_clearance.setdefault(cmap, {})
+    if id(cover) not in per_map:
+        per_map[id(cover)] = ElementClearance(cover, cmap.motor)
+    return per_map[id(cover)]
+
+
+def free_elements(cmap, cover, scene, clearance: float, self_clearance=None) -> dict:
+    """Clearance of every element and which are free.
+
+    Returns a dict: ``scene`` (M,) [m], ``self`` (M,) [m], ``free`` (M,) bool, ``seconds``.
+    ``self_clearance`` (M,) may come from the map file (it does not depend on the scene).
+    """
+    t0 = time.perf_counter()
+    ec = _elements(cmap, cover)
+    c_self = ec.self_exact() if self_clearance is None else np.asarray(self_clearance)
+    c_scene = ec.scene(scene) if len(scene) else np.full(cmap.size, np.inf)
+    free = (c_scene >= clearance) & (c_self > 0.0)
+    return {"scene": c_scene, "self": c_self, "free": free,
+            "seconds": time.perf_counter() - t0}
+
+
+def goal_postures(robot, cmap, target, geometry, scene, checker: _Checker, lower, upper, *,
+                  count: int = 8, seed: int = 0, start: np.ndarray | None = None
+                  ) -> np.ndarray:
+    """Up to ``count`` distinct collision-free postures (G, N) that put the hand on ``target``.
+
+    Candidates: the start posture (the inverse-kinematics branch nearest to it), the map's
+    inverse lookup (the elements whose sensory prototypes are nearest to the target), then
+    random postures in the box; each refined on the exact body and kept when it converges,
+    is clear by the sphere cover and collision-free by python-fcl.
+    """
+    from .inverse import candidate_postures, refine
+
+    seeds = [] if start is None else [np.asarray(start, float)]
+    seeds += list(candidate_postures(cmap, target.position, target.rotation, k=4 * count))
+    rng = np.random.default_rng(seed)
+    seeds += list(rng.uniform(lower, upper, size=(4 * count, len(lower))))
+    out: list[np.ndarray] = []
+    from .obstacles import SelfCollisionField, SphereObstacleField
+
+    repel = [SphereObstacleField(checker.cover, scene, 1.0, 0.1),
+             SelfCollisionField(checker.cover, 1.0, 0.05)]
+    for q0 in seeds:
+        q, info = refine(robot, q0, target, lower, upper, tolerance=1e-5)
+        if not info["converged"]:
+            continue
+        q = _clearer(robot, q, target, repel, lower, upper, checker)
+        if any(np.max(np.abs(q - g)) < 0.2 for g in out):
+            continue
+        if not checker.clear(q, 0.0)[0] or geometry.collides(q, scene):
+            continue
+        out.append(q)
+        if len(out) >= count:
+            break
+    return np.array(out).reshape(-1, len(lower))
+
+
+def _clearer(robot, q: np.ndarray, target, repel, lower, upper, checker: _Checker, *,
+             iterations: int = 30, step: float = 0.05) -> np.ndarray:
+    """Move a goal posture away from obstacles and itself in the null space of the hand task,
+    until its sphere clearance reaches twice the navigation's clearance.
+
+    Gradient steps on the repulsion fields projected on the null space of the hand Jacobian
+    (position, and orientation when the target has one), each capped at ``step`` [rad],
+    followed by a damped-least-squares correction of the hand; returns the last posture that
+    still reaches the target (within 1e-5 m)."""
+    from .inverse import refine
+
+    best = q
+    for _ in range(iterations):
+        if checker.clear(q, 2 * checker.clearance, exact=False)[0]:
+            break
+        g = sum(f.exact(robot, q, None)[1] for f in repel)
+        if not np.any(g):
+            break
+        _, J = robot.hand_jacobian(q)
+        Jt = J if target.rotation is not None else J[:3]
+        N = np.eye(len(q)) - np.linalg.pinv(Jt) @ Jt
+        dq = -N @ g
+        peak = np.max(np.abs(dq))
+        if peak < 1e-6:
+            break
+        q = np.clip(q + dq * min(1.0, step / peak), lower, upper)
+        q, info = refine(robot, q, target, lower, upper, tolerance=1e-5, iterations=20)
+        if not info["converged"]:
+            break
+        best = q
+    return best
+
+
+def navigation_field(adjacency: sp.csr_matrix, sources: np.ndarray, source_cost: np.ndarray
+                     ) -> tuple[np.ndarray, np.ndarray]:
+    """Geodesic distance to the goal over a graph, and the way down it.
+
+    Args:
+        adjacency: (V, V) symmetric sparse connection lengths (only free nodes connected).
+        sources: (G,) node indices joined to the goal; source_cost: (G,) their cost [rad].
+    Returns:
+        phi (V,) [rad] (inf where unreachable) and pred (V,) the next node towards the goal
+        (-1 for the goal-joined sources themselves and unreachable nodes).
+    """
+    V = adjacency.shape[0]
+    # a virtual goal node V joined to the sources
+    rows = np.r_[np.full(len(sources), V), sources]
+    cols = np.r_[sources, np.full(len(sources), V)]
+    w = np.maximum(np.r_[source_cost, source_cost], 1e-12)
+    link = sp.coo_matrix((w, (rows, cols)), shape=(V + 1, V + 1)).tocsr()
+    big = sp.bmat([[adjacency, None], [None, sp.csr_matrix((1, 1))]], format="csr") + link
+    dist, pred = dijkstra(big, directed=False, indices=V, return_predecessors=True)
+    pred = pred[:V].copy()
+    pred[pred == V] = -1
+    pred[pred < 0] = -1
+    return dist[:V], pred
+
+
+class _Graph:
+    """The map's free graph for one scene, with start, goals and grown nodes appended.
+
+    Connections are kept as arrays (u, v, length) with an ``alive`` mask; a blocked one is
+    switched off, and the sparse matrix is rebuilt for each search (cheap next to Dijkstra).
+    """
+
+    def __init__(self, motor: np.ndarray, edges: np.ndarray, free: np.ndarray):
+        self.nodes = np.asarray(motor, float)
+        self.free = free.copy()
+        keep = free[edges[:, 0]] & free[edges[:, 1]]
+        e = edges[keep].astype(np.int64)
+        self.u, self.v = e[:, 0], e[:, 1]
+        self.w = np.maximum(np.linalg.norm(self.nodes[self.u] - self.nodes[self.v], axis=1),
+                            1e-12)
+        self.alive = np.ones(len(self.u), bool)
+        self._index: dict | None = None
+        self._tree = None
+
+    def matrix(self) -> sp.csr_matrix:
+        n = len(self.nodes)
+        u, v, w = self.u[self.alive], self.v[self.alive], self.w[self.alive]
+        return sp.coo_matrix((np.r_[w, w], (np.r_[u, v], np.r_[v, u])), shape=(n, n)).tocsr()
+
+    def tree(self) -> cKDTree:
+        if self._tree is None:
+            self._tree = cKDTree(self.nodes)
+        return self._tree
+
+    def add(self, postures: np.ndarray, free: np.ndarray, k: int) -> np.ndarray:
+        """Append nodes (K, N); join the free ones to their k nearest free nodes."""
+        first = len(self.nodes)
+        self.nodes = np.vstack([self.nodes, postures])
+        self.free = np.r_[self.free, free]
+        self._tree = None
+        n = len(self.nodes)
+        new = np.arange(first, n)
+        src = new[free]
+        if len(src):
+            kk = min(n, 4 * k + 1)
+            d, idx = self.tree().query(self.nodes[src], k=kk)
+            d, idx = d.reshape(len(src), -1), idx.reshape(len(src), -1)
+            ok = self.free[idx] & (idx != src[:, None])
+            rank = np.cumsum(ok, axis=1)
+            ok &= rank <= k
+            rows = np.broadcast_to(src[:, None], idx.shape)[ok]
+            self.u = np.r_[self.u, rows]
+            self.v = np.r_[self.v, idx[ok]]
+            self.w = np.r_[self.w, np.maximum(d[ok], 1e-12)]
+            self.alive = np.r_[self.alive, np.ones(int(ok.sum()), bool)]
+            self._index = None
+        return new
+
+    def remove_edge(self, a: int, b: int) -> None:
+        if self._index is None:
+            keys = np.minimum(self.u, self.v) * len(self.nodes) + np.maximum(self.u, self.v)
+            self._index = {}
+            for i, key in enumerate(keys.tolist()):
+                self._index.setdefault(key, []).append(i)
+        key = min(a, b) * len(self.nodes) + max(a, b)
+        for i in self._index.get(key, ()):
+            self.alive[i] = False
+
+
+def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, target,
+             lower: np.ndarray, upper: np.ndarray, settings: NavigationSettings | None = None,
+             *, self_clearance: np.ndarray | None = None) -> Route:
+    """A collision-free way from ``start`` (N,) to a posture that puts the hand on ``target``.
+
+    Args:
+        robot: the :class:`cortical.robot.Robot`; cmap: its map; lateral: the map's
+            :class:`cortical.lateral.Lateral` connections; cover: the robot's
+            :class:`cortical.clearance.SphereCover`; geometry: its RobotGeometry (exact
+            python-fcl checks of the goals); scene: the obstacles.
+        target: a :class:`cortical.task.TargetSpec`.
+        lower, upper: (N,) the joint box [rad].
+        self_clearance: (M,) the elements' self clearance, when the map file stores it.
+    Raises:
+        NoPathError when no goal posture is free or the free graph holds no path, even grown.
+    """
+    s = settings or NavigationSettings()
+    t0 = time.perf_counter()
+    info: dict = {}
+    fe = free_elements(cmap, cover, scene, s.clearance, self_clearance)
+    info["clearance_seconds"] = fe["seconds"]
+    info["free_fraction"] = float(fe["free"].mean())
+    checker = _Checker(cover, scene, s.clearance)
+    start = np.asarray(start, float)
+    t1 = time.perf_counter()
+    goals = goal_postures(robot, cmap, target, geometry, scene, checker, lower, upper,
+                          count=s.goals, seed=s.seed, start=start)
+    info["goal_seconds"] = time.perf_counter() - t1
+    info["goals"] = len(goals)
+    if not len(goals):
+        raise NoPathError("no collision-free posture puts the hand on the target (the map's "
+                          "candidates and random restarts all collide or do not converge)")
+    if not checker.clear(start)[0]:
+        info["start_clear"] = False
+    graph = _Graph(cmap.motor, lateral.edges, fe["free"])
+    rng = np.random.default_rng(s.seed)
+    t2 = time.perf_counter()
+    # start and goals are nodes of the graph too
+    special = np.vstack([start[None], goals])
+    ids = graph.add(special, np.ones(len(special), bool), s.connect)
+    start_id, goal_ids = int(ids[0]), ids[1:]
+    # start and goals may sit closer to the obstacles than the clearance asked of the way:
+    # the connections that touch them ask only what they have
+    need = {int(v): min(s.clearance, 0.5 * geometry.scene_distance(q, scene).distance)
+            if len(scene) else s.clearance for v, q in zip(ids, special, strict=True)}
+    repairs = 0
+    grown = 0
+    path = None
+    # a map too sparse near the goals grows there before the first search
+    near = graph.tree().query(goals, k=2)[0][:, 1]
+    sparse = bool(np.any(near > s.sparse)) and s.grow > 0
+    if sparse:
+        grown += _grow(graph, start, goals, checker, lower, upper, s, rng)
+    budgets = [s.repairs] + ([s.repairs] * 2 if s.grow > 0 else [])
+    for attempt, budget in enumerate(budgets):
+        if attempt:
+            grown += _grow(graph, start, goals, checker, lower, upper, s, rng)
+        for _ in range(budget + 1):
+            phi, pred = navigation_field(graph.matrix(), goal_ids, np.zeros(len(goal_ids)))
+            if not np.isfinite(phi[start_id]):
+                break
+            chain = [start_id]
+            while pred[chain[-1]] >= 0:
+                chain.append(int(pred[chain[-1]]))
+            blocked = [(u, v) for u, v in zip(chain[:-1], chain[1:], strict=True)
+                       if not checker.segment_free(graph.nodes[u], graph.nodes[v], s.edge_step,
+                                                   min(need.get(u, s.clearance),
+                                                       need.get(v, s.clearance)))]
+            if not blocked:
+                path = chain
+                break
+            repairs += 1
+            for u, v in blocked:
+                graph.remove_edge(u, v)
+        if path is not None:
+            break
+    info.update(repairs=repairs, grown=grown, graph_seconds=time.perf_counter() - t2,
+                nodes=len(graph.nodes))
+    if path is None:
+        raise NoPathError(
+            f"the free graph holds no path from the start to any of {len(goals)} goal "
+            f"postures ({100 * info['free_fraction']:.0f} % of {cmap.size} elements free, "
+            f"{grown} added, {repairs} repairs); try a map with more elements or a regional "
+            "map of the task (cortical train TASK.yaml --region)")
+    t3 = time.perf_counter()
+    waypoints = graph.nodes[path]
+    short = _shortcut(waypoints, checker, s, rng)
+    smooth = _smooth(short, checker, s)
+    info["shortcut_seconds"] = time.perf_counter() - t3
+    info["path_elements"] = len(path) - 2
+    info["postures_checked"] = checker.postures_checked
+    info["seconds"] = time.perf_counter() - t0
+    field_m = phi[: cmap.size].copy()
+    goal = waypoints[-1]
+    return Route(smooth, waypoints, goal, field_m, fe["free"], info)
+
+
+def _grow(graph: _Graph, start, goals, checker: _Checker, lower, upper, s: NavigationSettings,
+          rng: np.random.Generator) -> int:
+    """Add up to ``s.grow`` nodes: half around the goals, half along the start-goal segments."""
+    n_goal = s.grow // 2
+    n_seg = s.grow - n_goal
+    g = goals[rng.integers(len(goals), size=n_goal)]
+    near_goal = g + rng.normal(scale=0.25, size=g.shape)
+    g2 = goals[rng.integers(len(goals), size=n_seg)]
+    t = rng.uniform(size=(n_seg, 1))
+    seg = start + t * (g2 - start) + rng.normal(scale=0.25, size=g2.shape)
+    new = np.clip(np.vstack([near_goal, seg]), lower, upper)
+    free = checker.clear(new, exact=False)
+    graph.add(new, free, s.connect)
+    return int(free.sum())
+
+
+def _shortcut(path: np.ndarray, checker: _Checker, s: NavigationSettings,
+              rng: np.random.Generator) -> np.ndarray:
+    """Random shortcuts: replace the part between two path postures by a straight free one."""
+    pts = [p for p in path]
+    for _ in range(s.shortcuts):
+        if len(pts) < 3:
+            break
+        i, j = sorted(rng.choice(len(pts), size=2, replace=False))
+        if j - i < 2:
+            continue
+        if checker.segment_free(pts[i], pts[j], s.edge_step):
+            pts = pts[: i + 1] + pts[j:]
+    # a last greedy pass from the start
+    out = [pts[0]]
+    i = 0
+    while i < len(pts) - 1:
+        j = len(pts) - 1
+        while j > i + 1 and not checker.segment_free(pts[i], pts[j], s.edge_step):
+            j -= 1
+        out.append(pts[j])
+        i = j
+    return np.array(out)
+
+
+def _smooth(path: np.ndarray, checker: _Checker, s: NavigationSettings,
+            iterations: int = 3) -> np.ndarray:
+    """Chaikin corner cutting (endpoints kept) while the result stays free."""
+    cur = path
+    for _ in range(iterations):
+        if len(cur) < 3:
+            break
+        q = 0.75 * cur[:-1] + 0.25 * cur[1:]
+        r = 0.25 * cur[:-1] + 0.75 * cur[1:]
+        inner = np.empty((2 * (len(cur) - 1), cur.shape[1]))
+        inner[0::2], inner[1::2] = q, r
+        cand = np.vstack([cur[:1], inner[1:-1], cur[-1:]])
+        dense = np.vstack([segment_postures(a, b, s.edge_step)
+                           for a, b in zip(cand[:-1], cand[1:], strict=True)])
+        if not np.all(checker.clear(dense)):
+            break
+        cur = cand
+    return cur
+
+
+class RouteTarget:
+    """The virtual target moving along a route: posture mu_v(t), hand x_v(t) = FK(mu_v(t)).
+
+    The route's postures are followed by joint-space arc length with a minimum-jerk profile
+    over ``duration`` [s]; after it the target holds at the goal.
+    """
+
+    def __init__(self, robot, postures: np.ndarray, duration: float, rotation=None):
+        from .planner import minimum_jerk
+
+        self.robot = robot
+        self.postures = np.asarray(postures, float)
+        seg = np.linalg.norm(np.diff(self.postures, axis=0), axis=1)
+        self.arc = np.r_[0.0, np.cumsum(seg)]
+        self.duration = float(duration)
+        self._mj = minimum_jerk
+        self.goal_rotation = rotation
+        self.goal = robot.hand_position(self.postures[-1])
+
+    def progress(self, t: float) -> float:
+        return float(self._mj(min(max(t / self.duration, 0.0), 1.0)))
+
+    def posture(self, t: float) -> np.ndarray:
+        L = self.arc[-1]
+        if L <= 0:
+            return self.postures[-1].copy()
+        s = self.progress(t) * L
+        k = int(np.clip(np.searchsorted(self.arc, s, side="right") - 1, 0, len(self.arc) - 2))
+        a = (s - self.arc[k]) / max(self.arc[k + 1] - self.arc[k], 1e-12)
+        return self.postures[k] + a * (self.postures[k + 1] - self.postures[k])
+
+    def position(self, t: float) -> np.ndarray:
+        return self.robot.hand_position(self.posture(t))
+
+    def rotation(self, t: float):
+        if self.goal_rotation is None:
+            return None
+        return self.robot.hand_pose(self.posture(t)).rotation.copy()
+
+
+def navigator_for(robot, cmap, scene, settings: NavigationSettings | None = None):
+    """The planner's navigator for a scene: a callable (mu, target, lower, upper) -> Route
+    over ``cmap``'s lateral connections (read from the map file, or computed; the route's
+    ``info["lateral"]`` says which)."""
+    from .clearance import sphere_cover
+    from .lateral import lateral_of
+
+    geometry = robot.collision_geometry
+    cover = sphere_cover(geometry)
+    lateral, computed = lateral_of(cmap, robot)
+    self_c = (getattr(cmap, "extra", {}) or {}).get("self_clearance")
+
+    def navigator(mu, target, lower, upper) -> Route:
+        route = navigate(robot, cmap, lateral, cover, geometry, scene, mu, target, lower,
+                         upper, settings, self_clearance=self_c)
+        route.info["lateral"] = "computed on load" if computed else "map file"
+        return route
+
+    return navigator
