@@ -8,6 +8,8 @@
     :func:`plot_sticks`  Figure 4: the arm as a stick figure at intervals along a motion, the
                          hand path and the virtual target path.
     :func:`plot_series`  a line plot (benchmarks: error or time against M).
+    :func:`plot_navigation`  the navigation field on the elements, the lateral connections,
+                         the route, and the arm along the plan (next to a straight descent).
     :func:`write_plan_plots`  ``cortical plan --plots DIR``: Figure 4 and Figure 3 of a plan.
 
 Workspace plots use equal aspect and metres. Planar arms (every link in the base's x-y plane)
@@ -37,6 +39,7 @@ from .files import atomic_output
 from .scene import Obstacle, as_obstacle, load_mesh, obstacles_of
 
 __all__ = [
+    "plot_navigation",
     "plot_map",
     "plot_errors",
     "plot_sticks",
@@ -476,3 +479,76 @@ def write_plan_plots(robot, cmap, trajectory, snapshots, folder: str | Path, *,
             written.append(plot_field(cmap, snapshots, folder / "field.png", trajectory,
                                       label="target field ε_i = ½|x_v − β_i|² [m²]"))
     return written
+
+
+# ---------------------------------------------------------------------------- navigation
+def plot_navigation(robot, cmap, route, trajectory, path: str | Path, *,
+                    straight=None, obstacles: Sequence[Obstacle] | None = None,
+                    title: str | None = None) -> Path:
+    """The navigation field and the plan that follows it (planar arms: the x-y plane).
+
+    Left: every element at its sensory prototype beta_i (hand position), coloured by the
+    navigation field phi [rad] (geodesic distance to the goal over the free lateral
+    connections); elements in collision as grey crosses; the free connections as thin lines;
+    the route's hand path. Right: the arm along ``trajectory`` (stick figures) and, when given,
+    the hand path of the ``straight`` plan (the straight virtual target) for comparison.
+
+    Args:
+        route: a :class:`cortical.navigation.Route`; trajectory: the plan's
+            :class:`cortical.trajectory.Trajectory`; obstacles: parsed obstacles (None: the
+            trajectory's ``meta["obstacles"]``).
+    """
+    _check_map(cmap, robot)
+    obstacles = obstacles_of(trajectory) if obstacles is None else tuple(obstacles)
+    targets = trajectory.meta.get("targets")
+    i, j = _projections(robot)[0]
+    fig, (a, b) = _figure(2, width=6.0, height=5.4)
+    beta = cmap.sensory[:, :3]
+    phi = route.field
+    free = route.free
+    M = cmap.size
+    if route.edges is not None:
+        e = route.edges[(route.edges < M).all(axis=1)]
+        segs = np.stack([beta[e[:, 0]][:, [i, j]], beta[e[:, 1]][:, [i, j]]], axis=1)
+        a.add_collection(LineCollection(segs, colors="0.75", linewidths=0.4, zorder=1))
+    reach = free & np.isfinite(phi)
+    sc = a.scatter(beta[reach, i], beta[reach, j], c=phi[reach], cmap="viridis_r", s=14,
+                   zorder=2, edgecolors="none")
+    a.plot(beta[~free, i], beta[~free, j], "x", color="0.45", ms=4, zorder=2,
+           label="element in collision")
+    fig.colorbar(sc, ax=a, shrink=0.8, label="navigation field phi [rad]")
+    dense = np.vstack([np.linspace(p, q, 10) for p, q in zip(route.postures[:-1],
+                                                               route.postures[1:],
+                                                               strict=True)])
+    rh = robot.hand_position(dense)
+    a.plot(rh[:, i], rh[:, j], "-", color=VIRTUAL_COLOR, lw=2.2, zorder=4,
+           label="route (virtual target)")
+    _draw_task(a, obstacles, targets, (i, j), label=True)
+    a.set_title("navigation field on the elements", fontsize=9)
+    _workspace_axes(a, i, j)
+    a.legend(loc="lower left", fontsize=7, framealpha=0.85)
+    T = len(trajectory)
+    idx = sorted(set(np.linspace(0, T - 1, 10).round().astype(int).tolist()))
+    sticks = stick_points(robot, trajectory.postures[idx])
+    shades = colormaps["Greys"](np.linspace(0.35, 1.0, len(idx)))
+    _draw_task(b, obstacles, targets, (i, j), label=False)
+    for st, c in zip(sticks, shades, strict=True):
+        b.plot(st[:, i], st[:, j], "-", color=c, lw=1.8, solid_capstyle="round", zorder=2)
+    hand = trajectory.hand if trajectory.hand is not None else \
+        robot.hand_position(trajectory.postures)
+    b.plot(hand[:, i], hand[:, j], "-", color=HAND_COLOR, lw=2, label="hand (navigation)",
+           zorder=4)
+    if straight is not None:
+        sh = straight.hand if straight.hand is not None else \
+            robot.hand_position(straight.postures)
+        b.plot(sh[:, i], sh[:, j], ":", color="crimson", lw=2, zorder=4,
+               label=f"hand (straight virtual target: {straight.meta.get('status', '?')})")
+    b.plot([0], [0], "s", color="0.3", ms=7, zorder=5)
+    b.set_title("the plan", fontsize=9)
+    _workspace_axes(b, i, j)
+    b.legend(loc="lower left", fontsize=7, framealpha=0.85)
+    for ax in (a, b):
+        ax.autoscale_view()
+    fig.suptitle(title or f"{robot.name}: around the obstacle over the lateral connections "
+                 f"({trajectory.meta.get('status', '')})", fontsize=10)
+    return _save(fig, path)

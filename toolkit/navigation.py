@@ -103,6 +103,10 @@ class Route:
             graph or unreachable).
         free: (M,) which elements are free.
         info: what happened (counts and seconds of each stage), for the plan's metadata.
+        nodes: (V, N) every node of the searched graph [rad]: the map's M elements, then the
+            start, the goals and the grown elements.
+        edges: (E, 2) the graph's connections that were not found blocked.
+        node_field: (V,) phi on every node [rad]; goal_nodes: (G,) the goals' node indices.
     """
 
     postures: np.ndarray
@@ -111,6 +115,10 @@ class Route:
     field: np.ndarray
     free: np.ndarray
     info: dict = field(default_factory=dict)
+    nodes: np.ndarray | None = None
+    edges: np.ndarray | None = None
+    node_field: np.ndarray | None = None
+    goal_nodes: np.ndarray | None = None
 
     @property
     def length(self) -> float:
@@ -226,12 +234,12 @@ def goal_postures(robot, cmap, target, geometry, scene, checker: _Checker, lower
              SelfCollisionField(checker.cover, 1.0, 0.05)]
     for q0 in seeds:
         q, info = refine(robot, q0, target, lower, upper, tolerance=1e-5)
-        if not info["converged"]:
+        if not info["converged"] or any(np.max(np.abs(q - g)) < 0.2 for g in out):
+            continue
+        if geometry.collides(q, scene):  # in contact: rarely worth clearing
             continue
         q = _clearer(robot, q, target, repel, lower, upper, checker)
-        if any(np.max(np.abs(q - g)) < 0.2 for g in out):
-            continue
-        if not checker.clear(q, 0.0)[0] or geometry.collides(q, scene):
+        if any(np.max(np.abs(q - g)) < 0.2 for g in out) or not checker.clear(q, 0.0)[0]:
             continue
         out.append(q)
         if len(out) >= count:
@@ -291,10 +299,12 @@ def navigation_field(adjacency: sp.csr_matrix, sources: np.ndarray, source_cost:
     link = sp.coo_matrix((w, (rows, cols)), shape=(V + 1, V + 1)).tocsr()
     big = sp.bmat([[adjacency, None], [None, sp.csr_matrix((1, 1))]], format="csr") + link
     dist, pred = dijkstra(big, directed=False, indices=V, return_predecessors=True)
+    dist = dist[:V].copy()
+    dist[sources] = np.minimum(dist[sources], source_cost)  # the 1e-12 floor of the links
     pred = pred[:V].copy()
     pred[pred == V] = -1
     pred[pred < 0] = -1
-    return dist[:V], pred
+    return dist, pred
 
 
 class _Graph:
@@ -455,7 +465,9 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
     info["seconds"] = time.perf_counter() - t0
     field_m = phi[: cmap.size].copy()
     goal = waypoints[-1]
-    return Route(smooth, waypoints, goal, field_m, fe["free"], info)
+    edges = np.stack([graph.u[graph.alive], graph.v[graph.alive]], axis=1)
+    return Route(smooth, waypoints, goal, field_m, fe["free"], info, graph.nodes, edges, phi,
+                 np.asarray(goal_ids))
 
 
 def _grow(graph: _Graph, start, goals, checker: _Checker, lower, upper, s: NavigationSettings,

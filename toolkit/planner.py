@@ -146,7 +146,8 @@ class PlanResult:
     trajectory: Trajectory
     summary: dict
     reached: bool
-    status: str  # "reached" or "not_reached" ("colliding" is set by the checker)
+    status: str  # "reached", "not_reached" or "no_path" ("colliding" is set by the checker)
+    routes: tuple = ()  # the navigation's cortical.navigation.Route per target, if it ran
 
     @property
     def final_error(self) -> float:
@@ -353,6 +354,7 @@ class Planner:
         vts.append(self.hand_estimate(mu))
         pots.append(np.nan)
         routes: list[dict] = []
+        route_objects = []
         no_path = None
         for target in targets:
             x0 = self.hand_estimate(mu)
@@ -370,6 +372,7 @@ class Planner:
                 # half the step cap
                 duration = max(s.duration, 3.75 * route.length * s.dt / s.max_step)
                 vt = RouteTarget(robot, route.postures, duration, target.rotation)
+                route_objects.append(route)
                 routes.append({**route.info, "length": route.length,
                                "duration": duration,
                                "postures": route.postures.tolist()})
@@ -456,7 +459,7 @@ class Planner:
         traj = traj.with_meta(status=status, summary=summary)
         if routes:
             traj = traj.with_meta(navigation=routes)
-        return PlanResult(traj, summary, reached, status)
+        return PlanResult(traj, summary, reached, status, tuple(route_objects))
 
 
 # ---------------------------------------------------------------------------- summary
@@ -573,5 +576,5 @@ def plan_task(task: Task, robot=None, cmap: CorticalMap | None = None,
         "fields": [{"name": f.name, "weight": f.weight} for f in fields],
     }
     traj = result.trajectory.with_meta(**meta)
-    return PlanResult(traj, result.summary, result.reached, result.status)
+    return PlanResult(traj, result.summary, result.reached, result.status, result.routes)
 

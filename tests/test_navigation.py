@@ -1,0 +1,129 @@
+"""The navigation field over the lateral connections: no local minimum, around obstacles.
+
+The planar3 wall (tasks/planar3_wall.yaml): the straight virtual target drives the hand into
+the wall and the descent stops there; the navigation field leads the arm around it. The Panda
+cases run a task file with only robot, map, start, target, duration, dt and obstacles.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import yaml
+from conftest import ROBOTS, TASKS
+
+from cortical.check import check_trajectory
+from cortical.lateral import lateral_of
+from cortical.navigation import NavigationSettings, NoPathError, navigate
+from cortical.planner import plan_task
+from cortical.scene import Scene, parse_obstacles
+from cortical.task import TargetSpec, load_task
+from cortical.training import train
+
+
+@pytest.fixture(scope="module")
+def planar3_nav(planar3, tmp_path_factory):
+    """A 900-element planar3 map (the robot file's settings) saved where a task can name it."""
+    folder = tmp_path_factory.mktemp("nav")
+    cmap = train(planar3)
+    path = folder / "planar3.npz"
+    cmap.save(path)
+    return cmap, path
+
+
+def _wall_task(tmp_path, map_path, **changes):
+    doc = yaml.safe_load((TASKS / "planar3_wall.yaml").read_text())
+    doc["robot"] = str(ROBOTS / "planar3.yaml")
+    doc["map"] = str(map_path)
+    doc.update(changes)
+    path = tmp_path / "wall.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    return load_task(path)
+
+
+def _dense_ok(robot, task, traj):
+    return check_trajectory(robot.collision_geometry, Scene(task.obstacles), traj,
+                            max_link_step=0.01, max_joint_step=0.01)
+
+
+def test_navigation_gets_around_the_wall_where_the_straight_descent_is_trapped(
+        planar3, planar3_nav, tmp_path):
+    cmap, path = planar3_nav
+    # straight virtual target, strong obstacle field: trapped in front of the wall, clean
+    trapped = plan_task(_wall_task(tmp_path, path, virtual_target="straight",
+                                   fields={"obstacles": {"weight": 3.0, "margin": 0.2}}),
+                        robot=planar3, cmap=cmap)
+    assert trapped.status == "not_reached" and trapped.summary["final_error"] > 0.2
+    task = _wall_task(tmp_path, path)
+    straight = plan_task(task.replace(virtual_target="straight"), robot=planar3, cmap=cmap)
+    assert not straight.reached
+    result = plan_task(task, robot=planar3, cmap=cmap)  # the task file's defaults
+    assert result.reached, result.summary
+    assert result.summary["final_error"] < 1e-3
+    report = _dense_ok(planar3, task, result.trajectory)
+    assert report.ok and report.min_clearance > 0.005
+    # the hand went around: below the wall's lower end (y = 1.5) on the way
+    assert result.trajectory.hand[:, 1].min() < 1.5
+    assert result.summary["virtual_target"] == "navigation"
+    assert result.trajectory.meta["navigation"][0]["lateral"] == "map file"
+
+
+def test_navigation_field_has_no_local_minimum_on_the_free_graph(planar3, planar3_nav,
+                                                                 tmp_path):
+    """Every node with a finite field value has a neighbour closer to the goal, unless it is
+    a goal node."""
+    cmap, path = planar3_nav
+    result = plan_task(_wall_task(tmp_path, path), robot=planar3, cmap=cmap)
+    route = result.routes[0]
+    phi, edges = route.node_field, route.edges
+    V = len(route.nodes)
+    best = np.full(V, np.inf)
+    np.minimum.at(best, edges[:, 0], phi[edges[:, 1]])
+    np.minimum.at(best, edges[:, 1], phi[edges[:, 0]])
+    finite = np.isfinite(phi)
+    goal = np.zeros(V, bool)
+    goal[route.goal_nodes] = True
+    assert finite.sum() > 0.5 * cmap.size  # the field covers most of the map
+    assert np.all(best[finite & ~goal] < phi[finite & ~goal])
+    assert np.all(phi[route.goal_nodes] == 0)
+    # the field is zero-free off the goals and infinite on elements in collision
+    assert np.all(~np.isfinite(route.field[~route.free]))
+
+
+def test_no_path_is_reported_not_a_silent_local_minimum(planar3, planar3_nav, tmp_path):
+    """A target enclosed by walls: the plan says there is no way and exits 1."""
+    cmap, path = planar3_nav
+    box = [{"type": "box", "size": [0.7, 0.05, 0.3], "position": [0.2, 1.7, 0.0]},
+           {"type": "box", "size": [0.7, 0.05, 0.3], "position": [0.2, 2.3, 0.0]},
+           {"type": "box", "size": [0.05, 0.65, 0.3], "position": [-0.15, 2.0, 0.0]},
+           {"type": "box", "size": [0.05, 0.65, 0.3], "position": [0.55, 2.0, 0.0]}]
+    task = _wall_task(tmp_path, path, obstacles=box)
+    result = plan_task(task, robot=planar3, cmap=cmap)
+    assert result.status == "no_path" and not result.reached
+    assert "no collision-free posture" in result.summary["message"] or \
+        "no path" in result.summary["message"]
+
+
+def test_navigate_raises_no_path_error_when_everything_is_blocked(planar3, planar3_nav):
+    from cortical.clearance import sphere_cover
+
+    cmap, _ = planar3_nav
+    geometry = planar3.collision_geometry
+    scene = Scene(parse_obstacles([{"type": "sphere", "radius": 0.4,
+                                    "position": [0.2, 2.0, 0.0]}]))
+    lateral, _ = lateral_of(cmap)
+    with pytest.raises(NoPathError, match="no collision-free posture"):
+        navigate(planar3, cmap, lateral, sphere_cover(geometry), geometry, scene,
+                 planar3.postures["home"], TargetSpec(np.array([0.2, 2.0, 0.0])),
+                 planar3.lower, planar3.upper, NavigationSettings())
+
+
+def test_maps_without_lateral_connections_get_them_computed(planar3, planar3_nav, tmp_path):
+    cmap, path = planar3_nav
+    from cortical.map import CorticalMap
+
+    bare = CorticalMap(cmap.motor, cmap.sensory, cmap.variance, cmap.jacobian, cmap.meta)
+    lateral, computed = lateral_of(bare)
+    assert computed and lateral.stats()["components"] == 1
+    stored, computed = lateral_of(CorticalMap.load(path))
+    assert not computed and len(stored) == cmap.meta["lateral"]["edges"]
