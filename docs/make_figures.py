@@ -127,6 +127,25 @@ def planar3_figures(out: Path, robot=None, cmap=None, plain=None, parallel=None)
     return written
 
 
+def navigation_figure(out: Path, robot=None, cmap=None) -> Path:
+    """The planar3 wall (tasks/planar3_wall.yaml): the navigation field on the elements and
+    the plan that follows it, next to the straight virtual target's plan."""
+    from dataclasses import replace
+
+    from cortical.figures import plot_navigation
+    from cortical.planner import plan_task
+    from cortical.task import load_task
+
+    robot = robot or Robot.from_file(ROOT / "robots/planar3.yaml")
+    cmap = cmap or train(robot)
+    task = load_task(ROOT / "tasks" / "planar3_wall.yaml")
+    result = plan_task(task, robot=robot, cmap=cmap)
+    straight = plan_task(replace(task, virtual_target="straight"), robot=robot, cmap=cmap)
+    return plot_navigation(robot, cmap, result.routes[0], result.trajectory,
+                           out / "navigation_planar3.png", straight=straight.trajectory,
+                           title="planar3 behind a wall (tasks/planar3_wall.yaml)")
+
+
 def panda_screenshot(out: Path) -> Path:
     """A replay of the shipped shelf scene (planned on maps/panda.npz, trained if missing)."""
     from cortical.map import CorticalMap
@@ -152,6 +171,7 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     args.out.mkdir(parents=True, exist_ok=True)
     written = planar2_figures(args.out) + planar3_figures(args.out)
+    written.append(navigation_figure(args.out))
     if not args.no_screenshot:
         written.append(panda_screenshot(args.out))
     for w in written:

@@ -391,10 +391,17 @@ class _SphereField(Field):
 
     They are exact-only (``evaluate = "exact"``): sphere centres and their Jacobians come from
     the body's forward kinematics at mu (:meth:`cortical.clearance.SphereCover.centers_jacobian`),
-    and the repulsion rho of every sphere distance below the margin adds up.
+    and the repulsion rho of every sphere distance d below the margin adds up.
+
+    They are stiff (``stiff = True``): near contact their curvature w rho'' = w / margin^2 is
+    far above the target's, so an explicit Euler step at the target's gain would overshoot and
+    chatter. :meth:`terms` also returns the Gauss-Newton Hessian H = w sum rho''(d) grad d
+    grad d^T, and the planner takes their part of the step semi-implicitly,
+    dmu = -(I / (gain dt) + H)^-1 grad, stable at any stiffness.
     """
 
     evaluate = "exact"
+    stiff = True
 
     def __init__(self, cover, weight: float = 1.0, margin: float = 0.05) -> None:
         super().__init__(weight)
@@ -406,6 +413,35 @@ class _SphereField(Field):
 
     def samples(self, cmap, index, ctx):
         raise CorticalError(f"the {self.name} field is evaluated on the body, not sampled")
+
+    def exact(self, robot, mu, ctx):
+        v, g, _ = self.terms(mu)
+        return v, g
+
+    def terms(self, mu: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """Value, gradient (N,) and Gauss-Newton Hessian (N, N) at mu (unweighted).
+
+        The spheres are a conservative cover (their distances are lower bounds): when some
+        come within the margin, python-fcl's exact distance of the covered geometry decides
+        whether the field acts at all (it is zero when the exact distance is beyond the
+        margin), so the cover's looseness does not push a posture that is in fact clear."""
+        mu = np.asarray(mu, float)
+        d, grad_d = self._distances(mu)
+        n = len(mu)
+        if d is None or not len(d) or self._exact_distance(mu) >= self.margin:
+            return 0.0, np.zeros(n), np.zeros((n, n))
+        e, slope = repulsion(d, self.margin)
+        curv = (d < self.margin) / self.margin**2
+        return (float(e.sum()), slope @ grad_d,
+                (grad_d * curv[:, None]).T @ grad_d)
+
+    def _distances(self, mu):
+        """Distances d (n,) [m] below the margin and their gradients (n, N) [m/rad]."""
+        raise NotImplementedError
+
+    def _exact_distance(self, mu) -> float:
+        """python-fcl's distance of the covered geometry at mu, as far as the margin [m]."""
+        raise NotImplementedError
 
 
 class SphereObstacleField(_SphereField):
@@ -423,26 +459,27 @@ class SphereObstacleField(_SphereField):
         super().__init__(cover, weight, margin)
         self.scene = scene
 
-    def exact(self, robot, mu, ctx):
+    def _exact_distance(self, mu) -> float:
+        return self.cover.geometry.scene_distance(mu, self.scene, cutoff=self.margin).distance
+
+    def _distances(self, mu):
         from .clearance import sphere_distances
 
         if len(self.scene) == 0:
-            return 0.0, np.zeros_like(mu)
+            return None, None
         c, J = self.cover.centers_jacobian(mu)
         r = self.cover.radius
         d = sphere_distances(c[None], r, self.scene)[0]          # (P, O)
-        near = np.nonzero(d.min(axis=1) < self.margin)[0]
-        if not len(near):
-            return 0.0, np.zeros_like(mu)
+        p, o = np.nonzero(d < self.margin)
+        if not len(p):
+            return None, None
         h = 1e-4
-        cn = c[near]
-        probe = np.concatenate([cn[None] + h * e[:, None, :] for e in (np.eye(3), -np.eye(3))])
-        dp = sphere_distances(probe, r[near], self.scene)        # (6, n, O)
-        grad_c = (dp[:3] - dp[3:]) / (2 * h)                    # (3, n, O)
-        e, slope = repulsion(d[near], self.margin)               # (n, O)
-        g_c = np.einsum("no,kno->nk", slope, grad_c)                # (n, 3)
-        grad = np.einsum("nk,nkj->j", g_c, J[near])
-        return float(e.sum()), grad
+        cp = c[p]
+        probe = np.concatenate([cp[None] + h * e[:, None, :] for e in (np.eye(3), -np.eye(3))])
+        dp = sphere_distances(probe, r[p], self.scene)           # (6, n, O)
+        rows = np.arange(len(p))
+        grad_c = ((dp[:3, rows, o] - dp[3:, rows, o]) / (2 * h)).T   # (n, 3)
+        return d[p, o], np.einsum("nk,nkj->nj", grad_c, J[p])
 
 
 class SelfCollisionField(_SphereField):
@@ -453,10 +490,13 @@ class SelfCollisionField(_SphereField):
 
     name = "self_collision"
 
-    def exact(self, robot, mu, ctx):
+    def _exact_distance(self, mu) -> float:
+        return self.cover.geometry.self_distance(mu, cutoff=self.margin).distance
+
+    def _distances(self, mu):
         pairs = self.cover.self_pairs
         if len(pairs) == 0:
-            return 0.0, np.zeros_like(mu)
+            return None, None
         c, J = self.cover.centers_jacobian(mu)
         r = self.cover.radius
         diff = c[pairs[:, 0]] - c[pairs[:, 1]]
@@ -464,10 +504,7 @@ class SelfCollisionField(_SphereField):
         d = dist - r[pairs[:, 0]] - r[pairs[:, 1]]
         near = np.nonzero(d < self.margin)[0]
         if not len(near):
-            return 0.0, np.zeros_like(mu)
-        e, slope = repulsion(d[near], self.margin)
+            return None, None
         n = diff[near] / np.maximum(dist[near], 1e-12)[:, None]
         p, q = pairs[near, 0], pairs[near, 1]
-        dJ = J[p] - J[q]                                         # (n, 3, N)
-        grad = np.einsum("n,nk,nkj->j", slope, n, dJ)
-        return float(e.sum()), grad
+        return d[near], np.einsum("nk,nkj->nj", n, J[p] - J[q])

@@ -213,6 +213,9 @@ def build_fields(robot, cmap: CorticalMap | None, task: Task, start: np.ndarray)
         from .task import ObstacleFieldFile
 
         o = f.obstacles or ObstacleFieldFile()
+        if f.obstacles is None and uses_navigation(task, cmap):
+            # the route keeps the navigation's clearance: the field guards only that
+            o = ObstacleFieldFile(margin=max(task.navigation.clearance, 1e-3))
         scene = Scene(task.obstacles)
         if o.evaluate == "spheres":
             from .clearance import sphere_cover
@@ -307,14 +310,24 @@ class Planner:
     # ------------------------------------------------------------------ one step
     def potential(self, mu: np.ndarray, ctx: Context) -> tuple[float, np.ndarray]:
         """Total weighted potential and its gradient (N,) at mu, as the settings evaluate it."""
+        value, grad, _ = self._terms(mu, ctx)
+        return value, grad
+
+    def _terms(self, mu: np.ndarray, ctx: Context
+               ) -> tuple[float, np.ndarray, np.ndarray | None]:
+        """Potential, gradient (N,) and the stiff fields' weighted Hessian (N, N) or None."""
         s = self.settings
         if s.hand in ("sensed", "exact"):
             ctx.sensed, ctx.sensed_jacobian = self.robot.observe_jacobian(mu)
         value, grad = 0.0, np.zeros_like(mu)
+        stiff = None
         code = None
         for f in self.fields:
             exact = s.hand == "exact" or getattr(f, "evaluate", "map") == "exact"
-            if exact:
+            if getattr(f, "stiff", False):
+                v, g, H = f.terms(mu)
+                stiff = f.weight * H if stiff is None else stiff + f.weight * H
+            elif exact:
                 v, g = f.exact(self.robot, mu, ctx)
             else:
                 if code is None:
@@ -322,12 +335,20 @@ class Planner:
                 v, g = f.map_value_and_gradient(self.cmap, mu, code, ctx, s.gradient)
             value += f.weight * v
             grad += f.weight * g
-        return value, grad
+        return value, grad, stiff
 
     def step(self, mu: np.ndarray, ctx: Context) -> tuple[np.ndarray, float, np.ndarray]:
-        """One Euler step of eq. 5; returns (new mu, potential, applied step)."""
-        value, grad = self.potential(mu, ctx)
-        dmu = -self.gain * self.settings.dt * grad
+        """One Euler step of eq. 5; returns (new mu, potential, applied step).
+
+        dmu = -gain dt grad eps, or with stiff fields (obstacle and self-collision repulsion,
+        see :class:`cortical.obstacles.SphereObstacleField`) the semi-implicit step
+        dmu = -(I / (gain dt) + H)^-1 grad eps, H their Gauss-Newton Hessian."""
+        value, grad, H = self._terms(mu, ctx)
+        k = self.gain * self.settings.dt
+        if H is not None and np.any(H):
+            dmu = -np.linalg.solve(np.eye(len(mu)) / k + H, grad)
+        else:
+            dmu = -k * grad
         peak = np.max(np.abs(dmu))
         if peak > self.settings.max_step:
             dmu *= self.settings.max_step / peak
