@@ -7,9 +7,6 @@ start: [-0.7, 0.2, 0.0, -2.0, 0.0, 2.2, 0.785]    # hand at (0.45, -0.38, 0.36) 
 target: {position: [0.452, 0.381, 0.36]}
 duration: 3.0
 dt: 0.01
-fields:
-  target: {weight: 1.0}
-  obstacles: {weight: 0.3, margin: 0.05, evaluate: exact}
 obstacles:   # cylinders: axis along z, length = full height [m]
   - {type: cylinder, radius: 0.03, length: 0.5, position: [0.45, -0.12, 0.25]}
   - {type: cylinder, radius: 0.03, length: 0.5, position: [0.45, 0.12, 0.25]}

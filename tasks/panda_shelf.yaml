@@ -6,9 +6,6 @@ start: ready
 target: {position: [0.65, 0.0, 0.42]}             # inside, between the boards
 duration: 3.0
 dt: 0.01
-fields:
-  target: {weight: 1.0}
-  obstacles: {weight: 0.3, margin: 0.05, evaluate: exact}
 obstacles:   # boxes: size = full edge lengths [m]
   - {type: box, size: [0.3, 0.6, 0.02], position: [0.7, 0.0, 0.25]}     # bottom board
   - {type: box, size: [0.3, 0.6, 0.02], position: [0.7, 0.0, 0.62]}     # top board

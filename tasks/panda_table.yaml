@@ -8,8 +8,5 @@ start: [0.0, -0.3, 0.0, -2.8, 0.0, 2.4, 0.785]   # hand at (0.36, 0, 0.29) m
 target: {position: [0.6, 0.0, 0.40]}              # fingertips ~4 cm above the table top
 duration: 3.0
 dt: 0.01
-fields:
-  target: {weight: 1.0}
-  obstacles: {weight: 0.3, margin: 0.05, evaluate: exact}
 obstacles:
   - {type: box, size: [0.4, 0.8, 0.04], position: [0.65, 0.0, 0.23], rpy: [0.0, 0.0, 0.0]}  # table top, z 0.21-0.25 m

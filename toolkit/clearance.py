@@ -527,24 +527,38 @@ class SphereCover:
             centres (P, 3) [m]; jac (P, 3, N) d centre / d mu [m/rad]: for the sphere on joint
             j, J_v + J_w x (c - o_j) with the joint's LOCAL_WORLD_ALIGNED Jacobian.
         """
+        mu = np.asarray(mu, float)
+        last = self._cache.get("jacobian")
+        if last is not None and np.array_equal(last[0], mu):
+            return last[1], last[2]
         geom, data = self.geometry, self._data
-        q = geom.robot.configuration(np.asarray(mu, float))
+        q = geom.robot.configuration(mu)
         pin.computeJointJacobians(geom.model, data, q)
         N = len(geom._v_index)
+        groups = self._cache.get("joint_groups")
+        if groups is None:
+            groups = [(int(j), np.nonzero(self.joint == j)[0]) for j in np.unique(self.joint)]
+            self._cache["joint_groups"] = groups
         c = np.empty((self.size, 3))
         jac = np.zeros((self.size, 3, N))
-        for j in np.unique(self.joint):
-            sel = self.joint == j
-            M = data.oMi[int(j)]
+        for j, sel in groups:
+            M = data.oMi[j]
             cj = self.local[sel] @ M.rotation.T + M.translation
             c[sel] = cj
             if j == 0:
                 continue
-            J = pin.getJointJacobian(geom.model, data, int(j), pin.LOCAL_WORLD_ALIGNED)
+            J = pin.getJointJacobian(geom.model, data, j, pin.LOCAL_WORLD_ALIGNED)
             J = J[:, geom._v_index]                         # (6, N)
             r = cj - M.translation                          # (p, 3)
-            w = J[3:].T                                     # (N, 3)
-            jac[sel] = (J[:3][None] + np.cross(w[None], r[:, None, :]).transpose(0, 2, 1))
+            # v = v_o + w x r = v_o - [r]x w
+            skew = np.zeros((len(sel), 3, 3))
+            skew[:, 0, 1], skew[:, 0, 2] = -r[:, 2], r[:, 1]
+            skew[:, 1, 0], skew[:, 1, 2] = r[:, 2], -r[:, 0]
+            skew[:, 2, 0], skew[:, 2, 1] = -r[:, 1], r[:, 0]
+            jac[sel] = J[:3][None] - np.einsum("pab,bn->pan", skew, J[3:])
+        c.setflags(write=False)
+        jac.setflags(write=False)
+        self._cache["jacobian"] = (mu.copy(), c, jac)
         return c, jac
 
     def object_balls(self) -> tuple[np.ndarray, np.ndarray]:
@@ -637,6 +651,38 @@ def _place(R: np.ndarray, t: np.ndarray, joint: np.ndarray, local: np.ndarray) -
 # memo: geometry -> {settings: (arrays, weakref to the last SphereCover)}; the arrays hold no
 # reference to the geometry, so the entry dies with it.
 _COVERS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+COVER_ARRAYS = ("joint", "local", "radius", "obj", "self_pairs", "excess")
+
+
+def cover_arrays(cover: SphereCover) -> dict[str, np.ndarray]:
+    """The cover as map-file arrays (``cover_joint``, ...), so a map carries its robot's cover."""
+    return {f"cover_{k}": np.asarray(getattr(cover, k)) for k in COVER_ARRAYS}
+
+
+def cover_for_map(geometry: RobotGeometry, cmap) -> SphereCover:
+    """The sphere cover stored in a map file (the map has been checked against the robot),
+    else :func:`sphere_cover` built anew. The memo of :func:`sphere_cover` is seeded with it."""
+    extra = getattr(cmap, "extra", {}) or {}
+    if not all(f"cover_{k}" in extra for k in COVER_ARRAYS):
+        return sphere_cover(geometry)
+    per_geom = _COVERS.setdefault(geometry, {})
+    key = (8, 0.005)
+    arrays, ref = per_geom.get(key, (None, None))
+    cover = ref() if ref is not None else None
+    if cover is not None:
+        return cover
+    arrays = {k: np.array(extra[f"cover_{k}"]) for k in COVER_ARRAYS}
+    for k in ("joint", "obj", "self_pairs"):
+        arrays[k] = arrays[k].astype(int)
+    if (arrays["obj"].size and arrays["obj"].max() >= len(geometry.objects)) or \
+            arrays["self_pairs"].reshape(-1, 2).shape[0] != len(arrays["self_pairs"]):
+        return sphere_cover(geometry)
+    arrays["self_pairs"] = arrays["self_pairs"].reshape(-1, 2)
+    cover = SphereCover(geometry, **arrays)
+    per_geom[key] = (arrays, weakref.ref(cover))
+    return cover
 
 
 def sphere_cover(geometry: RobotGeometry, *, max_spheres: int = 8, tolerance: float = 0.005

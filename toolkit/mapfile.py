@@ -69,6 +69,12 @@ OPTIONAL_ARRAYS: dict[str, str] = {
     "lateral": "(E, 2) int: the lateral connections, edges between element indices",
     "lateral_age": "(E,): the age of each lateral connection",
     "self_clearance": "(M,) [m]: each element's clearance from self-collision",
+    "cover_joint": "(P,) int: the sphere cover's parent joint of each sphere",
+    "cover_local": "(P, 3) [m]: each sphere's centre in its joint frame",
+    "cover_radius": "(P,) [m]: each sphere's radius",
+    "cover_obj": "(P,) int: the collision object each sphere covers",
+    "cover_self_pairs": "(Q, 2) int: sphere pairs checked for self-collision",
+    "cover_excess": "(G,) [m]: each object's support excess (looseness)",
 }
 
 

@@ -362,13 +362,10 @@ class _Graph:
 
     def remove_edge(self, a: int, b: int) -> None:
         if self._index is None:
-            keys = np.minimum(self.u, self.v) * len(self.nodes) + np.maximum(self.u, self.v)
-            self._index = {}
-            for i, key in enumerate(keys.tolist()):
-                self._index.setdefault(key, []).append(i)
+            self._index = np.minimum(self.u, self.v) * len(self.nodes) + np.maximum(self.u,
+                                                                                     self.v)
         key = min(a, b) * len(self.nodes) + max(a, b)
-        for i in self._index.get(key, ()):
-            self.alive[i] = False
+        self.alive[self._index == key] = False
 
 
 def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, target,
@@ -574,11 +571,11 @@ def navigator_for(robot, cmap, scene, settings: NavigationSettings | None = None
     """The planner's navigator for a scene: a callable (mu, target, lower, upper) -> Route
     over ``cmap``'s lateral connections (read from the map file, or computed; the route's
     ``info["lateral"]`` says which)."""
-    from .clearance import sphere_cover
+    from .clearance import cover_for_map
     from .lateral import lateral_of
 
     geometry = robot.collision_geometry
-    cover = sphere_cover(geometry)
+    cover = cover_for_map(geometry, cmap)
     lateral, computed = lateral_of(cmap, robot)
     self_c = (getattr(cmap, "extra", {}) or {}).get("self_clearance")
 

@@ -426,17 +426,21 @@ class _SphereField(Field):
         whether the field acts at all (it is zero when the exact distance is beyond the
         margin), so the cover's looseness does not push a posture that is in fact clear."""
         mu = np.asarray(mu, float)
-        d, grad_d = self._distances(mu)
         n = len(mu)
-        if d is None or not len(d) or self._exact_distance(mu) >= self.margin:
+        centers = self.cover.centers(mu)[0]
+        d, _ = self._distances(mu, centers, None)
+        if d is None or self._exact_distance(mu) >= self.margin:
             return 0.0, np.zeros(n), np.zeros((n, n))
+        centers, J = self.cover.centers_jacobian(mu)
+        d, grad_d = self._distances(mu, centers, J)
         e, slope = repulsion(d, self.margin)
         curv = (d < self.margin) / self.margin**2
         return (float(e.sum()), slope @ grad_d,
                 (grad_d * curv[:, None]).T @ grad_d)
 
-    def _distances(self, mu):
-        """Distances d (n,) [m] below the margin and their gradients (n, N) [m/rad]."""
+    def _distances(self, mu, centers, J):
+        """Distances d (n,) [m] below the margin (None if there are none), and with the
+        centres' Jacobian J (P, 3, N) their gradients (n, N) [m/rad] (else None)."""
         raise NotImplementedError
 
     def _exact_distance(self, mu) -> float:
@@ -462,17 +466,18 @@ class SphereObstacleField(_SphereField):
     def _exact_distance(self, mu) -> float:
         return self.cover.geometry.scene_distance(mu, self.scene, cutoff=self.margin).distance
 
-    def _distances(self, mu):
+    def _distances(self, mu, c, J):
         from .clearance import sphere_distances
 
         if len(self.scene) == 0:
             return None, None
-        c, J = self.cover.centers_jacobian(mu)
         r = self.cover.radius
         d = sphere_distances(c[None], r, self.scene)[0]          # (P, O)
         p, o = np.nonzero(d < self.margin)
         if not len(p):
             return None, None
+        if J is None:
+            return d[p, o], None
         h = 1e-4
         cp = c[p]
         probe = np.concatenate([cp[None] + h * e[:, None, :] for e in (np.eye(3), -np.eye(3))])
@@ -493,11 +498,10 @@ class SelfCollisionField(_SphereField):
     def _exact_distance(self, mu) -> float:
         return self.cover.geometry.self_distance(mu, cutoff=self.margin).distance
 
-    def _distances(self, mu):
+    def _distances(self, mu, c, J):
         pairs = self.cover.self_pairs
         if len(pairs) == 0:
             return None, None
-        c, J = self.cover.centers_jacobian(mu)
         r = self.cover.radius
         diff = c[pairs[:, 0]] - c[pairs[:, 1]]
         dist = np.linalg.norm(diff, axis=1)
@@ -505,6 +509,8 @@ class SelfCollisionField(_SphereField):
         near = np.nonzero(d < self.margin)[0]
         if not len(near):
             return None, None
+        if J is None:
+            return d[near], None
         n = diff[near] / np.maximum(dist[near], 1e-12)[:, None]
         p, q = pairs[near, 0], pairs[near, 1]
         return d[near], np.einsum("nk,nkj->nj", n, J[p] - J[q])

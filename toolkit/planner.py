@@ -218,10 +218,11 @@ def build_fields(robot, cmap: CorticalMap | None, task: Task, start: np.ndarray)
             o = ObstacleFieldFile(margin=max(task.navigation.clearance, 1e-3))
         scene = Scene(task.obstacles)
         if o.evaluate == "spheres":
-            from .clearance import sphere_cover
+            from .clearance import cover_for_map, sphere_cover
 
-            fields.append(SphereObstacleField(sphere_cover(robot.collision_geometry), scene,
-                                              o.weight, o.margin))
+            geometry = robot.collision_geometry
+            cover = sphere_cover(geometry) if cmap is None else cover_for_map(geometry, cmap)
+            fields.append(SphereObstacleField(cover, scene, o.weight, o.margin))
         else:
             fields.append(ObstacleField(robot.collision_geometry, scene, weight=o.weight,
                                         margin=o.margin, cache_dir=_cache_dir(task),
@@ -231,11 +232,12 @@ def build_fields(robot, cmap: CorticalMap | None, task: Task, start: np.ndarray)
 
     sc = f.self_collision or SelfCollisionFile()  # on by default; weight 0 switches it off
     if sc.weight != 0.0 and robot.collision_geometry.self_pairs:
-        from .clearance import sphere_cover
+        from .clearance import cover_for_map, sphere_cover
         from .obstacles import SelfCollisionField
 
-        fields.append(SelfCollisionField(sphere_cover(robot.collision_geometry), sc.weight,
-                                         sc.margin))
+        geometry = robot.collision_geometry
+        cover = sphere_cover(geometry) if cmap is None else cover_for_map(geometry, cmap)
+        fields.append(SelfCollisionField(cover, sc.weight, sc.margin))
     if uses_navigation(task, cmap):
         fields.append(PostureField(task.navigation.weight))
     return [fl for fl in fields if fl.weight != 0.0]

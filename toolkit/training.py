@@ -481,25 +481,26 @@ def train(
     extra = {"lateral": lateral.edges, "lateral_age": lateral.age}
     meta["lateral"] = {**lateral.stats(), "postures": len(shown), "max_age": MAX_AGE,
                        "seconds": round(time.perf_counter() - t_lat, 3)}
-    clearance = _self_clearance(robot, motor)
-    if clearance is not None:
-        extra["self_clearance"] = clearance
+    extra.update(_self_clearance(robot, motor))
     meta["train_seconds"] = round(time.perf_counter() - t0, 3)
     return CorticalMap(motor, sensory, variance, jacobian, meta, metric=metric, extra=extra)
 
 
-def _self_clearance(robot, motor: np.ndarray) -> np.ndarray | None:
-    """(M,) self clearance of every prototype [m] (scene-independent, stored in the map file:
-    :meth:`cortical.clearance.ElementClearance.self_exact`), or None when the robot has no
-    collision geometry or no self pairs."""
-    from .clearance import ElementClearance, sphere_cover
+def _self_clearance(robot, motor: np.ndarray) -> dict[str, np.ndarray]:
+    """The robot's sphere cover (``cover_*`` arrays) and the self clearance of every prototype
+    [m] (``self_clearance``, scene-independent:
+    :meth:`cortical.clearance.ElementClearance.self_exact`), stored in the map file; nothing
+    when the robot has no collision geometry."""
+    from .clearance import ElementClearance, cover_arrays, sphere_cover
     from .errors import RobotError
 
     try:
         geometry = robot.collision_geometry
     except RobotError:
-        return None
-    if not geometry.self_pairs:
-        return None
-    return np.asarray(ElementClearance(sphere_cover(geometry), motor).self_exact(), float)
+        return {}
+    cover = sphere_cover(geometry)
+    out = cover_arrays(cover)
+    if geometry.self_pairs:
+        out["self_clearance"] = np.asarray(ElementClearance(cover, motor).self_exact(), float)
+    return out
 
