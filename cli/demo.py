@@ -1,44 +1,81 @@
 """``cortical demo [--out DIR]``: the embedded default job, end to end.
 
-Trains a small first-order map of the 3-dof planar arm, plans the paper's Figure 4 reach with
-the parallelism field, and writes the map, the trajectory (CSV and NPZ), the figures and a
-self-contained HTML replay into DIR (default ``out/demo``).
+Trains a small first-order map of the Panda (7 joints, whole joint range, with its lateral
+connections), plans a reach into a shelf compartment around the shelf's boards (the navigation
+field on the map's lateral connections; a straight virtual target stops at the top board), and
+writes the map, the trajectory (CSV and NPZ), the figures and a self-contained HTML replay into
+DIR (default ``out/demo``). The robot and task files are embedded here and written next to the
+outputs, so the demo needs no source tree (the Panda comes from example-robot-data).
 """
 
 from __future__ import annotations
 
 import argparse
+from dataclasses import replace
 from pathlib import Path
 
 from .common import Progress
 
+DEMO_ROBOT = """\
+# Written by 'cortical demo': the Panda from example-robot-data, fingers locked.
+name: panda
+urdf: example-robot-data:panda_description/urdf/panda.urdf
+srdf: example-robot-data:panda_description/srdf/panda.srdf
+joints: [panda_joint1, panda_joint2, panda_joint3, panda_joint4,
+         panda_joint5, panda_joint6, panda_joint7]
+locked: {{panda_finger_joint1: 0.02, panda_finger_joint2: 0.02}}
+end_effector: panda_hand
+sensors: [position, orientation]
+postures:
+  ready: [0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398]
+map:
+  elements: {elements}
+  postures: {postures}
+  epochs: 2
+  rate: [0.3, 0.05]
+  variance: [0.3, 0.05]
+  order: 1
+  batch: 4096
+  neighbours: 32
+  init: postures
+  metric: pose
+  fit: lstsq
+  select_variance: true
+  refine: 0.3
+  seed: 0
+"""
+
 DEMO_TASK = """\
-# Written by 'cortical demo': the paper's Figure 4 reach, with the parallelism field.
+# Written by 'cortical demo': from 'ready' into a shelf compartment. Only robot, map, start,
+# target, timing and obstacles: the obstacle field, self-collision avoidance and the
+# navigation over the map's lateral connections are the defaults.
 robot: {robot}
 map: {map}
-start: home
-target: {{position: [0.2, 2.0, 0.0]}}
+start: ready
+target: {{position: [0.65, 0.0, 0.42]}}
 duration: 3.0
-hold: 2.0
 dt: 0.01
-fields:
-  target: {{weight: 1.0}}
-  parallelism: {{weight: 3.0}}
+obstacles:   # boxes: size = full edge lengths [m], position in the robot's base frame
+  - {{type: box, size: [0.3, 0.6, 0.02], position: [0.7, 0.0, 0.25]}}     # bottom board
+  - {{type: box, size: [0.3, 0.6, 0.02], position: [0.7, 0.0, 0.62]}}     # top board
+  - {{type: box, size: [0.02, 0.6, 0.4], position: [0.86, 0.0, 0.435]}}   # back wall
+  - {{type: box, size: [0.3, 0.02, 0.4], position: [0.7, 0.31, 0.435]}}   # left side
+  - {{type: box, size: [0.3, 0.02, 0.4], position: [0.7, -0.31, 0.435]}}  # right side
 """
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("demo", help="train a small map, plan a task, write trajectory, "
-                       "figures and an HTML replay")
+    p = sub.add_parser("demo", help="train a small Panda map, plan into a shelf around its "
+                       "boards, write trajectory, figures and an HTML replay")
     p.add_argument("--out", type=Path, default=Path("out/demo"), help="output folder")
-    p.add_argument("--elements", type=int, default=400, help="map size M (default 400)")
+    p.add_argument("--elements", type=int, default=4000, help="map size M (default 4000)")
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     from ..accuracy import accuracy_summary, evaluate
     from ..errors import SpecError
-    from ..figures import plot_errors, plot_map, write_plan_plots
+    from ..figures import plot_sticks
     from ..files import atomic_output
     from ..planner import plan_task
     from ..replay import export_html
@@ -52,36 +89,44 @@ def run(args: argparse.Namespace) -> int:
                         got=args.elements)
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
-    robot_file = Path(__file__).resolve().parents[1] / "robots" / "planar3.yaml"
-    if not robot_file.is_file():  # installed without the repo: use the packaged copy
-        robot_file = Path(__file__).resolve().parents[1] / "data" / "planar3.yaml"
+    robot_file = out / "panda.yaml"
+    with atomic_output(robot_file, "w") as f:
+        f.write(DEMO_ROBOT.format(elements=args.elements, postures=10 * args.elements))
     robot = Robot.from_file(robot_file)
-    settings = robot.map_settings.model_copy(update={"elements": args.elements,
-                                                     "postures": 20 * args.elements})
-    print(f"1/4 training a {settings.elements}-element first-order map of {robot.name}")
-    cmap = train(robot, settings, progress=Progress("train"))
-    ev = evaluate(cmap, robot, seed=settings.seed + 1)
-    map_file = out / "planar3.npz"
+    print(f"1/4 training a {args.elements}-element first-order map of the {robot.name} "
+          "(whole joint range, with lateral connections)")
+    cmap = train(robot, progress=Progress("train"))
+    ev = evaluate(cmap, robot, seed=robot.map_settings.seed + 1)
+    map_file = out / "panda.npz"
     cmap.meta["accuracy"] = accuracy_summary(ev)
     cmap.save(map_file)
+    lat = cmap.meta["lateral"]
     print(f"    median hand error {ev['median'] * 1000:.1f} mm ({ev['median_pct']:.2f} % of "
-          f"reach), wrote {map_file}")
+          f"reach), {lat['edges']} lateral connections (mean degree {lat['mean_degree']:.1f}), "
+          f"wrote {map_file}")
     task_file = out / "demo_task.yaml"
     with atomic_output(task_file, "w") as f:
-        f.write(DEMO_TASK.format(robot=robot_file, map=map_file.resolve()))
-    print(f"2/4 planning {task_file}")
+        f.write(DEMO_TASK.format(robot=robot_file.resolve(), map=map_file.resolve()))
+    print(f"2/4 planning {task_file} (into the shelf, around its boards)")
     task = load_task(task_file)
     result = plan_task(task, robot=robot, cmap=cmap)
     traj, clean = collision_check(task, robot, result.trajectory)
     traj.save(out / "trajectory.npz")
     traj.save(out / "trajectory.csv")
-    result = type(result)(traj, result.summary, result.reached and clean, traj.meta["status"])
+    result = replace(result, trajectory=traj, reached=result.reached and clean,
+                     status=traj.meta["status"])
     print_summary(result, out / "trajectory.csv")
-    written = []
     print("3/4 figures")
-    written += [plot_map(cmap, robot, out / "map.png"),
-                plot_errors(ev, robot, out / "errors.png")]
-    written += write_plan_plots(robot, cmap, traj, None, out)
+    written = [plot_sticks(robot, traj, out / "sticks.png",
+                           title="Panda into the shelf (navigation field on the lateral "
+                           "connections)")]
+    straight = plan_task(task.replace(virtual_target="straight"), robot=robot, cmap=cmap)
+    straight_traj, _ = collision_check(task, robot, straight.trajectory)
+    written.append(plot_sticks(robot, straight_traj, out / "sticks_straight.png",
+                               title="the same task with a straight virtual target "
+                               f"({straight_traj.meta['status']})"))
+    print(f"    straight virtual target for comparison: {straight_traj.meta['status']}, final "
+          f"hand error {straight.summary['final_error'] * 1000:.0f} mm")
     print("4/4 replay")
     written.append(export_html(traj, out / "replay.html", robot=robot))
     for p in written:

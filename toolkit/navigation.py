@@ -70,7 +70,10 @@ class NavigationSettings:
         goals: collision-free goal postures to look for.
         repairs: times a blocked path is recomputed before growing the map.
         grow: elements added around the goals and the start-goal segment when no path exists.
-        clearance: least sphere-cover clearance of a free element and along a path [m].
+        clearance: least clearance of a free element (sphere cover) and along a path (sphere
+            cover, else python-fcl) [m]; the connections that touch the start or a goal ask
+            only the clearance that posture has.
+        goal_clearance: least clearance of a goal posture [m].
         edge_step: joint step of the dense edge check [rad].
         connect: nearest free elements that start, goals and grown elements join.
         shortcuts: random shortcut attempts.
@@ -83,6 +86,7 @@ class NavigationSettings:
     repairs: int = 30
     grow: int = 2000
     clearance: float = 0.01
+    goal_clearance: float = 0.006
     edge_step: float = 0.01
     connect: int = 10
     shortcuts: int = 40
@@ -212,14 +216,15 @@ def free_elements(cmap, cover, scene, clearance: float, self_clearance=None) -> 
 
 
 def goal_postures(robot, cmap, target, geometry, scene, checker: _Checker, lower, upper, *,
-                  count: int = 8, seed: int = 0, start: np.ndarray | None = None
-                  ) -> np.ndarray:
+                  count: int = 8, seed: int = 0, start: np.ndarray | None = None,
+                  goal_clearance: float = 0.0) -> np.ndarray:
     """Up to ``count`` distinct collision-free postures (G, N) that put the hand on ``target``.
 
     Candidates: the start posture (the inverse-kinematics branch nearest to it), the map's
     inverse lookup (the elements whose sensory prototypes are nearest to the target), then
-    random postures in the box; each refined on the exact body and kept when it converges,
-    is clear by the sphere cover and collision-free by python-fcl.
+    random postures in the box; each refined on the exact body, moved away from obstacles in
+    the null space of the hand task, and kept when it converges and its clearance (sphere
+    cover, else python-fcl) is at least ``goal_clearance`` [m].
     """
     from .inverse import candidate_postures, refine
 
@@ -239,7 +244,8 @@ def goal_postures(robot, cmap, target, geometry, scene, checker: _Checker, lower
         if geometry.collides(q, scene):  # in contact: rarely worth clearing
             continue
         q = _clearer(robot, q, target, repel, lower, upper, checker)
-        if any(np.max(np.abs(q - g)) < 0.2 for g in out) or not checker.clear(q, 0.0)[0]:
+        if any(np.max(np.abs(q - g)) < 0.2 for g in out) or \
+                not checker.clear(q, goal_clearance)[0]:
             continue
         out.append(q)
         if len(out) >= count:
@@ -394,7 +400,8 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
     start = np.asarray(start, float)
     t1 = time.perf_counter()
     goals = goal_postures(robot, cmap, target, geometry, scene, checker, lower, upper,
-                          count=s.goals, seed=s.seed, start=start)
+                          count=s.goals, seed=s.seed, start=start,
+                          goal_clearance=s.goal_clearance)
     info["goal_seconds"] = time.perf_counter() - t1
     info["goals"] = len(goals)
     if not len(goals):
@@ -411,7 +418,7 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
     start_id, goal_ids = int(ids[0]), ids[1:]
     # start and goals may sit closer to the obstacles than the clearance asked of the way:
     # the connections that touch them ask only what they have
-    need = {int(v): min(s.clearance, 0.5 * geometry.scene_distance(q, scene).distance)
+    need = {int(v): min(s.clearance, geometry.scene_distance(q, scene).distance)
             if len(scene) else s.clearance for v, q in zip(ids, special, strict=True)}
     repairs = 0
     grown = 0

@@ -256,7 +256,8 @@ def navigation_settings(task: Task):
 
     n = task.navigation
     return NavigationSettings(goals=n.goals, repairs=n.repairs, grow=n.grow,
-                              clearance=n.clearance, edge_step=n.edge_step, connect=n.connect,
+                              clearance=n.clearance, goal_clearance=n.goal_clearance,
+                              edge_step=n.edge_step, connect=n.connect,
                               shortcuts=n.shortcuts, seed=n.seed)
 
 

@@ -111,6 +111,7 @@ class NavigationFile(Strict):
     repairs: int = Field(30, ge=0)
     grow: int = Field(2000, ge=0)
     clearance: FiniteFloat = 0.01
+    goal_clearance: FiniteFloat = 0.006
     edge_step: PositiveFloat = 0.01
     connect: int = Field(10, ge=1)
     shortcuts: int = Field(40, ge=0)
