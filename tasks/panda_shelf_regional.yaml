@@ -9,6 +9,7 @@ start: ready
 target: {position: [0.65, 0.0, 0.42]}             # inside, between the boards
 duration: 3.0
 dt: 0.01
+virtual_target: straight   # this file shows the sampled field of the paper, not the navigation
 fields:
   target: {weight: 1.0}
   obstacles: {weight: 0.3, margin: 0.05, evaluate: map}

@@ -11,6 +11,7 @@ start: [0.0, -0.3, 0.0, -2.8, 0.0, 2.4, 0.785]   # hand at (0.36, 0, 0.29) m
 target: {position: [0.6, 0.0, 0.40]}              # fingertips ~4 cm above the table top
 duration: 3.0
 dt: 0.01
+virtual_target: straight   # this file shows the sampled field of the paper, not the navigation
 fields:
   target: {weight: 1.0}
   obstacles: {weight: 0.3, margin: 0.05, evaluate: map}
