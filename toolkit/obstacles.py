@@ -421,32 +421,45 @@ class _SphereField(Field):
     def terms(self, mu: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
         """Value, gradient (N,) and Gauss-Newton Hessian (N, N) at mu (unweighted).
 
-        The spheres are a conservative cover (their distances are lower bounds): when some
-        come within the margin, python-fcl's exact distance of the covered geometry decides
-        whether the field acts at all (it is zero when the exact distance is beyond the
-        margin), so the cover's looseness does not push a posture that is in fact clear."""
+        The spheres are a conservative cover (their distances are lower bounds) and only
+        choose the candidates: every pair of a robot object and an obstacle (or another robot
+        object) whose spheres come within the margin. Each candidate then contributes
+        rho(d) with d python-fcl's exact distance of the pair and its gradient from the
+        witness points (n^T J_p, the pair's normal n and the witness point's Jacobian J_p), so
+        the cover's looseness never pushes a posture that is in fact clear and the field is
+        continuous where a pair leaves the margin. The Hessian is w rho'' grad d grad d^T
+        over the candidates, plus the same damping for the candidate pairs within twice the
+        margin, so a step that would carry them deep into the margin is damped."""
         mu = np.asarray(mu, float)
         n = len(mu)
+        zero = (0.0, np.zeros(n), np.zeros((n, n)))
         centers = self.cover.centers(mu)[0]
-        d, _ = self._distances(mu, centers, None)
-        if d is None or self._exact_distance(mu) >= self.margin:
-            return 0.0, np.zeros(n), np.zeros((n, n))
-        centers, J = self.cover.centers_jacobian(mu)
-        d, grad_d = self._distances(mu, centers, J)
-        e, slope = repulsion(d, self.margin)
-        curv = (d < self.margin) / self.margin**2
-        return (float(e.sum()), slope @ grad_d,
-                (grad_d * curv[:, None]).T @ grad_d)
+        d, _, pair = self._distances(mu, centers, None, 2 * self.margin)
+        if d is None:
+            return zero
+        value, grad, H = 0.0, np.zeros(n), np.zeros((n, n))
+        curv = 1.0 / self.margin**2
+        for k in np.unique(pair, axis=0):
+            dk, gk = self._pair_terms(mu, k)
+            if dk >= 2 * self.margin or gk is None:
+                continue
+            H += curv * np.outer(gk, gk)
+            if dk < self.margin:
+                e, slope = repulsion(dk, self.margin)
+                value += float(e)
+                grad += float(slope) * gk
+        return value, grad, H
 
-    def _distances(self, mu, centers, J):
-        """Distances d (n,) [m] below the margin (None if there are none), and with the
-        centres' Jacobian J (P, 3, N) their gradients (n, N) [m/rad] (else None)."""
+    def _pair_terms(self, mu, pair) -> tuple[float, np.ndarray | None]:
+        """python-fcl's signed distance of one pair of objects at mu [m] and its gradient
+        (N,) [m/rad] from the witness points (None where the normal is undefined)."""
         raise NotImplementedError
 
-    def _exact_distance(self, mu) -> float:
-        """python-fcl's distance of the covered geometry at mu, as far as the margin [m]."""
+    def _distances(self, mu, centers, J, reach):
+        """Distances d (n,) [m] of the sphere pairs within ``reach`` (None if there are none),
+        with the centres' Jacobian J (P, 3, N) their gradients (n, N) [m/rad] (else None),
+        and each entry's pair of objects (n, 2) for the exact check."""
         raise NotImplementedError
-
 
 class SphereObstacleField(_SphereField):
     """eps_obs = sum over spheres p and obstacles o of rho(d_po), rho of :func:`repulsion`.
@@ -463,28 +476,35 @@ class SphereObstacleField(_SphereField):
         super().__init__(cover, weight, margin)
         self.scene = scene
 
-    def _exact_distance(self, mu) -> float:
-        return self.cover.geometry.scene_distance(mu, self.scene, cutoff=self.margin).distance
+    def _pair_terms(self, mu, pair):
+        from .geometry import DistanceResult, pair_distance
 
-    def _distances(self, mu, c, J):
+        g, o = int(pair[0]), int(pair[1])
+        geom = self.cover.geometry.place(mu)
+        d, pr, po = pair_distance(geom.objects[g], self.scene.objects[o], self.scene.signed[o])
+        res = DistanceResult(d, geom.links[g], self.scene.label(o), o, g, pr, po)
+        return d, geom.distance_gradient(mu, res)
+
+    def _distances(self, mu, c, J, reach):
         from .clearance import sphere_distances
 
         if len(self.scene) == 0:
-            return None, None
+            return None, None, None
         r = self.cover.radius
         d = sphere_distances(c[None], r, self.scene)[0]          # (P, O)
-        p, o = np.nonzero(d < self.margin)
+        p, o = np.nonzero(d < reach)
         if not len(p):
-            return None, None
+            return None, None, None
+        pair = np.stack([self.cover.obj[p], o], axis=1)
         if J is None:
-            return d[p, o], None
+            return d[p, o], None, pair
         h = 1e-4
         cp = c[p]
         probe = np.concatenate([cp[None] + h * e[:, None, :] for e in (np.eye(3), -np.eye(3))])
         dp = sphere_distances(probe, r[p], self.scene)           # (6, n, O)
         rows = np.arange(len(p))
         grad_c = ((dp[:3, rows, o] - dp[3:, rows, o]) / (2 * h)).T   # (n, 3)
-        return d[p, o], np.einsum("nk,nkj->nj", grad_c, J[p])
+        return d[p, o], np.einsum("nk,nkj->nj", grad_c, J[p]), pair
 
 
 class SelfCollisionField(_SphereField):
@@ -495,22 +515,33 @@ class SelfCollisionField(_SphereField):
 
     name = "self_collision"
 
-    def _exact_distance(self, mu) -> float:
-        return self.cover.geometry.self_distance(mu, cutoff=self.margin).distance
+    def _pair_terms(self, mu, pair):
+        from .geometry import pair_distance
 
-    def _distances(self, mu, c, J):
+        g, h = int(pair[0]), int(pair[1])
+        geom = self.cover.geometry.place(mu)
+        d, pg, ph = pair_distance(geom.objects[g], geom.objects[h], True)
+        diff = pg - ph
+        norm = float(np.linalg.norm(diff))
+        if abs(d) < 1e-6 or norm < 1e-9:
+            return d, None
+        nrm = diff / norm * (1.0 if d > 0 else -1.0)
+        return d, nrm @ (geom.point_jacobian(mu, g, pg) - geom.point_jacobian(mu, h, ph))
+
+    def _distances(self, mu, c, J, reach):
         pairs = self.cover.self_pairs
         if len(pairs) == 0:
-            return None, None
+            return None, None, None
         r = self.cover.radius
         diff = c[pairs[:, 0]] - c[pairs[:, 1]]
         dist = np.linalg.norm(diff, axis=1)
         d = dist - r[pairs[:, 0]] - r[pairs[:, 1]]
-        near = np.nonzero(d < self.margin)[0]
+        near = np.nonzero(d < reach)[0]
         if not len(near):
-            return None, None
-        if J is None:
-            return d[near], None
-        n = diff[near] / np.maximum(dist[near], 1e-12)[:, None]
+            return None, None, None
         p, q = pairs[near, 0], pairs[near, 1]
-        return d[near], np.einsum("nk,nkj->nj", n, J[p] - J[q])
+        pair = np.stack([self.cover.obj[p], self.cover.obj[q]], axis=1)
+        if J is None:
+            return d[near], None, pair
+        n = diff[near] / np.maximum(dist[near], 1e-12)[:, None]
+        return d[near], np.einsum("nk,nkj->nj", n, J[p] - J[q]), pair

@@ -545,17 +545,29 @@ def summarize(robot, traj: Trajectory, targets, segments, start_rotation, *,
 
 def _collision_validator(robot, task: Task):
     """A check that a motion segment (times (K,), postures (K, N)) is collision-free against
-    the task's obstacles, used to reject a refinement that would cut through them."""
-    if not task.obstacles:
-        return None
+    the task's obstacles and the robot itself, used to reject a refinement that would cut
+    through them. A segment that starts in self-collision is only asked not to add new
+    colliding pairs (the descent may have been unable to leave one). None when the robot has
+    no collision geometry and the task no obstacles."""
     from .check import check_trajectory
+    from .errors import RobotError
     from .scene import Scene
 
-    geometry, scene = robot.collision_geometry, Scene(task.obstacles)
+    try:
+        geometry = robot.collision_geometry
+    except RobotError:
+        if task.obstacles:
+            raise
+        return None
+    scene = Scene(task.obstacles)
 
     def ok(times: np.ndarray, postures: np.ndarray) -> bool:
         seg = Trajectory(times, postures, robot.joint_names)
-        return check_trajectory(geometry, scene, seg, self_collision=False).ok
+        report = check_trajectory(geometry, scene, seg)
+        if report.collisions:
+            return False
+        before = {(a, b) for a, b in geometry.collides(postures[0], None)}
+        return all((a, b) in before for _, a, b in report.self_collisions)
 
     return ok
 
