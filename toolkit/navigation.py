@@ -430,8 +430,9 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
         grown += _grow(graph, start, goals, checker, lower, upper, s, rng)
     budgets = [s.repairs] + ([s.repairs] * 2 if s.grow > 0 else [])
     for attempt, budget in enumerate(budgets):
-        if attempt:
-            grown += _grow(graph, start, goals, checker, lower, upper, s, rng)
+        if attempt:  # python-fcl decides where the spheres cannot (narrow passages)
+            grown += _grow(graph, start, goals, checker, lower, upper, s, rng, exact=True,
+                           spread=0.25 * (attempt + 1))
         for _ in range(budget + 1):
             phi, pred = navigation_field(graph.matrix(), goal_ids, np.zeros(len(goal_ids)))
             if not np.isfinite(phi[start_id]):
@@ -475,17 +476,18 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
 
 
 def _grow(graph: _Graph, start, goals, checker: _Checker, lower, upper, s: NavigationSettings,
-          rng: np.random.Generator) -> int:
-    """Add up to ``s.grow`` nodes: half around the goals, half along the start-goal segments."""
+          rng: np.random.Generator, exact: bool = False, spread: float = 0.25) -> int:
+    """Add up to ``s.grow`` nodes: half around the goals, half along the start-goal segments,
+    normally distributed with ``spread`` [rad] per joint."""
     n_goal = s.grow // 2
     n_seg = s.grow - n_goal
     g = goals[rng.integers(len(goals), size=n_goal)]
-    near_goal = g + rng.normal(scale=0.25, size=g.shape)
+    near_goal = g + rng.normal(scale=spread, size=g.shape)
     g2 = goals[rng.integers(len(goals), size=n_seg)]
     t = rng.uniform(size=(n_seg, 1))
-    seg = start + t * (g2 - start) + rng.normal(scale=0.25, size=g2.shape)
+    seg = start + t * (g2 - start) + rng.normal(scale=spread, size=g2.shape)
     new = np.clip(np.vstack([near_goal, seg]), lower, upper)
-    free = checker.clear(new, exact=False)
+    free = checker.clear(new, exact=exact)
     graph.add(new, free, s.connect)
     return int(free.sum())
 
