@@ -1,0 +1,336 @@
+"""OMPL RRTConnect with an IK goal: the sampling-based peer of the navigation benchmarks.
+
+Set up the way a user of OMPL's Python bindings (``pip install ompl``, OMPL 2.x) would:
+
+* the state space: ``RealVectorStateSpace(N)`` over the robot's URDF joint limits
+  (``robot.limits_lower`` / ``robot.limits_upper``) [rad];
+* the state validity checker: ``geometry.collides(q, scene)`` is empty (the task's obstacles and
+  self-collision, python-fcl on the toolkit's exact convex link geometry);
+* motion validation: OMPL's discrete motion validator at a resolution of ``joint_step`` in the
+  Euclidean joint-space norm (``setLongestValidSegmentFraction(joint_step / extent)``), so no
+  joint moves more than ``joint_step`` (0.01 rad) between two checked states;
+* the goal: collision-free inverse-kinematics solutions of the target position, found by
+  damped least squares (DLS) from the start posture, then from seeded random restarts in the
+  robot's joint box (:func:`ik_solutions`); up to ``goals`` (4) distinct ones, given to OMPL
+  as goal states (``GoalStates``; one: ``setStartAndGoalStates``);
+* RRTConnect with OMPL's default range, a time limit (5 s), then ``simplifySolution`` (bounded
+  in time) and ``interpolate()`` (states at the validity-checking resolution).
+
+The success rule used by the benchmarks (:func:`evaluate`, the robometrics rule): the path
+passes the toolkit's dense check (``check_trajectory`` at <= 1 cm link steps and <= 0.01 rad
+joint steps, obstacles and self-collision), the final hand is within 1 cm of the target and
+every posture is within the joint limits.
+
+    python benchmarks/ompl_peer.py benchmarks/scenes/panda/000_table.yaml   # one task file
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from cortical.check import check_trajectory
+from cortical.trajectory import Trajectory
+
+__all__ = ["PeerResult", "ik_solve", "ik_solutions", "plan_rrtconnect", "evaluate",
+           "path_trajectory", "joint_path_length", "hand_path_length"]
+
+SUCCESS_RADIUS = 0.01  # final hand error of a success [m]
+
+
+# ---------------------------------------------------------------------------- inverse kinematics
+def ik_solve(robot, target: np.ndarray, q0: np.ndarray, lower: np.ndarray, upper: np.ndarray, *,
+             tolerance: float = 1e-4, iterations: int = 150, damping: float = 0.05,
+             max_step: float = 0.3) -> tuple[np.ndarray, bool]:
+    """Damped least squares on the hand position from posture q0 (N,) [rad].
+
+    dq = J^T (J J^T + lambda^2 I)^-1 e with e = target - hand [m], J the hand's 3xN position
+    Jacobian (``robot.hand_jacobian``), lambda = ``damping`` [m]; each step capped at
+    ``max_step`` [rad] (largest joint) and clipped to [lower, upper].
+
+    Returns:
+        (posture (N,) [rad], converged: hand within ``tolerance`` [m] of the target).
+    """
+    q = np.clip(np.asarray(q0, float).copy(), lower, upper)
+    target = np.asarray(target, float)
+    eye = np.eye(3)
+    for _ in range(iterations):
+        M, J = robot.hand_jacobian(q)
+        e = target - M.translation
+        if float(np.linalg.norm(e)) < tolerance:
+            return q, True
+        Jp = J[:3]
+        dq = Jp.T @ np.linalg.solve(Jp @ Jp.T + damping**2 * eye, e)
+        peak = float(np.max(np.abs(dq)))
+        if peak > max_step:
+            dq *= max_step / peak
+        q = np.clip(q + dq, lower, upper)
+    err = float(np.linalg.norm(target - robot.hand_position(q)))
+    return q, err < tolerance
+
+
+def ik_solutions(robot, geometry, scene, target: np.ndarray, start: np.ndarray | None, *,
+                 count: int = 1, restarts: int = 60, seed: int = 0, min_clearance: float = 0.0,
+                 lower: np.ndarray | None = None, upper: np.ndarray | None = None
+                 ) -> list[np.ndarray]:
+    """Up to ``count`` collision-free IK solutions of a hand position target (3,) [m].
+
+    DLS (:func:`ik_solve`) from ``start`` first (the solution nearest the start, when it is
+    free), then from ``restarts`` postures drawn uniformly in [lower, upper] (default: the
+    robot's joint box ``robot.lower`` / ``robot.upper``, clipped to the URDF limits) with
+    ``numpy.random.default_rng(seed)``. A solution counts when it is within the URDF limits,
+    ``geometry.collides(q, scene)`` is empty (obstacles and self-collision) and, when
+    ``min_clearance`` > 0 [m], its distance to the obstacles is at least that. Solutions closer
+    than 0.05 rad (largest joint) to an earlier one are skipped.
+    """
+    lim_lo, lim_hi = robot.limits_lower, robot.limits_upper
+    lo = np.maximum(robot.lower if lower is None else lower, lim_lo)
+    hi = np.minimum(robot.upper if upper is None else upper, lim_hi)
+    rng = np.random.default_rng(seed)
+    out: list[np.ndarray] = []
+    seeds = [] if start is None else [np.asarray(start, float)]
+    tries = 0
+    while len(out) < count and tries <= restarts:
+        q0 = seeds.pop(0) if seeds else rng.uniform(lo, hi)
+        tries += 1
+        q, ok = ik_solve(robot, target, q0, lim_lo, lim_hi)
+        if not ok or geometry.collides(q, scene):
+            continue
+        if min_clearance > 0 and len(scene) and \
+                geometry.scene_distance(q, scene, cutoff=min_clearance).distance < min_clearance:
+            continue
+        if any(np.max(np.abs(q - p)) < 0.05 for p in out):
+            continue
+        out.append(q)
+    return out
+
+
+# ---------------------------------------------------------------------------- OMPL
+@dataclass
+class PeerResult:
+    """One OMPL RRTConnect + IK-goal plan.
+
+    Attributes:
+        solved: OMPL reported an exact solution.
+        postures: (K, N) joint path [rad] after simplification and interpolation, or None.
+        goal: (N,) the IK goal posture [rad], or None (no collision-free IK solution).
+        ik_seconds: time to find the IK goal [s].
+        plan_seconds: OMPL set-up, solve, simplification and interpolation [s].
+        status: 'exact', 'no_ik', 'start_invalid' or OMPL's status string.
+        validity_checks: state validity checker calls.
+    """
+
+    solved: bool
+    postures: np.ndarray | None
+    goal: np.ndarray | None
+    ik_seconds: float
+    plan_seconds: float
+    status: str
+    validity_checks: int = 0
+    info: dict = field(default_factory=dict)
+
+    @property
+    def total_seconds(self) -> float:
+        """IK plus planning [s]: the peer's planning time in the benchmark tables."""
+        return self.ik_seconds + self.plan_seconds
+
+
+_SEEDED = False
+
+
+def _seed_ompl(seed: int) -> None:
+    """Seed OMPL's global random generator (an OMPL seed must be > 0).
+
+    OMPL warns when the seed is changed after random numbers were drawn; the warning is
+    harmless here (every planner and sampler built afterwards draws its own seed from the
+    seeded generator), so OMPL's log is silenced first.
+    """
+    from ompl import util as ou
+
+    global _SEEDED
+    if not _SEEDED:
+        ou.setLogLevel(ou.LOG_NONE)
+        _SEEDED = True
+    ou.RNG.setSeed(int(seed) % (2**31 - 2) + 1)
+
+
+def plan_rrtconnect(robot, geometry, scene, start: np.ndarray, target: np.ndarray, *,
+                    time_limit: float = 5.0, simplify_time: float = 1.0,
+                    joint_step: float = 0.01, seed: int = 0, goals: int = 4,
+                    ik_restarts: int = 200, planner_range: float = 0.0,
+                    goal_clearance: float = 0.0) -> PeerResult:
+    """Plan from ``start`` (N,) [rad] to a hand position ``target`` (3,) [m] with OMPL.
+
+    Args:
+        robot, geometry, scene: the toolkit's Robot, its RobotGeometry and the Scene.
+        time_limit: RRTConnect's time limit [s].
+        simplify_time: time limit of ``simplifySolution`` [s].
+        joint_step: motion-validation resolution in joint space [rad] (Euclidean norm, hence
+            also the largest single-joint step).
+        seed: seeds the IK restarts and OMPL's random generator.
+        goals: number of distinct IK goal states given to OMPL (GoalStates when > 1).
+        ik_restarts: random DLS restarts of the IK goal search.
+        planner_range: RRTConnect's range [rad] (0: OMPL's default, 0.2 x the space's extent).
+        goal_clearance: least obstacle distance of an IK goal [m] (0: any free one).
+    """
+    from ompl import base as ob
+    from ompl import geometric as og
+
+    start = np.asarray(start, float)
+    n = robot.nq
+    t0 = time.perf_counter()
+    solutions = ik_solutions(robot, geometry, scene, target, start, count=goals,
+                             restarts=ik_restarts, seed=seed, min_clearance=goal_clearance)
+    ik_seconds = time.perf_counter() - t0
+    if not solutions:
+        return PeerResult(False, None, None, ik_seconds, 0.0, "no_ik")
+    if geometry.collides(start, scene):
+        return PeerResult(False, None, solutions[0], ik_seconds, 0.0, "start_invalid")
+
+    t1 = time.perf_counter()
+    _seed_ompl(seed)
+    space = ob.RealVectorStateSpace(n)
+    bounds = ob.RealVectorBounds(n)
+    for i in range(n):
+        bounds.setLow(i, float(robot.limits_lower[i]))
+        bounds.setHigh(i, float(robot.limits_upper[i]))
+    space.setBounds(bounds)
+    space.setLongestValidSegmentFraction(joint_step / space.getMaximumExtent())
+    ss = og.SimpleSetup(space)
+    calls = [0]
+
+    def valid(state) -> bool:
+        calls[0] += 1
+        q = np.fromiter((state[i] for i in range(n)), float, n)
+        return not geometry.collides(q, scene)
+
+    ss.setStateValidityChecker(valid)
+    si = ss.getSpaceInformation()
+
+    def state_of(q):
+        s = space.allocState()
+        for i in range(n):
+            s[i] = float(q[i])
+        return s
+
+    s0 = state_of(start)
+    if len(solutions) == 1:
+        ss.setStartAndGoalStates(s0, state_of(solutions[0]))
+    else:
+        ss.setStartState(s0)
+        goal = ob.GoalStates(si)
+        for q in solutions:
+            goal.addState(state_of(q))
+        ss.setGoal(goal)
+    planner = og.RRTConnect(si)
+    if planner_range > 0:
+        planner.setRange(planner_range)
+    ss.setPlanner(planner)
+    status = ss.solve(time_limit)
+    solved = bool(status) and ss.haveExactSolutionPath()
+    postures = None
+    info = {"solve_seconds": ss.getLastPlanComputationTime()}
+    if solved:
+        ss.simplifySolution(simplify_time)
+        info["simplify_seconds"] = ss.getLastSimplificationTime()
+        path = ss.getSolutionPath()
+        path.interpolate()
+        states = path.getStates()
+        postures = np.array([[s[i] for i in range(n)] for s in states])
+    plan_seconds = time.perf_counter() - t1
+    goal_q = solutions[0]
+    if postures is not None:  # the goal state the path ends in
+        goal_q = min(solutions, key=lambda q: float(np.linalg.norm(q - postures[-1])))
+    text = "exact" if solved else str(status).strip().lower().replace(" ", "_")
+    return PeerResult(solved, postures, goal_q, ik_seconds, plan_seconds, text, calls[0], info)
+
+
+# ---------------------------------------------------------------------------- evaluation
+def path_trajectory(postures: np.ndarray, joint_names, speed: float = 1.0) -> Trajectory:
+    """A joint path (K, N) [rad] as a Trajectory, timed at a constant joint-space speed
+    ``speed`` [rad/s] (Euclidean norm); the timing only labels the samples."""
+    postures = np.atleast_2d(np.asarray(postures, float))
+    steps = np.linalg.norm(np.diff(postures, axis=0), axis=1)
+    times = np.r_[0.0, np.cumsum(steps)] / speed
+    return Trajectory(times, postures, tuple(joint_names))
+
+
+def joint_path_length(postures: np.ndarray) -> float:
+    """Joint-space path length [rad]: sum of the Euclidean norms of the steps."""
+    return float(np.linalg.norm(np.diff(postures, axis=0), axis=1).sum())
+
+
+def hand_path_length(robot, postures: np.ndarray) -> float:
+    """Hand path length [m] along the postures (K, N) (exact forward kinematics)."""
+    hand = robot.hand_position(np.atleast_2d(postures))
+    return float(np.linalg.norm(np.diff(hand, axis=0), axis=1).sum())
+
+
+def evaluate(robot, geometry, scene, trajectory: Trajectory | None, target: np.ndarray, *,
+             radius: float = SUCCESS_RADIUS) -> dict:
+    """The benchmark's success rule on any trajectory (toolkit's or a peer's).
+
+    Success = the dense check is clean (``check_trajectory`` with max_link_step = 0.01 m and
+    max_joint_step = 0.01 rad: no obstacle contact, no self-collision), the final hand is
+    within ``radius`` [m] of the target (exact FK), every posture within the URDF limits.
+
+    Returns a JSON-ready dict: success, clear, reached, within_limits, final_error [m],
+    min_clearance [m] (None without obstacles or trajectory), joint_path [rad], hand_path [m],
+    first collision (time [s], link, other) or None, check_seconds [s].
+    """
+    if trajectory is None:
+        return {"success": False, "clear": False, "reached": False, "within_limits": False,
+                "final_error": None, "min_clearance": None, "joint_path": None,
+                "hand_path": None, "collision": None, "check_seconds": 0.0}
+    from cortical.check import align_postures
+
+    report = check_trajectory(geometry, scene, trajectory, max_link_step=0.01,
+                              max_joint_step=0.01)
+    q = align_postures(trajectory, robot.joint_names)
+    final_error = float(np.linalg.norm(robot.hand_position(q[-1]) - np.asarray(target, float)))
+    within = bool(np.all(q >= robot.limits_lower - 1e-9) and np.all(q <= robot.limits_upper
+                                                                     + 1e-9))
+    hits = sorted(report.collisions + report.self_collisions)
+    clearance = report.min_clearance if math.isfinite(report.min_clearance) else None
+    return {
+        "success": bool(report.ok and final_error <= radius and within),
+        "clear": bool(report.ok), "reached": bool(final_error <= radius),
+        "within_limits": within, "final_error": final_error, "min_clearance": clearance,
+        "joint_path": joint_path_length(q), "hand_path": hand_path_length(robot, q),
+        "collision": [float(hits[0][0]), hits[0][1], hits[0][2]] if hits else None,
+        "check_seconds": report.seconds,
+    }
+
+
+def main(argv=None) -> None:
+    import argparse
+
+    from cortical.robot import Robot
+    from cortical.scene import Scene
+    from cortical.task import load_task
+
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("task", help="a task file with one target")
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--time-limit", type=float, default=5.0, help="RRTConnect time limit [s]")
+    args = p.parse_args(argv)
+    task = load_task(args.task)
+    robot = Robot.from_file(task.robot_file)
+    geometry = robot.collision_geometry
+    scene = Scene(task.obstacles)
+    start = robot.posture(task.start if isinstance(task.start, str) else list(task.start))
+    target = task.targets[-1].position
+    r = plan_rrtconnect(robot, geometry, scene, start, target, time_limit=args.time_limit,
+                        seed=args.seed)
+    traj = None if r.postures is None else path_trajectory(r.postures, robot.joint_names)
+    ev = evaluate(robot, geometry, scene, traj, target)
+    print(f"OMPL RRTConnect: {r.status}, IK {r.ik_seconds:.3f} s, plan {r.plan_seconds:.3f} s, "
+          f"{r.validity_checks} validity checks")
+    print({k: v for k, v in ev.items()})
+
+
+if __name__ == "__main__":
+    main()
