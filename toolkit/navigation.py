@@ -329,7 +329,7 @@ class _Graph:
         self.w = np.maximum(np.linalg.norm(self.nodes[self.u] - self.nodes[self.v], axis=1),
                             1e-12)
         self.alive = np.ones(len(self.u), bool)
-        self._index: dict | None = None
+        self._index: np.ndarray | None = None  # edge keys min * V + max, for removal
         self._tree = None
 
     def matrix(self) -> sp.csr_matrix:
