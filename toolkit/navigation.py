@@ -51,6 +51,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
+from .clearance import confirm_self, scene_clearance, self_clearance
 from .errors import CorticalError
 
 __all__ = ["NavigationSettings", "Route", "RouteTarget", "NoPathError", "navigate",
@@ -83,10 +84,10 @@ class NavigationSettings:
     """
 
     goals: int = 8
-    repairs: int = 30
+    repairs: int = 100
     grow: int = 2000
     clearance: float = 0.01
-    goal_clearance: float = 0.006
+    goal_clearance: float = 0.005
     edge_step: float = 0.01
     connect: int = 10
     shortcuts: int = 40
@@ -153,8 +154,6 @@ class _Checker:
         The sphere cover decides where it is clear (its clearance is a lower bound); where it
         is not, python-fcl's exact distance decides (``exact``, the default) or the posture
         counts as blocked (``exact=False``)."""
-        from .clearance import confirm_self, scene_clearance, self_clearance
-
         mu = np.atleast_2d(mu)
         self.postures_checked += len(mu)
         c = self.cover.centers(mu)
@@ -231,7 +230,7 @@ def goal_postures(robot, cmap, target, geometry, scene, checker: _Checker, lower
     seeds = [] if start is None else [np.asarray(start, float)]
     seeds += list(candidate_postures(cmap, target.position, target.rotation, k=4 * count))
     rng = np.random.default_rng(seed)
-    seeds += list(rng.uniform(lower, upper, size=(4 * count, len(lower))))
+    seeds += list(rng.uniform(lower, upper, size=(25 * count, len(lower))))
     out: list[np.ndarray] = []
     from .obstacles import SelfCollisionField, SphereObstacleField
 
@@ -291,19 +290,20 @@ def navigation_field(adjacency: sp.csr_matrix, sources: np.ndarray, source_cost:
     """Geodesic distance to the goal over a graph, and the way down it.
 
     Args:
-        adjacency: (V, V) symmetric sparse connection lengths (only free nodes connected).
+        adjacency: (V, V) sparse connection lengths (only free nodes connected), symmetric or
+            each undirected connection once.
         sources: (G,) node indices joined to the goal; source_cost: (G,) their cost [rad].
     Returns:
         phi (V,) [rad] (inf where unreachable) and pred (V,) the next node towards the goal
         (-1 for the goal-joined sources themselves and unreachable nodes).
     """
     V = adjacency.shape[0]
-    # a virtual goal node V joined to the sources
-    rows = np.r_[np.full(len(sources), V), sources]
-    cols = np.r_[sources, np.full(len(sources), V)]
-    w = np.maximum(np.r_[source_cost, source_cost], 1e-12)
-    link = sp.coo_matrix((w, (rows, cols)), shape=(V + 1, V + 1)).tocsr()
-    big = sp.bmat([[adjacency, None], [None, sp.csr_matrix((1, 1))]], format="csr") + link
+    # a virtual goal node V joined to the sources (connections are undirected: one entry each)
+    a = sp.coo_matrix(adjacency)
+    rows = np.r_[a.row, np.full(len(sources), V)]
+    cols = np.r_[a.col, sources]
+    w = np.r_[a.data, np.maximum(source_cost, 1e-12)]
+    big = sp.csr_matrix((w, (rows, cols)), shape=(V + 1, V + 1))
     dist, pred = dijkstra(big, directed=False, indices=V, return_predecessors=True)
     dist = dist[:V].copy()
     dist[sources] = np.minimum(dist[sources], source_cost)  # the 1e-12 floor of the links
@@ -332,10 +332,11 @@ class _Graph:
         self._index: np.ndarray | None = None  # edge keys min * V + max, for removal
         self._tree = None
 
-    def matrix(self) -> sp.csr_matrix:
+    def matrix(self) -> sp.coo_matrix:
+        """(V, V) connection lengths, each undirected connection once."""
         n = len(self.nodes)
-        u, v, w = self.u[self.alive], self.v[self.alive], self.w[self.alive]
-        return sp.coo_matrix((np.r_[w, w], (np.r_[u, v], np.r_[v, u])), shape=(n, n)).tocsr()
+        return sp.coo_matrix((self.w[self.alive], (self.u[self.alive], self.v[self.alive])),
+                             shape=(n, n))
 
     def tree(self) -> cKDTree:
         if self._tree is None:
@@ -423,6 +424,7 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
     repairs = 0
     grown = 0
     path = None
+    checked: set[tuple[int, int]] = set()
     # a map too sparse near the goals grows there before the first search
     near = graph.tree().query(goals, k=2)[0][:, 1]
     sparse = bool(np.any(near > s.sparse)) and s.grow > 0
@@ -440,10 +442,15 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
             chain = [start_id]
             while pred[chain[-1]] >= 0:
                 chain.append(int(pred[chain[-1]]))
-            blocked = [(u, v) for u, v in zip(chain[:-1], chain[1:], strict=True)
-                       if not checker.segment_free(graph.nodes[u], graph.nodes[v], s.edge_step,
-                                                   min(need.get(u, s.clearance),
-                                                       need.get(v, s.clearance)))]
+            blocked = []
+            for u, v in zip(chain[:-1], chain[1:], strict=True):
+                if (u, v) in checked:  # found free by an earlier search
+                    continue
+                if checker.segment_free(graph.nodes[u], graph.nodes[v], s.edge_step,
+                                        min(need.get(u, s.clearance), need.get(v, s.clearance))):
+                    checked.update({(u, v), (v, u)})
+                else:
+                    blocked.append((u, v))
             if not blocked:
                 path = chain
                 break

@@ -108,10 +108,10 @@ class NavigationFile(Strict):
     :class:`cortical.navigation.NavigationSettings`."""
 
     goals: int = Field(8, ge=1)
-    repairs: int = Field(30, ge=0)
+    repairs: int = Field(100, ge=0)
     grow: int = Field(2000, ge=0)
     clearance: FiniteFloat = 0.01
-    goal_clearance: FiniteFloat = 0.006
+    goal_clearance: FiniteFloat = 0.005
     edge_step: PositiveFloat = 0.01
     connect: int = Field(10, ge=1)
     shortcuts: int = Field(40, ge=0)
