@@ -146,7 +146,7 @@ def main(argv=None) -> None:
     task = load_task(ROOT / "tasks" / "panda_shelf.yaml")
     start = robot.posture(task.start)
     shelf = Scene(task.obstacles)
-    fields = [f for f in build_fields(robot, cmap, task, start) if f.name != "obstacles"]
+    fields = [f for f in build_fields(robot, cmap, task) if f.name != "obstacles"]
     lazy = ObstacleField(geom, shelf, weight=1.0, margin=0.1, lazy=True)
     full = ObstacleField(geom, shelf, weight=1.0, margin=0.1)
     t0 = time.perf_counter()

@@ -15,7 +15,6 @@ from pathlib import Path
 
 from .common import Progress
 
-DEFAULT_ROBOT = Path(__file__).resolve().parents[1] / "robots" / "panda.yaml"
 MAP_OPTIONS = {"metric": "pose", "fit": "lstsq", "select_variance": True, "refine": 0.3}
 
 
@@ -28,7 +27,9 @@ def add_parser(sub) -> None:
                        "Pinocchio's damped-least-squares loop and pink; print one table of "
                        "success within 1 mm / 1 cm, time per problem (CPU time of this "
                        "process), joint and hand path lengths and limit violations.")
-    p.add_argument("--robot", type=Path, default=DEFAULT_ROBOT, help="robot file (Panda)")
+    p.add_argument("--robot", type=Path, default=None,
+                   help="robot file (default: the Panda of robots/panda.yaml, embedded, so "
+                   "no source tree is needed)")
     p.add_argument("--map", type=Path, help="map file; trained with the robot file's settings "
                    f"and {MAP_OPTIONS} and written there when it does not exist "
                    "(default: a map trained in memory)")
@@ -43,6 +44,20 @@ def add_parser(sub) -> None:
     p.add_argument("--markdown", type=Path, help="write the table here as well")
     p.add_argument("--quiet", action="store_true", help="no progress line")
     p.set_defaults(func=run)
+
+
+def default_robot():
+    """The Panda with robots/panda.yaml's settings (20,000 elements), from the text embedded in
+    ``cortical demo``: a wheel install has no robots/ folder."""
+    import tempfile
+
+    from ..robot import Robot
+    from .demo import DEMO_ROBOT
+
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "panda.yaml"
+        path.write_text(DEMO_ROBOT.format(elements=20000, postures=200000))
+        return Robot.from_file(path)
 
 
 def _map(args, robot):
@@ -88,7 +103,7 @@ def run(args: argparse.Namespace) -> int:
         except ImportError as exc:
             raise SpecError(f"pink needs the bench extra (pip install .[bench]): {exc}",
                             key="--solvers") from None
-    robot = Robot.from_file(args.robot)
+    robot = default_robot() if args.robot is None else Robot.from_file(args.robot)
     cmap = _map(args, robot)
     progress = None
     if not args.quiet:

@@ -11,9 +11,8 @@ Writes:
     replay_panda.png       a screenshot of `cortical replay --html` for a Panda motion
                            (headless Chromium; skipped with --no-screenshot)
 
-The planar3 motions here are synthetic (exact-kinematics damped least squares tracking a
-virtual target that moves from the hand to the target with a smooth time law), not plans;
-call :func:`planar3_figures` with real planner output to replace them.
+Every motion drawn is planned by the toolkit (``plan_task`` on the shipped task files), on
+maps trained here with the robot files' settings.
 """
 
 from __future__ import annotations
@@ -22,8 +21,6 @@ import argparse
 import sys
 import tempfile
 from pathlib import Path
-
-import numpy as np
 
 ROOT = Path(__file__).resolve().parent.parent
 
@@ -38,58 +35,6 @@ from cortical.figures import (  # noqa: E402
 from cortical.replay import export_html, screenshot  # noqa: E402
 from cortical.robot import Robot  # noqa: E402
 from cortical.training import train  # noqa: E402
-from cortical.trajectory import Trajectory  # noqa: E402
-
-
-def smooth(s: np.ndarray) -> np.ndarray:
-    """Minimum-jerk time law on [0, 1]."""
-    return 10 * s**3 - 15 * s**4 + 6 * s**5
-
-
-def tracking_motion(robot: Robot, start, target, duration: float = 2.0, steps: int = 101,
-                    parallel: float = 0.0) -> Trajectory:
-    """A reach of a planar arm: the virtual target moves straight from the hand to ``target``;
-    the posture follows by damped least squares on the exact Jacobian (x-y rows); with
-    ``parallel`` > 0 a null-space term keeps sum(mu) (the hand's orientation) at its start."""
-    mu = robot.posture(start)
-    x0 = robot.hand_position(mu)
-    target = np.asarray(target, float)
-    times = np.linspace(0.0, duration, steps)
-    vt = x0 + smooth(times / duration)[:, None] * (target - x0)
-    phi0 = mu.sum()
-    out = []
-    for xv in vt:
-        for _ in range(5):
-            _, J = robot.hand_jacobian(mu)
-            J = J[:2]
-            err = (xv - robot.hand_position(mu))[:2]
-            Jp = J.T @ np.linalg.inv(J @ J.T + 1e-4 * np.eye(2))
-            step = Jp @ err
-            if parallel:
-                null = np.eye(robot.nq) - Jp @ J
-                step += null @ (parallel * (phi0 - mu.sum()) * np.ones(robot.nq))
-            mu = np.clip(mu + step, robot.limits_lower, robot.limits_upper)
-        out.append(mu.copy())
-    q = np.array(out)
-    meta = {"robot_file": str(robot.source), "targets": [target.tolist()], "obstacles": [],
-            "status": "synthetic", "summary": "synthetic tracking motion (docs/make_figures.py)"}
-    return Trajectory(times, q, robot.joint_names, robot.hand_position(q), vt, None, meta)
-
-
-def panda_motion(robot: Robot) -> Trajectory:
-    """A Panda motion from 'ready' to a posture turned and reaching forward-left."""
-    a = robot.posture("ready")
-    b = a + np.array([1.1, 0.45, 0.2, 0.9, 0.0, -0.35, 0.3])
-    times = np.linspace(0.0, 3.0, 61)
-    q = a + smooth(times / 3.0)[:, None] * (b - a)
-    hand = robot.hand_position(q)
-    vt = hand[0] + smooth(times / 3.0)[:, None] * (hand[-1] - hand[0])
-    meta = {"robot_file": str(robot.source), "targets": [hand[-1].tolist()],
-            "obstacles": [{"type": "box", "size": [0.3, 0.3, 0.02], "position": [0.45, 0.35, 0.15],
-                           "rpy": [0.0, 0.0, 0.4]},
-                          {"type": "sphere", "radius": 0.07, "position": [0.55, -0.2, 0.45]}],
-            "status": "synthetic", "summary": "synthetic Panda motion (docs/make_figures.py)"}
-    return Trajectory(times, q, robot.joint_names, hand, vt, None, meta)
 
 
 def planar2_figures(out: Path) -> list[Path]:

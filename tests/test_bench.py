@@ -5,7 +5,6 @@ from __future__ import annotations
 import json
 
 import numpy as np
-import pytest
 
 from cortical.bench import (
     Problem,
@@ -113,10 +112,15 @@ def test_problem_kind():
     assert p.kind == "pose"
 
 
-@pytest.mark.parametrize("module", ["cortical.map", "cortical.bench", "cortical.cli.bench"])
-def test_public_names_exist(module):
-    import importlib
+def test_bench_default_robot_needs_no_source_tree(panda):
+    """``cortical bench`` without --robot uses the embedded Panda (a wheel has no robots/):
+    the same joints, limits, end effector and map settings as robots/panda.yaml."""
+    from cortical.cli.bench import default_robot
 
-    mod = importlib.import_module(module)
-    for name in getattr(mod, "__all__", []):
-        assert hasattr(mod, name), f"{module}.{name}"
+    robot = default_robot()
+    assert robot.joint_names == panda.joint_names
+    assert np.array_equal(robot.limits_lower, panda.limits_lower)
+    assert np.array_equal(robot.limits_upper, panda.limits_upper)
+    assert robot.map_settings == panda.map_settings
+    q = panda.postures["ready"]
+    assert np.allclose(robot.hand_position(q), panda.hand_position(q))

@@ -99,3 +99,20 @@ def test_output_folder_missing(workspace, capsys):
     assert main(["plan", str(workspace / "tasks/planar2_reach.yaml"), "-o",
                  str(workspace / "nope" / "t.csv")]) == 2
     assert "does not exist" in capsys.readouterr().err
+
+
+def test_hand_exact_override_needs_no_map(workspace, capsys):
+    """``--hand exact`` (and plan_task(hand="exact")) plans on the exact body: a task whose map
+    file does not exist plans, it does not fail with 'map file not found'."""
+    from cortical.planner import plan_task
+    from cortical.task import load_task
+
+    task = workspace / "tasks" / "nomap_exact.yaml"
+    task.write_text((workspace / "tasks/planar2_reach.yaml").read_text()
+                    .replace("planar2.npz", "never_trained.npz"))
+    out = workspace / "exact.npz"
+    assert main(["plan", str(task), "-o", str(out), "--hand", "exact"]) == 0
+    assert "reached" in capsys.readouterr().out
+    result = plan_task(load_task(task), hand="exact")
+    assert result.reached and result.trajectory.meta["map_file"].endswith("never_trained.npz")
+    assert not (workspace / "maps" / "never_trained.npz").exists()

@@ -128,13 +128,12 @@ def test_pillars_through_the_cli(panda_small, tmp_path, capsys):
 # ---------------------------------------------------------------------------- which fields
 def test_self_collision_weight_zero_removes_the_field(panda, panda_small, tmp_path):
     cmap, path = panda_small
-    start = np.asarray(yaml.safe_load((TASKS / "panda_pillars.yaml").read_text())["start"])
     default = load_task(_write_task(tmp_path / "a.yaml", _pillars_doc(path)))
-    names = [f.name for f in build_fields(panda, cmap, default, start)]
+    names = [f.name for f in build_fields(panda, cmap, default)]
     assert names.count("self_collision") == 1 and "obstacles" in names
     off = load_task(_write_task(tmp_path / "b.yaml", _pillars_doc(
         path, fields={"self_collision": {"weight": 0}})))
-    fields = build_fields(panda, cmap, off, start)
+    fields = build_fields(panda, cmap, off)
     assert "self_collision" not in [f.name for f in fields]
     assert all(f.weight != 0 for f in fields)
     assert [f.name for f in fields] == [n for n in names if n != "self_collision"]
@@ -146,7 +145,7 @@ def test_task_without_obstacles_has_no_obstacle_field_and_a_straight_target(
     doc = _pillars_doc(path)
     del doc["obstacles"]
     task = load_task(_write_task(tmp_path / "free.yaml", doc))
-    names = [f.name for f in build_fields(panda, cmap, task, np.asarray(doc["start"]))]
+    names = [f.name for f in build_fields(panda, cmap, task)]
     assert "obstacles" not in names and "posture" not in names
     assert "self_collision" in names  # on by default, obstacles or not
     result = plan_task(task, robot=panda, cmap=cmap)

@@ -168,6 +168,23 @@ def test_nan_or_infinity(ws, capsys, value):
     assert f"{p}:6: duration: expected a finite number, got" in err
 
 
+@pytest.mark.parametrize("line,key,got", [("restarts: true", "restarts", "true"),
+                                           ("seed: yes", "seed", "true"),
+                                           ("navigation: {repairs: no}", "navigation.repairs",
+                                            "false")])
+def test_booleans_are_not_read_as_numbers(ws, capsys, line, key, got):
+    """YAML's true/yes are booleans: an integer key refuses them instead of reading 1."""
+    p = task_file(ws, "bool.yaml", REACH + line + "\n")
+    (err,), _ = run(capsys, ["plan", p])
+    assert f"{key}: expected a number, got {got}" in err
+
+
+def test_negative_seed_is_refused(ws, capsys):
+    p = task_file(ws, "negseed.yaml", REACH + "seed: -1\n")
+    (err,), _ = run(capsys, ["plan", p])
+    assert "seed: expected a number greater than or equal to 0; got -1" in err
+
+
 @pytest.mark.parametrize("key,value", [("duration", "0"), ("duration", "-1"), ("dt", "0"),
                                        ("dt", "-0.01")])
 def test_non_positive_duration_or_time_step(ws, capsys, key, value):

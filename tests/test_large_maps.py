@@ -68,7 +68,11 @@ def test_memory_accounting(panda, big_map):
 def test_cost_helpers(panda, big_map):
     path = smooth_path(panda, 50, seed=3)
     st = step_cost(big_map, path, repeats=1)
-    assert st["seconds"] > 0 and 0 <= st["requery_fraction"] <= 1
+    # the warm start reuses the last search along a smooth path; far-apart postures cannot
+    jumps = panda.sample(50, np.random.default_rng(5))
+    cold = step_cost(big_map, jumps, repeats=1)
+    assert st["requery_fraction"] < 0.8 * cold["requery_fraction"]
+    assert cold["requery_fraction"] > 0.9
     ex = exact_cost(panda, path, repeats=1)
     assert set(ex) == {"fk", "fk_jac", "observe_jacobian"} and all(v > 0 for v in ex.values())
 

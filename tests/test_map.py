@@ -227,6 +227,17 @@ def test_task_region_spans_start_and_targets(planar2):
     assert np.allclose(np.array(opts["upper"]) - np.array(opts["lower"]), 0.8)
 
 
+def test_task_region_default_half_width_is_the_documented_one(planar2):
+    """The library's default region is the one ``cortical train --region`` documents (0.3)."""
+    from cortical.cli.main import build_parser
+
+    args = build_parser().parse_args(["train", "t.yaml", "--region"])
+    start = planar2.postures["home"]
+    opts = task_region(planar2, start, np.array([[1.2, 0.8, 0.0]]))
+    want_lo = np.maximum(planar2.limits_lower, start - args.half_width)
+    assert args.half_width == 0.3 and np.allclose(opts["lower"], want_lo)
+
+
 def test_batched_knn_training_does_not_lose_accuracy(planar2):
     """Mini-batches with k-nearest updates against the paper's one-posture-at-a-time rule."""
     seq = train(planar2)  # the paper's settings

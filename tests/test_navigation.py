@@ -127,3 +127,30 @@ def test_maps_without_lateral_connections_get_them_computed(planar3, planar3_nav
     assert computed and lateral.stats()["components"] == 1
     stored, computed = lateral_of(CorticalMap.load(path))
     assert not computed and len(stored) == cmap.meta["lateral"]["edges"]
+
+
+def test_bridge_joins_the_sides_of_the_graph_where_the_lazy_search_gives_up(planar3,
+                                                                             planar3_nav):
+    """No repairs and no growth: the lazy search's first path crosses the wall and the search
+    gives up; the bridge's trees (RRT-Connect) join the start's side to the goal's and the
+    route they give is free on a dense python-fcl check."""
+    from cortical.clearance import sphere_cover
+    from cortical.navigation import segment_postures
+
+    cmap, _ = planar3_nav
+    geometry = planar3.collision_geometry
+    scene = Scene(parse_obstacles([{"type": "box", "size": [0.1, 1.2, 0.3],
+                                    "position": [0.6, 2.1, 0.0]}]))
+    lateral, _ = lateral_of(cmap)
+    target = TargetSpec(np.array([0.2, 2.0, 0.0]))
+    args = (planar3, cmap, lateral, sphere_cover(geometry), geometry, scene,
+            planar3.postures["home"], target, planar3.lower, planar3.upper)
+    with pytest.raises(NoPathError, match="no path"):
+        navigate(*args, NavigationSettings(repairs=0, grow=0, bridge=0))
+    route = navigate(*args, NavigationSettings(repairs=0, grow=0, seed=3))
+    assert route.info["bridge"]["joined"]
+    dense = np.vstack([segment_postures(a, b, 0.01)
+                       for a, b in zip(route.postures[:-1], route.postures[1:], strict=True)])
+    assert not any(geometry.collides(q, scene) for q in dense)
+    assert np.linalg.norm(planar3.hand_position(route.goal) - target.position) < 1e-4
+    np.testing.assert_allclose(route.postures[0], planar3.postures["home"])

@@ -217,7 +217,7 @@ def test_task_loader_raises_only_its_own_errors(scratch, data):
         start = robot.posture(task.start if isinstance(task.start, str) else list(task.start),
                               key="start")
         robot.check_limits(start, key="start", file=task.file)
-        fields = [f for f in build_fields(robot, None, task, start) if f.name != "obstacles"]
+        fields = [f for f in build_fields(robot, None, task) if f.name != "obstacles"]
         Planner(robot, None, fields, dataclasses.replace(settings_from_task(task), hand="exact"))
     except Exception as exc:  # noqa: BLE001
         check_error(exc)

@@ -17,24 +17,49 @@ from cortical.training import train
 ROBOTS = sorted((Path(__file__).resolve().parents[1] / "robots").glob("*.yaml"))
 
 
+# Per-robot bounds for a 300-element map of the robot file's settings (seed 0): the held-out
+# median hand error, and the median final error of five reaches with the sensed hand and no
+# refinement, both in % of the robot's reach. Measured (2026-12-17): panda 9.0 / 3.3, planar2
+# 4.0 / 1.4, planar3 0.5 / 0.2, ur5 7.1 / 2.1, xarm7 20.1 / 1.5, z1 3.7 / 0.4; a map whose
+# sensory prototypes are shuffled is at 1.9x its bound or more.
+BOUNDS = {"panda": (13, 6), "planar2": (6, 3), "planar3": (1, 1), "ur5": (11, 5),
+          "xarm7": (30, 4), "z1": (6, 2)}
+
+
+def test_every_shipped_robot_has_bounds():
+    assert {p.stem for p in ROBOTS} == set(BOUNDS)
+
+
 @pytest.mark.parametrize("path", ROBOTS, ids=[p.stem for p in ROBOTS])
 def test_robot_file_trains_and_plans(path):
+    from cortical.map import CorticalMap
+
     robot = Robot.from_file(path)
     assert robot.nq >= 2 and robot.sensor_names[:3] == ("x", "y", "z")
     for name, posture in robot.postures.items():
         assert robot.within_limits(posture), name
     small = robot.map_settings.model_copy(update={
-        "elements": 150, "postures": 3000, "epochs": 1, "batch": 256, "neighbours": 16,
-        "fit_postures": 600, "holdout": 200})
+        "elements": 300, "postures": 6000, "epochs": 1, "batch": 256, "neighbours": 16,
+        "fit_postures": 6000, "holdout": 500})
     cmap = train(robot, small)
+    accuracy, reach = BOUNDS[path.stem]
     ev = evaluate(cmap, robot, count=200)
-    assert np.isfinite(ev["median"]) and ev["median"] < robot.reach
-    rng = np.random.default_rng(3)
+    assert 100 * ev["median"] / robot.reach < accuracy
+    # the bound tells a broken map: shuffled sensory prototypes are far outside it
+    perm = np.random.default_rng(0).permutation(cmap.size)
+    broken = CorticalMap(cmap.motor, cmap.sensory[perm], cmap.variance, None, cmap.meta)
+    assert 100 * evaluate(broken, robot, count=200)["median"] / robot.reach > 1.5 * accuracy
     start = next(iter(robot.postures.values())) if robot.postures else \
         0.5 * (robot.lower + robot.upper)
-    goal = robot.hand_position(robot.sample(1, rng)[0])
     fields = [TargetField(1.0), JointLimitField(robot.lower, robot.upper, 1.0)]
+    errors = []
+    for seed in range(3, 8):
+        goal = robot.hand_position(robot.sample(1, np.random.default_rng(seed))[0])
+        plain = PlannerSettings(duration=1.0, hold=0.5, refine=False, hand="sensed")
+        res = Planner(robot, cmap, fields, plain).plan(start, [TargetSpec(goal)])
+        assert res.summary["within_limits"]
+        errors.append(res.summary["final_error"])
+    assert 100 * np.median(errors) / robot.reach < reach
     res = Planner(robot, cmap, fields, PlannerSettings(duration=1.0, hold=0.5)).plan(
         start, [TargetSpec(goal)])
-    assert res.summary["final_error"] < 1e-3
-    assert res.summary["within_limits"]
+    assert res.summary["final_error"] < 1e-3 and res.summary["within_limits"]

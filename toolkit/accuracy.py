@@ -62,11 +62,12 @@ def evaluate(cmap: CorticalMap, robot, count: int = 2000, seed: int = 1) -> dict
     return out
 
 
-def task_region(robot, start, positions, *, margin: float = 0.1, half_width: float = 0.5,
+def task_region(robot, start, positions, *, margin: float = 0.1, half_width: float = 0.3,
                 workspace: bool = True) -> dict:
     """Training options for a regional map of a task: the joint box start +- ``half_width``
-    [rad] (within the limits) and, with ``workspace``, the hand box spanning the start hand
-    position and the target ``positions`` (K, 3) [m], padded by ``margin`` [m].
+    [rad] (within the limits; 0.3, as ``cortical train --region``) and, with ``workspace``,
+    the hand box spanning the start hand position and the target ``positions`` (K, 3) [m],
+    padded by ``margin`` [m].
 
     Returns keyword arguments for :func:`train` (``lower``, ``upper``, ``workspace``)."""
     q0 = np.asarray(start, float)

@@ -19,19 +19,24 @@ The steps (:func:`navigate`):
    an element is free when both are at least ``clearance`` [m].
 2. **Goal postures.** The map as inverse model proposes the elements whose sensory prototypes
    lie nearest to the target; the exact refinement (damped least squares on the body) turns
-   them into postures that put the hand on the target; those that collide (python-fcl,
+   them into postures that put the hand on the target (keeping ``limit_margin`` from the
+   joint limits when it can); those that collide (python-fcl,
    obstacles and self) are rejected. Up to ``goals`` distinct ones are kept.
 3. **The field.** Start and goals join the graph through their ``connect`` nearest free
    elements; Dijkstra from the goals gives phi on every element.
 4. **Lazy edges.** Only the connections on the path are checked, densely (joint steps of at
    most ``edge_step`` [rad], sphere-cover clearance); a blocked one is removed and the field
    recomputed, at most ``repairs`` times.
-5. **Growth.** When the map is too sparse near a goal (its nearest free element farther than
+5. **Bridge.** When the repairs run out (a goal inside a compartment, a narrow window), two
+   trees grow from the parts of the graph joined to the start and to the goals by connections
+   found free, towards random postures and then towards each other (RRT-Connect), at most
+   ``bridge`` rounds; their postures become nodes of the graph.
+6. **Growth.** When the map is too sparse near a goal (its nearest free element farther than
    ``sparse`` [rad]) or the free graph holds no path (a narrow passage), ``grow`` elements
    are added around the goals and along the start-goal segment, connected to their nearest
    nodes, and the search runs (again), at most twice more. The map grows locally,
    for this scene only; the plan's metadata records how many elements were added.
-6. **Shortcut and smoothing.** Random shortcuts between path postures that are free, then
+7. **Shortcut and smoothing.** Random shortcuts between path postures that are free, then
    corner cutting (Chaikin) when the smoothed path stays free.
 
 The planner's virtual target then moves along the path (minimum jerk in time), see
@@ -80,6 +85,11 @@ class NavigationSettings:
         shortcuts: random shortcut attempts.
         sparse: the map grows near the goals before the first search when a goal's nearest
             free element is farther than this [rad].
+        bridge: rounds of the trees that join the start's and the goals' sides of the graph
+            through a narrow passage when the lazy search finds no way (0: none).
+        bridge_step: the trees' step [rad per joint].
+        limit_margin: goal postures keep this distance from the joint limits when they can
+            [rad] (the joint-limit field's margin, so the descent can rest at the goal).
         seed: seed of the random draws (growth, shortcuts, goal restarts).
     """
 
@@ -92,6 +102,9 @@ class NavigationSettings:
     connect: int = 10
     shortcuts: int = 40
     sparse: float = 0.3
+    limit_margin: float = 0.1
+    bridge: int = 1500
+    bridge_step: float = 0.2
     seed: int = 0
 
 
@@ -216,7 +229,7 @@ def free_elements(cmap, cover, scene, clearance: float, self_clearance=None) -> 
 
 def goal_postures(robot, cmap, target, geometry, scene, checker: _Checker, lower, upper, *,
                   count: int = 8, seed: int = 0, start: np.ndarray | None = None,
-                  goal_clearance: float = 0.0) -> np.ndarray:
+                  goal_clearance: float = 0.0, limit_margin: float = 0.0) -> np.ndarray:
     """Up to ``count`` distinct collision-free postures (G, N) that put the hand on ``target``.
 
     Candidates: the start posture (the inverse-kinematics branch nearest to it), the map's
@@ -224,20 +237,39 @@ def goal_postures(robot, cmap, target, geometry, scene, checker: _Checker, lower
     random postures in the box; each refined on the exact body, moved away from obstacles in
     the null space of the hand task, and kept when it converges and its clearance (sphere
     cover, else python-fcl) is at least ``goal_clearance`` [m].
+
+    The refinement first keeps ``limit_margin`` [rad] (at most a quarter of each joint's
+    range) from the joint limits, where the joint-limit field does not act, so the descent can
+    rest at the goal; only when no goal is found there does it use the whole box.
     """
-    from .inverse import candidate_postures, refine
+    from .inverse import candidate_postures
 
     seeds = [] if start is None else [np.asarray(start, float)]
     seeds += list(candidate_postures(cmap, target.position, target.rotation, k=4 * count))
     rng = np.random.default_rng(seed)
     seeds += list(rng.uniform(lower, upper, size=(25 * count, len(lower))))
-    out: list[np.ndarray] = []
+    m = np.minimum(limit_margin, 0.25 * (upper - lower))
+    boxes = [(lower + m, upper - m)] if limit_margin > 0 else []
+    for lo, hi in boxes + [(lower, upper)]:
+        out = _goals_in(robot, target, geometry, scene, checker, lo, hi, seeds, count,
+                        goal_clearance)
+        if len(out):
+            return out
+    return out
+
+
+def _goals_in(robot, target, geometry, scene, checker: _Checker, lower, upper, seeds, count,
+              goal_clearance) -> np.ndarray:
+    """The goal postures found from ``seeds`` inside the box [lower, upper]."""
+    from .inverse import refine
     from .obstacles import SelfCollisionField, SphereObstacleField
 
+    out: list[np.ndarray] = []
     repel = [SphereObstacleField(checker.cover, scene, 1.0, 0.1),
              SelfCollisionField(checker.cover, 1.0, 0.05)]
     for q0 in seeds:
-        q, info = refine(robot, q0, target, lower, upper, tolerance=1e-5)
+        q, info = refine(robot, np.clip(q0, lower, upper), target, lower, upper,
+                         tolerance=1e-5)
         if not info["converged"] or any(np.max(np.abs(q - g)) < 0.2 for g in out):
             continue
         if geometry.collides(q, scene):  # in contact: rarely worth clearing
@@ -352,7 +384,7 @@ class _Graph:
         n = len(self.nodes)
         new = np.arange(first, n)
         src = new[free]
-        if len(src):
+        if len(src) and k > 0:
             kk = min(n, 4 * k + 1)
             d, idx = self.tree().query(self.nodes[src], k=kk)
             d, idx = d.reshape(len(src), -1), idx.reshape(len(src), -1)
@@ -366,6 +398,13 @@ class _Graph:
             self.alive = np.r_[self.alive, np.ones(int(ok.sum()), bool)]
             self._index = None
         return new
+
+    def link(self, a: int, b: int) -> None:
+        """Add the connection a - b (both already nodes)."""
+        self.u, self.v = np.r_[self.u, a], np.r_[self.v, b]
+        self.w = np.r_[self.w, max(float(np.linalg.norm(self.nodes[a] - self.nodes[b])), 1e-12)]
+        self.alive = np.r_[self.alive, True]
+        self._index = None
 
     def remove_edge(self, a: int, b: int) -> None:
         if self._index is None:
@@ -402,7 +441,7 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
     t1 = time.perf_counter()
     goals = goal_postures(robot, cmap, target, geometry, scene, checker, lower, upper,
                           count=s.goals, seed=s.seed, start=start,
-                          goal_clearance=s.goal_clearance)
+                          goal_clearance=s.goal_clearance, limit_margin=s.limit_margin)
     info["goal_seconds"] = time.perf_counter() - t1
     info["goals"] = len(goals)
     if not len(goals):
@@ -459,6 +498,13 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
                 graph.remove_edge(u, v)
         if path is not None:
             break
+        if attempt == 0 and s.bridge > 0:
+            # a narrow passage (a goal inside a compartment): the two sides of the graph are
+            # joined by trees grown from each towards the other (RRT-Connect)
+            path = _bridge(graph, start_id, goal_ids, checked, need, checker, lower, upper, s,
+                           rng, info)
+            if path is not None:
+                break
     info.update(repairs=repairs, grown=grown, graph_seconds=time.perf_counter() - t2,
                 nodes=len(graph.nodes))
     if path is None:
@@ -497,6 +543,141 @@ def _grow(graph: _Graph, start, goals, checker: _Checker, lower, upper, s: Navig
     free = checker.clear(new, exact=exact)
     graph.add(new, free, s.connect)
     return int(free.sum())
+
+
+def _reachable(seeds, checked: set) -> list[int]:
+    """The nodes joined to ``seeds`` by connections found free (breadth first)."""
+    nbrs: dict[int, list[int]] = {}
+    for u, v in checked:
+        nbrs.setdefault(u, []).append(v)
+    seen = {int(x) for x in seeds}
+    todo = list(seen)
+    while todo:
+        u = todo.pop()
+        for v in nbrs.get(u, ()):
+            if v not in seen:
+                seen.add(v)
+                todo.append(v)
+    return sorted(seen)
+
+
+def _bridge(graph: _Graph, start_id: int, goal_ids, checked: set, need: dict,
+            checker: _Checker, lower, upper, s: NavigationSettings, rng: np.random.Generator,
+            info: dict) -> list[int] | None:
+    """Join the start's side of the graph to the goals' side through a narrow passage.
+
+    Two trees grow from the nodes already joined to the start and to the goals by connections
+    found free, towards random postures in the box and then towards each other (RRT-Connect,
+    Kuffner & LaValle 2000), in steps of at most ``s.bridge_step`` [rad] per joint, each step
+    checked densely like any connection. Their postures become nodes of the graph. Returns the
+    node path start -> goal, or None after ``s.bridge`` rounds.
+    """
+    t0 = time.perf_counter()
+    sides = [_reachable([start_id], checked), _reachable(goal_ids, checked)]
+    parent = [{u: -1 for u in sides[0]}, {u: -1 for u in sides[1]}]
+    members = [list(sides[0]), list(sides[1])]
+    pts = [graph.nodes[members[0]].copy(), graph.nodes[members[1]].copy()]
+    step = s.bridge_step
+    base = len(graph.nodes)
+    new_pts: list[np.ndarray] = []  # the trees' postures: nodes base, base + 1, ...
+    new_links: list[tuple[int, int]] = []
+
+    def node(u: int) -> np.ndarray:
+        return graph.nodes[u] if u < base else new_pts[u - base]
+
+    def extend(side: int, q: np.ndarray) -> tuple[int, bool]:
+        """One step of tree ``side`` towards q: (new node or -1, whether q was reached)."""
+        near = int(np.argmin(np.max(np.abs(pts[side] - q), axis=1)))
+        u = members[side][near]
+        a = node(u)
+        d = float(np.max(np.abs(q - a)))
+        reached = d <= step
+        b = q if reached else a + (q - a) * (step / d)
+        c = need.get(u, s.clearance)
+        if not checker.segment_free(a, b, s.edge_step, c):
+            return -1, False
+        v = base + len(new_pts)
+        new_pts.append(b)
+        new_links.append((u, v))
+        checked.update({(u, v), (v, u)})
+        if c < s.clearance and not checker.clear(b)[0]:
+            need[v] = c
+        parent[side][v] = u
+        members[side].append(v)
+        pts[side] = np.vstack([pts[side], b])
+        return v, reached
+
+    def chain(side: int, v: int) -> list[int]:
+        out = [v]
+        while parent[side][out[-1]] >= 0:
+            out.append(parent[side][out[-1]])
+        return out
+
+    def graph_chain(side: int, v: int) -> list[int]:
+        """From v back into the side's graph part, then along verified connections."""
+        c = chain(side, v)
+        root = c[-1]
+        seeds = [start_id] if side == 0 else [int(g) for g in goal_ids]
+        if root in seeds:
+            return c
+        sub = _verified_path(graph, checked, root, seeds)
+        return c + sub[1:]
+
+    active = 0
+    result = None
+    rounds = 0
+    while rounds < s.bridge:
+        rounds += 1
+        q = rng.uniform(lower, upper)
+        v, _ = extend(active, q)
+        if v >= 0:
+            other = 1 - active
+            target = node(v)
+            while True:
+                w, reached = extend(other, target)
+                if w < 0:
+                    break
+                if reached:
+                    a, b = graph_chain(active, v), graph_chain(other, w)
+                    path = a[::-1] + b if active == 0 else b[::-1] + a
+                    # v and w are the same posture: drop one
+                    result = [n for k, n in enumerate(path) if k == 0 or n != path[k - 1]]
+                    break
+            if result is not None:
+                break
+        active = 1 - active
+    if new_pts:
+        graph.add(np.array(new_pts), np.ones(len(new_pts), bool), 0)
+        for u, v in new_links:
+            graph.link(u, v)
+    info["bridge"] = {"rounds": rounds, "nodes": len(members[0]) + len(members[1]),
+                      "joined": result is not None,
+                      "seconds": time.perf_counter() - t0}
+    return result
+
+
+def _verified_path(graph: _Graph, checked: set, a: int, targets) -> list[int]:
+    """A path a -> one of ``targets`` over connections found free (breadth first)."""
+    nbrs: dict[int, list[int]] = {}
+    for u, v in checked:
+        nbrs.setdefault(u, []).append(v)
+    goal = {int(t) for t in targets}
+    prev = {a: -1}
+    todo = [a]
+    while todo:
+        nxt = []
+        for u in todo:
+            if u in goal:
+                out = [u]
+                while prev[out[-1]] >= 0:
+                    out.append(prev[out[-1]])
+                return out[::-1]
+            for v in nbrs.get(u, ()):
+                if v not in prev:
+                    prev[v] = u
+                    nxt.append(v)
+        todo = nxt
+    raise AssertionError("the bridge's tree root is not joined to its side")
 
 
 def _shortcut(path: np.ndarray, checker: _Checker, s: NavigationSettings,

@@ -131,7 +131,8 @@ class ObstacleField(Field):
         weight: its weight in eq. 8.
         margin: d0, the distance beyond which the field is zero [m].
         cache_dir: folder for cached samples (None: no cache file).
-        lazy: compute samples only for the elements the descent activates.
+        lazy: compute samples only for the elements the descent activates (default False:
+            every element up front; a task file's ``fields.obstacles.lazy`` defaults to true).
         order: 0 for eq. 4 with the samples alone, 1 for first-order local models (default).
         variance: sigma^2 of the field's own activation [rad^2], "auto" (from the prototypes'
             spacing), or None (the map's population code).
