@@ -1,4 +1,5 @@
-"""``cortical check TASK.yaml TRAJECTORY``: dense collision check of any trajectory file."""
+"""``cortical check TASK.yaml TRAJECTORY``: dense collision check of any trajectory file, and
+its velocities, accelerations and jerks against the robot's limits."""
 
 from __future__ import annotations
 
@@ -8,19 +9,26 @@ from pathlib import Path
 
 
 def add_parser(sub) -> None:
-    p = sub.add_parser("check", help="check a trajectory for collisions (obstacles, self)",
+    p = sub.add_parser("check", help="check a trajectory for collisions (obstacles, self) "
+                       "and against the joint velocity, acceleration and jerk limits",
                        description="Check a trajectory file (.csv, .json or .npz, also one made "
                        "by another tool) densely against the task's obstacles and for "
                        "self-collision with the exact geometry: postures are interpolated so "
                        "that no robot point moves more than --max-link-step between checks. "
-                       "Exit 0: clean, 1: colliding, 2: bad input.")
+                       "Also report, per joint, the peak velocity, acceleration and jerk (finite "
+                       "differences of the positions at the recorded times), the ratio to the "
+                       "robot file's limit and when it occurs. Exit 0: clean and within the "
+                       "limits, 1: colliding or over a limit, 2: bad input.")
     p.add_argument("task", type=Path, help="task file naming the robot and the obstacles")
     p.add_argument("trajectory", type=Path, help="trajectory file (.csv, .json, .npz)")
     p.add_argument("--max-link-step", type=float, default=0.01, metavar="M",
                    help="largest motion of any robot point between two checks [m] (0.01)")
     p.add_argument("--no-self", dest="self_collision", action="store_false",
                    help="skip the self-collision check")
-    p.add_argument("--json", action="store_true", help="print the report as JSON")
+    p.add_argument("--no-limits", dest="limits", action="store_false",
+                   help="skip the velocity, acceleration and jerk check")
+    p.add_argument("--json", action="store_true", help="print the report as JSON (the "
+                   "collision report's keys, and 'kinematics')")
     p.set_defaults(func=run)
 
 
@@ -37,11 +45,15 @@ def run(args: argparse.Namespace) -> int:
     from ..check import check_trajectory
     from ..errors import TrajectoryError
     from ..scene import Scene
+    from ..timing import Limits, kinematic_report
     from ..trajectory import Trajectory
 
     robot, obstacles = load_task_scene(args.task)
     traj = Trajectory.load(args.trajectory)
+    kin = None
     try:
+        if args.limits:
+            kin = kinematic_report(traj, Limits.of(robot))
         report = check_trajectory(robot.collision_geometry, Scene(obstacles), traj,
                                   max_link_step=args.max_link_step,
                                   self_collision=args.self_collision)
@@ -50,9 +62,16 @@ def run(args: argparse.Namespace) -> int:
             raise TrajectoryError(exc.message, file=args.trajectory) from None
         raise
     if args.json:
-        print(json.dumps(report.to_dict(), indent=2))
+        doc = report.to_dict()
+        if kin is not None:
+            doc["kinematics"] = kin.to_dict()
+        print(json.dumps(doc, indent=2))
     else:
         print(f"{args.trajectory}: {len(traj)} samples, {traj.times[-1]:.3f} s, "
               f"{len(obstacles)} obstacles")
         print(report.summary())
-    return 0 if report.ok else 1
+        if kin is not None:
+            print(kin.summary())
+            for k, j, r, t in kin.violations():
+                print(f"  OVER LIMIT: {j} {k} {r:.2f}x the limit at t = {t:.3f} s")
+    return 0 if report.ok and (kin is None or kin.ok) else 1

@@ -70,6 +70,22 @@ def print_summary(result, out: Path) -> None:
     print(f"  steps               {s['steps']} descent steps, {s['plan_seconds'] * 1000:.1f} ms "
           f"({s['step_seconds'] * 1e6:.0f} us/step), hand: {s['hand_mode']}, "
           f"gradient: {s['gradient']}")
+    timing = s.get("timing")
+    if timing:
+        how = ("the descent's own timing" if timing["mode"] == "planned" else
+               "timed to the joint limits" + (", jerk-limited" if timing["jerk"] else ""))
+        print(f"  duration            {s['duration']:.3f} s at {timing['rate']:g} Hz ({how}); "
+              f"planned {s['planned_duration']:.3f} s")
+    kin = s.get("kinematics")
+    if kin:
+        print(f"  joint limits        {'within' if kin['ok'] else 'EXCEEDED'}: peak / limit")
+        print(f"    {'joint':<20} {'velocity':>16} {'acceleration':>16} {'jerk':>16}")
+        for j, name in enumerate(kin["joints"]):
+            cells = []
+            for k in ("velocity", "acceleration", "jerk"):
+                r, tk = kin[k]["ratio"][j], kin[k]["time"][j]
+                cells.append("inf" if r is None else f"{r:.2f}x @ {tk:.2f} s")
+            print(f"    {name:<20} " + " ".join(f"{c:>16}" for c in cells))
     for nav in s.get("navigation") or ():
         print(f"  navigation          {nav['path_elements']} elements on the graph path, "
               f"{nav['length']:.2f} rad after shortcuts, {nav['goals']} goal postures, "
@@ -142,7 +158,8 @@ def run(args: argparse.Namespace) -> int:
     result = plan_task(task, robot=robot, cmap=cmap, **overrides)
     traj, clean = collision_check(task, robot, result.trajectory)
     traj.save(out)
-    result = type(result)(traj, result.summary, result.reached and clean, traj.meta["status"])
+    result = type(result)(traj, result.summary, result.reached and clean, traj.meta["status"],
+                          result.routes, result.planned)
     print_summary(result, out)
     if args.plots is not None:
         from ..figures import write_plan_plots

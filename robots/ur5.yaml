@@ -14,6 +14,10 @@ range:                      # a working box (the URDF allows +-2 pi on every joi
   wrist_3_joint: [-3.1416, 3.1416]
 postures:
   home: [0.0, -1.5708, 1.5708, -1.5708, -1.5708, 0.0]
+limits:    # UR5 datasheet: 180 deg/s on every joint (the URDF's 3.15-3.2 rad/s); UR publishes
+           # no joint acceleration or jerk limits: the toolkit's conservative defaults apply
+  velocity: 3.1416
+  source: "UR5 technical specifications (joint speed 180 deg/s); acceleration, jerk: defaults"
 map:
   elements: 20000
   postures: 200000

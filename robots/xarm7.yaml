@@ -6,6 +6,10 @@ end_effector: link_eef
 sensors: [position, orientation]
 postures:
   home: [0.0, -0.5, 0.0, 0.8, 0.0, 1.3, 0.0]
+limits:    # UFACTORY xArm user manual, technical specifications: maximum joint speed 180 deg/s;
+           # no joint acceleration or jerk limit is published: the conservative defaults apply
+  velocity: 3.1416
+  source: "UFACTORY xArm user manual 8.1 (maximum joint speed 180 deg/s); acceleration, jerk: defaults"
 map:
   elements: 20000
   postures: 200000

@@ -119,7 +119,7 @@ def test_out_of_reach_slides_to_closest_boundary_point(planar2, planar2_map):
     assert not res.reached
     assert res.summary["final_error"] == pytest.approx(d.min(), abs=2e-3)
     assert np.linalg.norm(res.trajectory.hand[-1] - closest) < 0.05  # flat along the arc
-    assert len(res.trajectory) < 1000  # it stops; no endless loop
+    assert len(res.planned) < 1000  # the descent stops; no endless loop
 
 
 def test_waypoints_followed_in_order(planar3, planar3_map):

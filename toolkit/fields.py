@@ -86,6 +86,8 @@ def sampled_gradient(
         (value, grad (N,)). On a map with per-joint weights w in eq. 1's norm the gradient
         carries w^2 elementwise (``cmap.metric_sq``).
     """
+    if form not in ("exact", "paper"):
+        raise ValueError(f"form must be 'exact' or 'paper', got {form!r}")
     U = code.weights[0]
     P = cmap.motor[code.index[0]]
     eu = samples * U
@@ -122,6 +124,14 @@ class Field(ABC):
     ) -> tuple[float, np.ndarray]:
         """Value and gradient (N,) of the field as represented on the map (eqs. 4, 7)."""
         return sampled_gradient(self.samples(cmap, code.index[0], ctx), cmap, mu, code, form)
+
+    def curvature(self, jacobian: np.ndarray | None, mu: np.ndarray,
+                  ctx: Context) -> np.ndarray | None:
+        """Gauss-Newton curvature (N, N) of the (unweighted) field at mu, or None when the
+        field has no cheap positive semi-definite one. ``jacobian`` (S, N) is d beta / d mu
+        at mu (exact or the map's), or None. The planner's semi-implicit step uses it so that
+        the descent cannot overshoot and oscillate, whatever the gain."""
+        return None
 
     def __repr__(self) -> str:
         return f"{type(self).__name__}(weight={self.weight})"
@@ -194,6 +204,14 @@ class TargetField(Field):
         Jr = J[cols] * self._scale(ctx)
         return 0.5 * float(r @ r), Jr.T @ r
 
+    def curvature(self, jacobian, mu, ctx):
+        """J^T J of the residual (hand position, and rotation when used)."""
+        if jacobian is None:
+            return None
+        cols = np.arange(12) if self._uses_rotation(ctx) else np.arange(3)
+        Jr = jacobian[cols] * self._scale(ctx)
+        return Jr.T @ Jr
+
 
 class ParallelismField(Field):
     """eps_par = 1/2 |f(mu) - f(mu(t0))|^2: keep the hand's orientation at its initial value.
@@ -240,6 +258,13 @@ class ParallelismField(Field):
         r = beta[3:12] - ctx.start_rotation.reshape(-1)
         return 0.5 * float(r @ r), J[3:12].T @ r
 
+    def curvature(self, jacobian, mu, ctx):
+        if ctx.start_rotation is None:
+            return np.ones((mu.size, mu.size))
+        if jacobian is None:
+            return None
+        return jacobian[3:12].T @ jacobian[3:12]
+
 
 def _barrier(s: np.ndarray, margin: float) -> tuple[np.ndarray, np.ndarray]:
     """Smooth one-sided quadratic barrier: b(s) = 1/2 ((margin - s)/margin)^2 for s < margin,
@@ -281,6 +306,11 @@ class JointLimitField(Field):
     def exact(self, robot, mu, ctx):
         v, g = self.value_at(mu)
         return float(v), g
+
+    def curvature(self, jacobian, mu, ctx):
+        """diag(1 / margin^2) on the joints inside a margin band (the barrier's b'')."""
+        inside = (mu - self.lower < self.margin) | (self.upper - mu < self.margin)
+        return np.diag(inside / self.margin**2)
 
 
 class RepulsionField(Field):
@@ -330,6 +360,9 @@ class PostureField(Field):
             return 0.0, np.zeros_like(mu)
         d = mu - ctx.virtual_posture
         return 0.5 * float(d @ d), d
+
+    def curvature(self, jacobian, mu, ctx):
+        return None if ctx.virtual_posture is None else np.eye(mu.size)
 
     def map_value_and_gradient(self, cmap, mu, code, ctx, form="exact"):
         return self.exact(None, mu, ctx)

@@ -41,6 +41,7 @@ from .inverse import refine
 from .map import CorticalMap
 from .navigation import NoPathError, RouteTarget
 from .task import GRADIENT_FORMS, HAND_MODES, TargetSpec, Task
+from .timing import Limits, TimingSettings, kinematic_report, parameterize, path_length, retime
 from .trajectory import Trajectory
 
 __all__ = [
@@ -109,6 +110,12 @@ class PlannerSettings:
         tolerance: success radius [m]; orientation_tolerance [rad]; restarts: when the
         refinement does not converge, restarts from this many of the map's candidate postures
         (:mod:`cortical.inverse`) and as many random postures; seed: their random draws.
+        smooth: the semi-implicit descent step (:meth:`Planner.step`) and the refinement's
+        correction blended into the descent's last stretch (one continuous path); False: the
+        explicit step and the correction appended as its own joint-space segment (the
+        behaviour before both, kept for comparisons).
+        timing: :class:`cortical.timing.TimingSettings`, how the planned path is timed
+            (control rate, limits, jerk).
     """
 
     dt: float = 0.01
@@ -125,6 +132,8 @@ class PlannerSettings:
     restarts: int = 8
     seed: int = 0
     settle: float = 1e-6
+    smooth: bool = True
+    timing: TimingSettings = TimingSettings()
 
     def __post_init__(self):
         from .errors import SpecError
@@ -141,13 +150,17 @@ class PlannerSettings:
 
 @dataclass(frozen=True)
 class PlanResult:
-    """What the planner returns: the trajectory, its summary and whether it succeeded."""
+    """What the planner returns: the trajectory, its summary and whether it succeeded.
+
+    ``trajectory`` is the executed motion (timed to the robot's limits at the control rate);
+    ``planned`` the descent's own samples at its own timing (``dt`` apart)."""
 
     trajectory: Trajectory
     summary: dict
     reached: bool
     status: str  # "reached", "not_reached" or "no_path" ("colliding" is set by the checker)
     routes: tuple = ()  # the navigation's cortical.navigation.Route per target, if it ran
+    planned: Trajectory | None = None  # the descent's own samples and timing (the plan)
 
     @property
     def final_error(self) -> float:
@@ -190,6 +203,8 @@ def settings_from_task(task: Task) -> PlannerSettings:
         max_step=task.max_step, profile=task.profile, hand=task.hand, gradient=task.gradient,
         refine=task.refine, tolerance=task.tolerance,
         orientation_tolerance=task.orientation_tolerance, restarts=task.restarts, seed=task.seed,
+        timing=TimingSettings(rate=task.rate, mode=task.timing.mode, jerk=task.timing.jerk,
+                              scale=task.timing.scale),
     )
 
 
@@ -338,14 +353,40 @@ class Planner:
                 v, g = f.map_value_and_gradient(self.cmap, mu, code, ctx, s.gradient)
             value += f.weight * v
             grad += f.weight * g
+        if s.smooth:
+            curv = self._curvature(mu, ctx, code)
+            if curv is not None:
+                stiff = curv if stiff is None else stiff + curv
         return value, grad, stiff
+
+    def _curvature(self, mu: np.ndarray, ctx: Context, code) -> np.ndarray | None:
+        """The weighted Gauss-Newton curvature (N, N) of the fields that have one (target,
+        parallelism, joint limits, posture), with the exact Jacobian when the hand is sensed
+        and the map's otherwise; None when none applies."""
+        J = ctx.sensed_jacobian
+        if J is None and self.cmap is not None and self.cmap.first_order:
+            code = code if code is not None else self.cmap.population_code(mu)
+            J = self.cmap.forward_jacobian(mu, code)[1]
+        total = None
+        for f in self.fields:
+            if f.weight <= 0 or getattr(f, "stiff", False):
+                continue
+            c = f.curvature(J, mu, ctx)
+            if c is not None:
+                total = f.weight * c if total is None else total + f.weight * c
+        return total
 
     def step(self, mu: np.ndarray, ctx: Context) -> tuple[np.ndarray, float, np.ndarray]:
         """One Euler step of eq. 5; returns (new mu, potential, applied step).
 
-        dmu = -gain dt grad eps, or with stiff fields (obstacle and self-collision repulsion,
-        see :class:`cortical.obstacles.SphereObstacleField`) the semi-implicit step
-        dmu = -(I / (gain dt) + H)^-1 grad eps, H their Gauss-Newton Hessian."""
+        dmu = -(I / (gain dt) + H)^-1 grad eps, semi-implicit in H, the Gauss-Newton
+        curvature of the stiff fields (obstacle and self-collision repulsion, see
+        :class:`cortical.obstacles.SphereObstacleField`) and, with ``smooth`` (the default),
+        of the target, parallelism, joint-limit and posture fields too: a step then never
+        overshoots the minimum of the fields' local quadratic model, so the descent does not
+        oscillate where a field is stiffer than the gain was chosen for (the joint-limit
+        barrier's band, a stretched arm). Without stiff fields and ``smooth`` off it is the
+        explicit step dmu = -gain dt grad eps of eq. 5."""
         value, grad, H = self._terms(mu, ctx)
         k = self.gain * self.settings.dt
         if H is not None and np.any(H):
@@ -359,6 +400,33 @@ class Planner:
         return new, value, new - mu
 
     # ------------------------------------------------------------------ a plan
+    def timed(self, planned: Trajectory) -> Trajectory:
+        """The planned path (the descent's samples and timing) as the executed trajectory:
+        timed to the robot's limits at the control rate (:func:`cortical.timing.parameterize`),
+        or with ``timing.mode: planned`` the descent's own timing resampled at that rate.
+        Each sample keeps its planned time (``planned_times``); the virtual target and the
+        potential are the descent's at that planned time."""
+        ts = self.settings.timing
+        robot = self.robot
+        if ts.mode == "planned":
+            times, q, v, a = retime(planned.postures, planned.times, ts.rate)
+            planned_t = times + planned.times[0]
+        else:
+            timed = parameterize(planned.postures, Limits.of(robot), ts)
+            times, q, v, a = timed.times, timed.positions, timed.velocities, timed.accelerations
+            s_plan, first = np.unique(path_length(planned.postures), return_index=True)
+            planned_t = np.interp(timed.s, s_plan, planned.times[first])
+        vt = None
+        if planned.virtual_target is not None:
+            vt = np.stack([np.interp(planned_t, planned.times, planned.virtual_target[:, i])
+                           for i in range(3)], axis=1)
+        pot = None
+        if planned.potential is not None:
+            pot = np.interp(planned_t, planned.times, planned.potential)
+        return Trajectory(times, q, robot.joint_names, robot.hand_position(q), vt, pot,
+                          dict(planned.meta), velocities=v, accelerations=a,
+                          planned_times=planned_t)
+
     def hand_estimate(self, mu: np.ndarray) -> np.ndarray:
         """The hand position as the planner's hand mode sees it, (3,) [m]."""
         if self.settings.hand == "map":
@@ -380,7 +448,9 @@ class Planner:
         routes: list[dict] = []
         route_objects = []
         no_path = None
+        stretch = 0  # index of the first sample of the last target's stretch
         for target in targets:
+            stretch = len(postures) - 1
             x0 = self.hand_estimate(mu)
             goal = np.asarray(target.position, float)
             segments.append((x0, goal))
@@ -444,7 +514,17 @@ class Planner:
             mu_ref, refine_info = refine(robot, mu, last, self.lower, self.upper,
                                          tolerance=s.tolerance * 1e-2, seeds=seeds,
                                          restarts=s.restarts, seed=s.seed)
-            if not np.allclose(mu_ref, mu):
+            if not np.allclose(mu_ref, mu) and s.smooth:
+                blended = _blend_correction(np.asarray(postures[stretch:]), mu_ref,
+                                            self.lower, self.upper)
+                if self.validator is not None and not self.validator(
+                        np.asarray(times[stretch:]), blended):
+                    refine_info["rejected"] = "the refinement's motion collides"
+                else:
+                    postures[stretch:] = list(blended)
+                    mu = mu_ref
+                    refine_info["blended"] = len(blended)
+            elif not np.allclose(mu_ref, mu):
                 n = max(2, int(round(min(s.duration, 0.5) / s.dt)))
                 far = np.max(np.abs(mu_ref - mu)) > 0.05
                 n = max(n, int(round(s.duration / s.dt))) if far else n
@@ -478,12 +558,46 @@ class Planner:
         if no_path is not None:
             summary["reached"] = False
             summary["message"] = no_path
+        # the record: the path timed to the robot's limits at the control rate
+        t2 = time.perf_counter()
+        planned = traj
+        traj = self.timed(planned)
+        kin = kinematic_report(traj, Limits.of(robot))
+        summary.update(planned_duration=planned.duration, duration=traj.duration,
+                       timing={"mode": s.timing.mode, "rate": s.timing.rate,
+                               "jerk": s.timing.jerk, "scale": s.timing.scale,
+                               "seconds": time.perf_counter() - t2},
+                       kinematics=kin.to_dict(), within_motion_limits=kin.ok)
+        if not kin.ok and summary["reached"]:
+            summary["reached"] = False
+            k, j, r, tk = kin.violations()[0]
+            summary["message"] = (f"the trajectory exceeds the {k} limit of {j} by {r:.2f}x at "
+                                  f"t = {tk:.3f} s")
         reached = bool(summary["reached"])
-        status = "reached" if reached else ("no_path" if no_path else "not_reached")
-        traj = traj.with_meta(status=status, summary=summary)
+        if reached:
+            status = "reached"
+        elif no_path:
+            status = "no_path"
+        else:
+            status = "not_reached" if kin.ok else "exceeds_limits"
+        traj = traj.with_meta(status=status, summary=summary, limits=robot.motion_limits)
         if routes:
             traj = traj.with_meta(navigation=routes)
-        return PlanResult(traj, summary, reached, status, tuple(route_objects))
+        planned = planned.with_meta(status=status, summary=summary)
+        return PlanResult(traj, summary, reached, status, tuple(route_objects), planned)
+
+
+def _blend_correction(postures: np.ndarray, goal: np.ndarray, lower: np.ndarray,
+                      upper: np.ndarray) -> np.ndarray:
+    """The refinement's correction as part of the descent's last stretch: postures (K, N)
+    shifted by w(s) (goal - postures[-1]), w the minimum-jerk profile of the stretch's
+    joint-space arc length s (0 at its start, 1 at its end), so the path ends at ``goal``
+    without a separate segment, and the correction grows as the arm moves."""
+    arc = path_length(postures)
+    w = minimum_jerk(arc / arc[-1]) if arc[-1] > 1e-9 else np.linspace(0.0, 1.0, len(arc))
+    out = postures + w[:, None] * (np.asarray(goal, float) - postures[-1])
+    out[-1] = goal
+    return np.clip(out, lower, upper)
 
 
 # ---------------------------------------------------------------------------- summary
@@ -541,6 +655,13 @@ def summarize(robot, traj: Trajectory, targets, segments, start_rotation, *,
     out["tolerance"] = tolerance
     out["duration"] = float(traj.times[-1])
     return out
+
+
+def _plain(value):
+    """A settings value for the JSON record (dataclasses as mappings)."""
+    from dataclasses import asdict, is_dataclass
+
+    return asdict(value) if is_dataclass(value) else value
 
 
 def _collision_validator(robot, task: Task):
@@ -608,9 +729,10 @@ def plan_task(task: Task, robot=None, cmap: CorticalMap | None = None,
         "seed": task.seed,
         "targets": [t.position.tolist() for t in task.targets],
         "obstacles": [o.to_dict() for o in task.obstacles],
-        "settings": {k: getattr(settings, k) for k in settings.__dataclass_fields__},
+        "settings": {k: _plain(getattr(settings, k)) for k in settings.__dataclass_fields__},
         "fields": [{"name": f.name, "weight": f.weight} for f in fields],
     }
     traj = result.trajectory.with_meta(**meta)
-    return PlanResult(traj, result.summary, result.reached, result.status, result.routes)
+    return PlanResult(traj, result.summary, result.reached, result.status, result.routes,
+                      result.planned.with_meta(**meta))
 

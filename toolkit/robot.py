@@ -29,7 +29,16 @@ import pinocchio as pin
 
 from .errors import LimitError, RobotError, SpecError, UnknownNameError
 from .files import sha256_text
-from .spec import MapSettings, RangeAround, RobotFile, load_robot_file
+from .spec import (
+    DEFAULT_ACCELERATION,
+    DEFAULT_JERK,
+    DEFAULT_VELOCITY,
+    MapSettings,
+    MotionLimits,
+    RangeAround,
+    RobotFile,
+    load_robot_file,
+)
 
 __all__ = ["Robot", "example_robot_data_root", "resolve_urdf", "resolve_mesh",
            "default_package_dirs", "SENSOR_KINDS"]
@@ -165,6 +174,9 @@ class Robot:
         joint_names: (N,) names of the motor joints, mu's order.
         lower, upper: (N,) the joint box the map covers [rad].
         limits_lower, limits_upper: (N,) the URDF limits [rad].
+        velocity_limit: (N,) [rad/s] (robot file ``limits.velocity``, default the URDF's);
+        acceleration_limit: (N,) [rad/s^2]; jerk_limit: (N,) [rad/s^3] (robot file
+        ``limits``, defaults in :mod:`cortical.spec`).
         sensor_names: (S,) names of beta's columns; hand position first.
         end_effector: name of the hand frame.
         postures: named postures, each (N,) [rad].
@@ -182,6 +194,7 @@ class Robot:
         joint_range: dict | RangeAround | None = None,
         postures: dict[str, list[float]] | None = None,
         map_settings: MapSettings | None = None,
+        motion_limits: MotionLimits | None = None,
         name: str | None = None,
         srdf: str | Path | None = None,
         package_dirs: list[Path] | None = None,
@@ -271,6 +284,8 @@ class Robot:
             self.postures[pname] = np.asarray(value, dtype=float)
         self.lower, self.upper = self._joint_box(joint_range, src)
         self.map_settings = map_settings or MapSettings()
+        self.velocity_limit, self.acceleration_limit, self.jerk_limit, self.limits_source = (
+            self._motion_limits(motion_limits or MotionLimits(), src))
 
     # ------------------------------------------------------------------ construction
     def _parse_xml(self) -> ET.Element:
@@ -334,9 +349,44 @@ class Robot:
         return cls(
             urdf, list(spec.joints), spec.end_effector, sensors=list(spec.sensors),
             locked=dict(spec.locked), joint_range=spec.range, postures=dict(spec.postures),
-            map_settings=spec.map, name=spec.name or path.stem, srdf=srdf,
+            map_settings=spec.map, motion_limits=spec.limits, name=spec.name or path.stem,
+            srdf=srdf,
             package_dirs=package_dirs, source=path,
         )
+
+    def _motion_limits(self, limits: MotionLimits, src):
+        """(velocity, acceleration, jerk) limits, each (N,), and where they come from."""
+        n = len(self.joint_names)
+        out = []
+        for key, default in (("velocity", None), ("acceleration", DEFAULT_ACCELERATION),
+                             ("jerk", DEFAULT_JERK)):
+            value = getattr(limits, key)
+            if value is None:
+                if default is None:  # the URDF's <limit velocity>, 0 when missing
+                    urdf = self.model.velocityLimit[self._v_index].astype(float)
+                    value = np.where(urdf > 0, urdf, DEFAULT_VELOCITY)
+                else:
+                    value = np.full(n, default)
+            elif isinstance(value, list):
+                if len(value) != n:
+                    raise SpecError(f"expected one number or {n} numbers (one per joint, in "
+                                    f"'joints' order), got {len(value)}", key=f"limits.{key}",
+                                    file=src, expected=n, got=value)
+                value = np.asarray(value, float)
+            else:
+                value = np.full(n, float(value))
+            out.append(value)
+        given = [k for k in ("velocity", "acceleration", "jerk") if getattr(limits, k) is not None]
+        source = limits.source or ("robot file: " + ", ".join(given) if given else None)
+        return (*out, {"given": given, "source": source})
+
+    @property
+    def motion_limits(self) -> dict:
+        """The velocity [rad/s], acceleration [rad/s^2] and jerk [rad/s^3] limits, (N,) each,
+        by joint name, JSON-ready (recorded in trajectories)."""
+        return {"joints": list(self.joint_names), "velocity": self.velocity_limit.tolist(),
+                "acceleration": self.acceleration_limit.tolist(),
+                "jerk": self.jerk_limit.tolist(), **self.limits_source}
 
     def _sensor_layout(self, sensors: list[str], frames: list[str], src) -> _SensorLayout:
         if sensors[0] != "position":

@@ -24,6 +24,7 @@ from .files import key_line, load_yaml
 __all__ = [
     "Strict",
     "MapSettings",
+    "MotionLimits",
     "RobotFile",
     "validate",
     "load_robot_file",
@@ -102,6 +103,28 @@ class MapSettings(Strict):
 
 Vector = list[FiniteFloat]
 
+# Conservative defaults where a robot file gives no acceleration or jerk limit (the URDF has
+# no field for them): below every published value of the shipped robots (the Panda's smallest
+# are 7.5 rad/s^2 and 3750 rad/s^3).
+DEFAULT_ACCELERATION = 5.0  # [rad/s^2]
+DEFAULT_JERK = 500.0  # [rad/s^3]
+DEFAULT_VELOCITY = 1.0  # [rad/s], only for a joint whose URDF <limit velocity> is missing or 0
+
+
+class MotionLimits(Strict):
+    """Velocity, acceleration and jerk limits of the motor joints (``limits:`` in a robot file).
+
+    Each is one number for every joint or a list in ``joints`` order. ``velocity`` defaults to
+    the URDF's ``<limit velocity>`` [rad/s]; ``acceleration`` [rad/s^2] and ``jerk`` [rad/s^3]
+    have no URDF field and default to :data:`DEFAULT_ACCELERATION` and :data:`DEFAULT_JERK`.
+    ``source`` says where the values come from (a datasheet, a URL), for the record.
+    """
+
+    velocity: PositiveFloat | list[PositiveFloat] | None = None
+    acceleration: PositiveFloat | list[PositiveFloat] | None = None
+    jerk: PositiveFloat | list[PositiveFloat] | None = None
+    source: str | None = None
+
 
 class RangeAround(Strict):
     """A joint box around a posture: [p - half_width, p + half_width], clipped to limits."""
@@ -134,6 +157,7 @@ class RobotFile(Strict):
         pydantic.Discriminator(_range_kind),
     ] | None = Field(None, description="{joint: [lower, upper]} or {around, half_width}")
     postures: dict[str, Vector] = Field(default_factory=dict)
+    limits: MotionLimits = Field(default_factory=MotionLimits)
     map: MapSettings = Field(default_factory=MapSettings)
 
 

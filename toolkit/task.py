@@ -119,6 +119,15 @@ class NavigationFile(Strict):
     seed: int = 0
 
 
+class TimingFile(Strict):
+    """How the planned path is timed (``timing:`` in a task file); see
+    :class:`cortical.timing.TimingSettings`."""
+
+    mode: Literal["limits", "planned"] = "limits"
+    jerk: bool = True
+    scale: PositiveFloat = Field(1.0, le=1.0)
+
+
 class TaskFile(Strict):
     """The task file format (see the README for each key)."""
 
@@ -143,6 +152,8 @@ class TaskFile(Strict):
     obstacles: list[dict] = Field(default_factory=list)
     virtual_target: Literal["auto", "navigation", "straight"] = "auto"
     navigation: NavigationFile = Field(default_factory=NavigationFile)
+    rate: PositiveFloat = Field(1000.0, description="control rate of the trajectory [Hz]")
+    timing: TimingFile = Field(default_factory=TimingFile)
     seed: int = 0
 
     @model_validator(mode="after")
@@ -189,6 +200,8 @@ class Task:
     raw: dict
     virtual_target: str = "auto"
     navigation: NavigationFile = NavigationFile()
+    rate: float = 1000.0
+    timing: TimingFile = TimingFile()
 
     @property
     def fingerprint(self) -> str:
@@ -253,5 +266,6 @@ def load_task(path: str | Path) -> Task:
         refine=spec.refine, tolerance=spec.tolerance,
         orientation_tolerance=spec.orientation_tolerance, restarts=spec.restarts,
         fields=spec.fields, obstacles=obstacles, seed=spec.seed, raw=data,
-        virtual_target=spec.virtual_target, navigation=spec.navigation,
+        virtual_target=spec.virtual_target, navigation=spec.navigation, rate=spec.rate,
+        timing=spec.timing,
     )

@@ -1,15 +1,31 @@
 """The planner's result record and its file formats (``.csv``, ``.json``, ``.npz``).
 
-CSV: the first line is the header ``t,<joint names as in the URDF>,hand_x,hand_y,hand_z``
-(times [s], joint positions [rad], hand position [m] in the base frame); the last line is a
-comment ``# cortical: {json}`` holding the metadata (read with ``comments="#"`` in numpy or
-``comment="#"`` in pandas). A CSV made by another tool needs only ``t`` and the joint columns.
+Every format holds per sample the time, the joint positions and, when known, the joint
+velocities and accelerations, the hand position, the virtual target, the potential and the
+planned time (the descent's own clock at that point of the path, see :mod:`cortical.timing`).
 
-JSON: ``{"times", "joint_names", "postures", "hand", "virtual_target", "potential", "meta"}``.
+CSV (read by ``pandas.read_csv``, ``numpy.loadtxt(..., delimiter=",", skiprows=1)`` and
+Python's ``csv`` with their defaults: one header line, then numbers only, no comments):
+``t,<joints>[,hand_x,hand_y,hand_z][,vel_<joint>...][,acc_<joint>...][,planned_t]``, times
+[s], positions [rad], hand [m] in the base frame, velocities [rad/s], accelerations
+[rad/s^2]. The columns up to the hand's are those of earlier versions; new ones are appended
+after them. The metadata (task and map fingerprints, seed, status, summary, limits) goes to a
+sidecar file ``<name>.csv.meta.json`` written next to it (CSV files of earlier versions carry it
+in a last ``# cortical: {json}`` line, still read). A CSV made by another tool needs only
+``t`` and the joint columns.
 
-NPZ: arrays ``times`` (T,), ``postures`` (T, N), ``hand`` (T, 3), ``virtual_target`` (T, 3),
-``potential`` (T,), ``joint_names`` (N,) and ``meta`` (a JSON string with the task and map
-fingerprints, the seed, the status and the summary).
+JSON: shaped like ROS ``trajectory_msgs/JointTrajectory`` (ROS 2 field names):
+``{"header": {"frame_id": ""}, "joint_names": [...], "points": [{"positions", "velocities",
+"accelerations", "time_from_start": {"sec", "nanosec"}}, ...], "cortical": {...}}``; the
+``cortical`` key holds what the message has no field for (``times`` [s] as floats, ``hand``,
+``virtual_target``, ``potential``, ``planned_times``, ``meta``); drop it before handing the
+rest to a strict ROS message converter. Files of the earlier layout (``times``, ``postures``
+at the top) are still read.
+
+NPZ: arrays ``times`` (T,), ``postures`` (T, N), ``joint_names`` (N,), and when present
+``velocities``, ``accelerations`` (T, N), ``hand``, ``virtual_target`` (T, 3), ``potential``,
+``planned_times`` (T,), and ``meta`` (a JSON string with the task and map fingerprints, the
+seed, the status and the summary).
 """
 
 from __future__ import annotations
@@ -17,6 +33,7 @@ from __future__ import annotations
 import csv
 import io
 import json
+import math
 import zipfile
 from dataclasses import dataclass, field, replace
 from pathlib import Path
@@ -26,9 +43,20 @@ import numpy as np
 from .errors import TrajectoryError
 from .files import atomic_output
 
-__all__ = ["Trajectory", "FORMATS"]
+__all__ = ["Trajectory", "FORMATS", "meta_path", "META_SUFFIX"]
 
 FORMATS = (".csv", ".json", ".npz")
+
+
+META_SUFFIX = ".meta.json"  # the CSV's sidecar: <name>.csv.meta.json
+_ARRAYS = ("hand", "virtual_target", "potential", "velocities", "accelerations",
+           "planned_times")
+
+
+def meta_path(csv_path: str | Path) -> Path:
+    """The metadata sidecar of a CSV trajectory file: ``<name>.csv`` -> ``<name>.csv.meta.json``."""
+    p = Path(csv_path)
+    return p.with_name(p.name + META_SUFFIX)
 
 
 @dataclass(frozen=True)
@@ -36,13 +64,17 @@ class Trajectory:
     """A planned (or imported) motion.
 
     Attributes:
-        times: (T,) [s], increasing.
+        times: (T,) [s], non-decreasing.
         postures: (T, N) motor vectors [rad] in ``joint_names`` order.
         joint_names: (N,) joint names, as in the URDF.
         hand: (T, 3) hand position [m] (exact forward kinematics), or None.
         virtual_target: (T, 3) virtual target x_v(t) [m], or None.
         potential: (T,) total potential along the motion, or None.
         meta: dict: task/map fingerprints, seed, status, summary, collision report.
+        velocities: (T, N) joint velocities [rad/s], or None.
+        accelerations: (T, N) joint accelerations [rad/s^2], or None.
+        planned_times: (T,) the descent's own time [s] at each sample's point of the path
+            (the planned timing; ``times`` is the executed one), or None.
     """
 
     times: np.ndarray
@@ -52,6 +84,9 @@ class Trajectory:
     virtual_target: np.ndarray | None = None
     potential: np.ndarray | None = None
     meta: dict = field(default_factory=dict)
+    velocities: np.ndarray | None = None
+    accelerations: np.ndarray | None = None
+    planned_times: np.ndarray | None = None
 
     def __post_init__(self):
         t = np.asarray(self.times, float)
@@ -81,56 +116,101 @@ class Trajectory:
                 if v.shape != (len(t), 3):
                     raise TrajectoryError(f"{name} must be ({len(t)}, 3), got {v.shape}")
                 object.__setattr__(self, name, v)
-        if self.potential is not None:
-            object.__setattr__(self, "potential", np.asarray(self.potential, float).reshape(-1))
+        for name in ("velocities", "accelerations"):
+            v = getattr(self, name)
+            if v is not None:
+                v = np.asarray(v, float)
+                if v.shape != q.shape:
+                    raise TrajectoryError(f"{name} must be {q.shape} like the postures, got "
+                                          f"{v.shape}")
+                if not np.all(np.isfinite(v)):
+                    raise TrajectoryError(f"{name} hold NaN or infinite values")
+                object.__setattr__(self, name, v)
+        for name in ("potential", "planned_times"):
+            v = getattr(self, name)
+            if v is not None:
+                v = np.asarray(v, float).reshape(-1)
+                if v.shape != t.shape:
+                    raise TrajectoryError(f"{name} must be ({len(t)},), got {v.shape}")
+                object.__setattr__(self, name, v)
 
     def __len__(self) -> int:
         return len(self.times)
+
+    @property
+    def duration(self) -> float:
+        """Time from the first to the last sample [s]."""
+        return float(self.times[-1] - self.times[0])
 
     def with_meta(self, **updates) -> Trajectory:
         return replace(self, meta={**self.meta, **updates})
 
     # ------------------------------------------------------------------ writing
     def save(self, path: str | Path) -> Path:
-        """Write atomically; the format follows the suffix (.csv, .json, .npz)."""
+        """Write atomically; the format follows the suffix (.csv, .json, .npz). A CSV also
+        writes its metadata sidecar (:func:`meta_path`)."""
         path = Path(path)
         suffix = path.suffix.lower()
         if suffix not in FORMATS:
             raise TrajectoryError(f"unknown trajectory format '{suffix}'; expected one of "
                                   f"{', '.join(FORMATS)}", file=path)
+        meta_text = json.dumps(self.meta, sort_keys=True, default=_jsonable)
         if suffix == ".npz":
             arrays = {"times": self.times, "postures": self.postures,
-                      "joint_names": np.array(self.joint_names),
-                      "meta": np.array(json.dumps(self.meta, sort_keys=True, default=_jsonable))}
-            for name in ("hand", "virtual_target", "potential"):
+                      "joint_names": np.array(self.joint_names), "meta": np.array(meta_text)}
+            for name in _ARRAYS:
                 if getattr(self, name) is not None:
                     arrays[name] = getattr(self, name)
             with atomic_output(path) as f:
                 np.savez(f, **arrays)
         elif suffix == ".json":
-            doc = {"times": self.times.tolist(), "joint_names": list(self.joint_names),
-                   "postures": self.postures.tolist(), "meta": self.meta}
-            for name in ("hand", "virtual_target", "potential"):
-                v = getattr(self, name)
-                doc[name] = None if v is None else v.tolist()
             with atomic_output(path, "w") as f:
-                json.dump(doc, f, default=_jsonable)
+                json.dump(self.joint_trajectory(), f, default=_jsonable)
         else:
             buf = io.StringIO()
             w = csv.writer(buf, lineterminator="\n")
-            header = ["t", *self.joint_names]
-            cols = [self.times[:, None], self.postures]
+            header, cols = ["t", *self.joint_names], [self.times[:, None], self.postures]
             if self.hand is not None:
                 header += ["hand_x", "hand_y", "hand_z"]
                 cols.append(self.hand)
+            for prefix, v in (("vel_", self.velocities), ("acc_", self.accelerations)):
+                if v is not None:
+                    header += [prefix + j for j in self.joint_names]
+                    cols.append(v)
+            if self.planned_times is not None:
+                header.append("planned_t")
+                cols.append(self.planned_times[:, None])
             w.writerow(header)
             for row in np.hstack(cols):
                 w.writerow([repr(float(v)) for v in row])
-            meta = json.dumps(self.meta, sort_keys=True, default=_jsonable)
-            buf.write("# cortical: " + meta + "\n")
+            with atomic_output(meta_path(path), "w") as f:
+                f.write(meta_text + "\n")
             with atomic_output(path, "w") as f:
                 f.write(buf.getvalue())
         return path
+
+    def joint_trajectory(self) -> dict:
+        """The trajectory as a ROS ``trajectory_msgs/JointTrajectory``-shaped mapping, with
+        the rest under the ``cortical`` key (see the module docstring)."""
+        points = []
+        for k, t in enumerate(self.times):
+            sec = int(math.floor(t))
+            nsec = int(round((t - sec) * 1e9))
+            if nsec >= 1_000_000_000:
+                sec, nsec = sec + 1, nsec - 1_000_000_000
+            p = {"positions": self.postures[k].tolist(),
+                 "velocities": [] if self.velocities is None else self.velocities[k].tolist(),
+                 "accelerations": ([] if self.accelerations is None
+                                   else self.accelerations[k].tolist()),
+                 "effort": [],
+                 "time_from_start": {"sec": sec, "nanosec": nsec}}
+            points.append(p)
+        extra = {"times": self.times.tolist(), "meta": self.meta}
+        for name in ("hand", "virtual_target", "potential", "planned_times"):
+            v = getattr(self, name)
+            extra[name] = None if v is None else v.tolist()
+        return {"header": {"stamp": {"sec": 0, "nanosec": 0}, "frame_id": ""},
+                "joint_names": list(self.joint_names), "points": points, "cortical": extra}
 
     # ------------------------------------------------------------------ reading
     @classmethod
@@ -168,23 +248,56 @@ class Trajectory:
             for k in ("times", "postures", "joint_names"):
                 if k not in z.files:
                     raise TrajectoryError(f"trajectory file lacks array '{k}'", file=path)
-            get = lambda k: z[k] if k in z.files else None  # noqa: E731
+            extra = {k: z[k] for k in _ARRAYS if k in z.files}
             meta = json.loads(str(z["meta"])) if "meta" in z.files else {}
             return cls(z["times"], z["postures"], tuple(str(n) for n in z["joint_names"]),
-                       get("hand"), get("virtual_target"), get("potential"), meta)
+                       meta=meta, **extra)
 
     @classmethod
     def _load_json(cls, path):
         doc = json.loads(Path(path).read_text())
         if not isinstance(doc, dict):
             raise TrajectoryError("expected a JSON object", file=path)
+        if "points" in doc:
+            return cls._from_joint_trajectory(doc, path)
         for k in ("times", "postures", "joint_names"):
             if k not in doc:
-                raise TrajectoryError(f"trajectory file lacks key '{k}'", file=path)
+                raise TrajectoryError(f"trajectory file lacks key '{k}' (or 'joint_names' and "
+                                      "'points' of a JointTrajectory)", file=path)
         return cls(np.asarray(doc["times"], float), np.asarray(doc["postures"], float),
                    tuple(doc["joint_names"]), _opt(doc.get("hand")),
                    _opt(doc.get("virtual_target")), _opt(doc.get("potential")),
                    doc.get("meta") or {})
+
+    @classmethod
+    def _from_joint_trajectory(cls, doc, path):
+        if "joint_names" not in doc:
+            raise TrajectoryError("JointTrajectory lacks 'joint_names'", file=path)
+        points = doc["points"]
+        if not isinstance(points, list) or not points:
+            raise TrajectoryError("JointTrajectory has no points", file=path)
+        extra = doc.get("cortical") or {}
+        times = []
+        for i, p in enumerate(points):
+            d = p.get("time_from_start")
+            if not isinstance(d, dict):
+                raise TrajectoryError(f"point {i} lacks 'time_from_start'", file=path)
+            sec = d.get("sec", d.get("secs", 0))
+            nsec = d.get("nanosec", d.get("nsecs", 0))
+            times.append(float(sec) + 1e-9 * float(nsec))
+        if extra.get("times") is not None and len(extra["times"]) == len(points):
+            times = extra["times"]  # the exact floats
+        q = np.asarray([p["positions"] for p in points], float)
+        arrays = {}
+        for key, name in (("velocities", "velocities"), ("accelerations", "accelerations")):
+            rows = [p.get(key) or [] for p in points]
+            if all(len(r) == q.shape[1] for r in rows):
+                arrays[name] = np.asarray(rows, float)
+        for name in ("hand", "virtual_target", "potential", "planned_times"):
+            if extra.get(name) is not None:
+                arrays[name] = np.asarray(extra[name], float)
+        return cls(np.asarray(times, float), q, tuple(doc["joint_names"]),
+                   meta=extra.get("meta") or {}, **arrays)
 
     @classmethod
     def _load_csv(cls, path):
@@ -196,14 +309,22 @@ class Trajectory:
                 meta = json.loads(line[len("# cortical:"):])
             elif line.strip() and not line.startswith("#"):
                 rows.append(line)
+        side = meta_path(path)
+        if side.is_file():
+            try:
+                meta = json.loads(side.read_text())
+            except ValueError as exc:
+                raise TrajectoryError(f"metadata sidecar is not JSON ({exc})",
+                                      file=side) from None
         if not rows:
             raise TrajectoryError("empty CSV file", file=path)
         reader = list(csv.reader(rows))
         header = [h.strip() for h in reader[0]]
         if not header or header[0] != "t":
             raise TrajectoryError(f"CSV header must start with 't', got {header[:1]}", file=path)
-        hand_cols = [c for c in ("hand_x", "hand_y", "hand_z") if c in header]
-        joints = [h for h in header[1:] if h not in hand_cols]
+        special = {"hand_x", "hand_y", "hand_z", "planned_t"}
+        joints = [h for h in header[1:] if h not in special
+                  and not h.startswith(("vel_", "acc_"))]
         if not joints:
             raise TrajectoryError("CSV has no joint columns", file=path)
         try:
@@ -213,9 +334,17 @@ class Trajectory:
         if data.ndim != 2 or data.shape[1] != len(header):
             raise TrajectoryError(f"CSV rows must have {len(header)} values", file=path)
         col = {h: i for i, h in enumerate(header)}
-        hand = data[:, [col[c] for c in hand_cols]] if len(hand_cols) == 3 else None
-        return cls(data[:, 0], data[:, [col[j] for j in joints]], tuple(joints), hand,
-                   None, None, meta)
+        arrays = {}
+        hand_cols = [c for c in ("hand_x", "hand_y", "hand_z") if c in col]
+        if len(hand_cols) == 3:
+            arrays["hand"] = data[:, [col[c] for c in hand_cols]]
+        for prefix, name in (("vel_", "velocities"), ("acc_", "accelerations")):
+            if all(prefix + j in col for j in joints):
+                arrays[name] = data[:, [col[prefix + j] for j in joints]]
+        if "planned_t" in col:
+            arrays["planned_times"] = data[:, col["planned_t"]]
+        return cls(data[:, 0], data[:, [col[j] for j in joints]], tuple(joints), meta=meta,
+                   **arrays)
 
 
 def _opt(v):

@@ -1,0 +1,474 @@
+"""Time parameterization of a planned path to velocity, acceleration and jerk limits.
+
+The planner's descent gives a geometric path (postures in order) with its own timing (the
+virtual target's schedule, ``dt`` per step). A controller needs the same path at its control
+rate within the joint limits. :func:`parameterize` does this in three steps:
+
+1. **Path.** Repeated postures are dropped (the descent's settling steps) and the rest are
+   joined by a cubic spline in the joint-space arc length s [rad], through every kept posture
+   (:class:`toppra.SplineInterpolator`).
+2. **Time-optimal under velocity and acceleration limits** (TOPP-RA, Pham & Pham 2018, PyPI
+   ``toppra``): the fastest s(t) whose joint velocities and accelerations stay within the
+   limits at every grid point, starting and ending at rest. Between grid points s(t) has
+   constant acceleration.
+3. **Jerk.** TOPP-RA's acceleration switches at once (bang-bang), so its jerk is unbounded.
+   The sampled motion is filtered with a moving average of width w = 2 max_j(a_j / j_j) (the
+   trajectory padded at rest at both ends): an average keeps every bound on velocity and
+   acceleration, and a box of width w bounds the jerk by 2 a_max / w <= j_max. The filter acts
+   on every joint alike, so the postures stay on the path to within the path's curvature times
+   w^2 / 24 (micro-radians at 1 kHz), and the motion grows by w.
+
+The result is checked with the same finite differences as :func:`kinematic_report`; if a
+limit is still exceeded (the constraints hold at grid points only), the motion is slowed
+uniformly (t -> c t scales velocity by 1/c, acceleration by 1/c^2, jerk by 1/c^3) and
+parameterized again.
+
+:func:`kinematic_report` measures any trajectory (the toolkit's own or a CSV from another
+tool) against the limits: per joint the peak velocity, acceleration and jerk (finite
+differences of the positions at the sample times), the ratio to the limit, and when.
+"""
+
+from __future__ import annotations
+
+import logging
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .errors import TrajectoryError
+from .trajectory import Trajectory
+
+__all__ = [
+    "Limits",
+    "TimingSettings",
+    "Timed",
+    "KinematicReport",
+    "parameterize",
+    "retime",
+    "kinematic_report",
+    "finite_differences",
+    "path_length",
+    "TIMING_MODES",
+]
+
+TIMING_MODES = ("limits", "planned")
+_KINDS = ("velocity", "acceleration", "jerk")
+_UNITS = {"velocity": "rad/s", "acceleration": "rad/s^2", "jerk": "rad/s^3"}
+
+
+@dataclass(frozen=True)
+class Limits:
+    """Joint limits, (N,) each, in the robot's joint order.
+
+    Attributes:
+        joint_names: (N,) names.
+        velocity [rad/s], acceleration [rad/s^2], jerk [rad/s^3]: positive, (N,).
+    """
+
+    joint_names: tuple[str, ...]
+    velocity: np.ndarray
+    acceleration: np.ndarray
+    jerk: np.ndarray
+
+    def __post_init__(self):
+        n = len(self.joint_names)
+        for k in _KINDS:
+            v = np.asarray(getattr(self, k), float).reshape(-1)
+            if v.shape != (n,) or not np.all(np.isfinite(v)) or np.any(v <= 0):
+                raise ValueError(f"{k} limits must be {n} positive numbers, got {v}")
+            object.__setattr__(self, k, v)
+        object.__setattr__(self, "joint_names", tuple(self.joint_names))
+
+    @classmethod
+    def of(cls, robot) -> Limits:
+        """The limits of a :class:`cortical.robot.Robot` (its robot file's ``limits``)."""
+        return cls(robot.joint_names, robot.velocity_limit, robot.acceleration_limit,
+                   robot.jerk_limit)
+
+    def scaled(self, velocity: float = 1.0, acceleration: float | None = None,
+               jerk: float | None = None) -> Limits:
+        """Each limit times a factor (default: the velocity factor for all three)."""
+        a = velocity if acceleration is None else acceleration
+        j = velocity if jerk is None else jerk
+        return Limits(self.joint_names, self.velocity * velocity, self.acceleration * a,
+                      self.jerk * j)
+
+    def to_dict(self) -> dict:
+        return {"joints": list(self.joint_names), "velocity": self.velocity.tolist(),
+                "acceleration": self.acceleration.tolist(), "jerk": self.jerk.tolist()}
+
+
+@dataclass(frozen=True)
+class TimingSettings:
+    """How the planned path is timed (the task file's ``rate`` and ``timing`` keys).
+
+    Attributes:
+        rate: control rate of the output [Hz]; samples are 1/rate apart.
+        mode: "limits" (parameterize to the robot's limits) or "planned" (keep the descent's
+            own timing, resampled at ``rate``; it may exceed the limits).
+        jerk: also limit the jerk (mode "limits"); False: velocity and acceleration only.
+        scale: fraction of every limit to plan for, in (0, 1].
+    """
+
+    rate: float = 1000.0
+    mode: str = "limits"
+    jerk: bool = True
+    scale: float = 1.0
+
+    def __post_init__(self):
+        # task files are validated when they load (cortical.task): a bad value here is a
+        # programming error, not bad input
+        if not (math.isfinite(self.rate) and self.rate > 0):
+            raise ValueError(f"rate must be a positive control rate [Hz], got {self.rate!r}")
+        if self.mode not in TIMING_MODES:
+            raise ValueError(f"mode must be one of {TIMING_MODES}, got {self.mode!r}")
+        if not (0 < self.scale <= 1):
+            raise ValueError(f"scale must be a fraction of the limits in (0, 1], got "
+                             f"{self.scale!r}")
+
+
+@dataclass(frozen=True)
+class Timed:
+    """A timed path.
+
+    Attributes:
+        times: (T,) [s], 1/rate apart from 0.
+        positions, velocities, accelerations: (T, N) [rad, rad/s, rad/s^2].
+        s: (T,) the path parameter at each sample (joint-space arc length [rad] along the
+            input postures, see :func:`path_length`).
+        slowdown: the uniform slowdown applied after the first parameterization (1: none).
+    """
+
+    times: np.ndarray
+    positions: np.ndarray
+    velocities: np.ndarray
+    accelerations: np.ndarray
+    s: np.ndarray
+    slowdown: float = 1.0
+
+    @property
+    def duration(self) -> float:
+        return float(self.times[-1])
+
+
+def path_length(postures: np.ndarray) -> np.ndarray:
+    """Cumulative joint-space arc length (P,) [rad] along postures (P, N), from 0."""
+    q = np.asarray(postures, float)
+    return np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))]
+
+
+def _thin(postures: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndarray]:
+    """Postures at least ``spacing`` [rad] apart along the path (first and last kept), and
+    their arc length parameter (K,)."""
+    s = path_length(postures)
+    keep = [0]
+    for i in range(1, len(s)):
+        if s[i] - s[keep[-1]] >= spacing:
+            keep.append(i)
+    if s[-1] - s[keep[-1]] > 1e-12:
+        if s[-1] - s[keep[-1]] < 0.5 * spacing and len(keep) > 1:
+            keep[-1] = len(s) - 1  # replace the previous one rather than crowd the end
+        else:
+            keep.append(len(s) - 1)
+    keep = np.asarray(keep)
+    return postures[keep], s[keep]
+
+
+def _toppra(path, length: float, limits: Limits):
+    """TOPP-RA on ``path`` (s in [0, length]); returns (grid (G,), sd (G,), sdd (G-1,))."""
+    import toppra.algorithm as algo
+    import toppra.constraint as constraint
+
+    logging.getLogger("toppra").setLevel(logging.ERROR)
+    vlim = np.c_[-limits.velocity, limits.velocity]
+    alim = np.c_[-limits.acceleration, limits.acceleration]
+    grid_n = int(np.clip(length / 0.002, 200, 3000))
+    grid = np.linspace(0.0, length, grid_n + 1)
+    inst = algo.TOPPRA([constraint.JointVelocityConstraint(vlim),
+                        constraint.JointAccelerationConstraint(alim)], path, gridpoints=grid,
+                       parametrizer="ParametrizeConstAccel")
+    sdd, sd, _, _ = inst.compute_parameterization(0.0, 0.0, return_data=True)
+    if sd is None or not np.all(np.isfinite(sd)):
+        raise TrajectoryError("TOPP-RA found no feasible timing for the path (the limits "
+                              "admit no motion along it)")
+    sd = np.maximum(np.asarray(sd, float), 0.0)
+    return grid, sd, np.asarray(sdd, float)
+
+
+def _sample(path, grid, sd, rate: float):
+    """Sample the constant-acceleration s(t) of a TOPP-RA solution at ``rate``.
+
+    Returns times (T,), s, sd, sdd (T,) each."""
+    ds = np.diff(grid)
+    dt = 2 * ds / np.maximum(sd[:-1] + sd[1:], 1e-12)
+    tg = np.r_[0.0, np.cumsum(dt)]
+    acc = (sd[1:] ** 2 - sd[:-1] ** 2) / (2 * ds)
+    n = int(math.ceil(tg[-1] * rate - 1e-9))
+    times = np.arange(n + 1) / rate
+    tc = np.minimum(times, tg[-1])
+    i = np.clip(np.searchsorted(tg, tc, side="right") - 1, 0, len(ds) - 1)
+    u = tc - tg[i]
+    s = np.minimum(grid[i] + sd[i] * u + 0.5 * acc[i] * u * u, grid[-1])
+    v = np.maximum(sd[i] + acc[i] * u, 0.0)
+    a = np.where(times <= tg[-1], acc[i], 0.0)
+    s[-1], v[-1], a[-1] = grid[-1], 0.0, 0.0
+    return times, s, v, a
+
+
+def _box(x: np.ndarray, n: int, pad_start: np.ndarray, pad_end: np.ndarray) -> np.ndarray:
+    """Moving average of width n along axis 0 of x (T, ...), padded with n - 1 copies of
+    pad_start before and pad_end after: (T + n - 1, ...)."""
+    if n <= 1:
+        return x
+    padded = np.concatenate([np.repeat(pad_start[None], n - 1, 0), x,
+                             np.repeat(pad_end[None], n - 1, 0)])
+    c = np.cumsum(np.concatenate([np.zeros((1, *x.shape[1:])), padded]), axis=0)
+    return (c[n:] - c[:-n]) / n
+
+
+def _once(path, length: float, limits: Limits, rate: float, jerk: bool) -> Timed:
+    grid, sd, _ = _toppra(path, length, limits)
+    times, s, v, a = _sample(path, grid, sd, rate)
+    q = path(s)
+    d1, d2 = path(s, 1), path(s, 2)
+    qd = d1 * v[:, None]
+    qdd = d2 * (v * v)[:, None] + d1 * a[:, None]
+    if jerk:
+        width = 2.0 * float(np.max(limits.acceleration / limits.jerk))
+        n = max(1, int(math.ceil(width * rate - 1e-9)))
+        q = _box(q, n, q[0], q[-1])
+        zero = np.zeros(q.shape[1])
+        qd, qdd = _box(qd, n, zero, zero), _box(qdd, n, zero, zero)
+        s = _box(s[:, None], n, s[:1], s[-1:])[:, 0]
+        times = np.arange(len(q)) / rate
+    qd[0], qd[-1], qdd[0], qdd[-1] = 0.0, 0.0, 0.0, 0.0
+    return Timed(times, q, qd, qdd, s)
+
+
+def parameterize(postures: np.ndarray, limits: Limits, settings: TimingSettings | None = None,
+                 *, spacing: float = 0.01) -> Timed:
+    """Time a path to the limits at the settings' rate, from rest to rest.
+
+    Args:
+        postures: (P, N) the path [rad], in the limits' joint order.
+        limits: :class:`Limits`.
+        settings: :class:`TimingSettings` (mode "limits"; ``scale`` and ``jerk`` apply).
+        spacing: the spline runs through postures this far apart along the path [rad]
+            (the first, the last, and the first after each ``spacing`` of arc length), so
+            the descent's small steps and settling jitter do not become curvature the
+            timing must slow down for; the spline stays within a few mrad of the path.
+    Returns:
+        :class:`Timed`, its ``s`` the arc length along ``postures`` (:func:`path_length`).
+    """
+    import toppra
+
+    settings = settings or TimingSettings()
+    q = np.asarray(postures, float)
+    if q.ndim != 2 or q.shape[1] != len(limits.joint_names):
+        raise TrajectoryError(f"expected postures (P, {len(limits.joint_names)}), got {q.shape}")
+    pts, s = _thin(q, spacing)
+    length = float(s[-1])
+    zero = np.zeros((1, q.shape[1]))
+    if len(pts) < 2 or length < 1e-9:
+        return Timed(np.zeros(1), q[-1:].copy(), zero, zero.copy(), np.array([length]))
+    if len(pts) == 2:  # a straight segment: a midpoint makes it a spline
+        pts, s = np.vstack([pts[0], pts.mean(0), pts[1]]), np.r_[0.0, 0.5 * length, length]
+    path = toppra.SplineInterpolator(s, pts)
+    base = limits.scaled(settings.scale)
+    slowdown = 1.0
+    for _ in range(6):
+        lim = base.scaled(1 / slowdown, 1 / slowdown**2, 1 / slowdown**3)
+        timed = _once(path, length, lim, settings.rate, settings.jerk)
+        peaks = _peak_ratios(timed.times, timed.positions, base, settings.jerk)
+        worst = max(peaks)
+        if worst <= 1.0:
+            break
+        v, a, j = peaks
+        slowdown *= 1.002 * max(v, math.sqrt(max(a, 0)), math.cbrt(max(j, 0)) if
+                                settings.jerk else 0.0, 1.0)
+    else:
+        raise TrajectoryError(f"the timed path still exceeds a limit by {worst:.3f}x after "
+                              "slowing it down")
+    return Timed(timed.times, timed.positions, timed.velocities, timed.accelerations,
+                 timed.s, slowdown)
+
+
+def _peak_ratios(times, q, limits: Limits, jerk: bool) -> tuple[float, float, float]:
+    d = finite_differences(times, q)
+    out = []
+    for k in _KINDS:
+        x = d[k][1]
+        if k == "jerk" and not jerk:
+            out.append(0.0)
+            continue
+        out.append(float(np.max(np.abs(x) / getattr(limits, k), initial=0.0)))
+    return tuple(out)
+
+
+def retime(postures: np.ndarray, times: np.ndarray, rate: float) -> tuple[np.ndarray, ...]:
+    """Resample a motion at its own timing at ``rate`` [Hz] (linear in time): times (T,),
+    positions (T, N), velocities and accelerations (T, N) by finite differences."""
+    t = np.asarray(times, float)
+    q = np.asarray(postures, float)
+    keep = np.r_[True, np.diff(t) > 0]
+    t, q = t[keep], q[keep]
+    n = int(math.floor((t[-1] - t[0]) * rate + 1e-9))
+    ts = t[0] + np.arange(n + 1) / rate
+    qs = np.stack([np.interp(ts, t, q[:, j]) for j in range(q.shape[1])], axis=1)
+    if len(ts) < 2:
+        z = np.zeros_like(qs)
+        return ts - t[0], qs, z, z.copy()
+    v = np.gradient(qs, ts, axis=0)
+    a = np.gradient(v, ts, axis=0)
+    return ts - t[0], qs, v, a
+
+
+def finite_differences(times: np.ndarray, postures: np.ndarray) -> dict:
+    """Velocity, acceleration and jerk by divided differences of the positions.
+
+    Args:
+        times: (T,) [s], non-decreasing; postures: (T, N) [rad].
+    Returns:
+        {"velocity": (t (T-1,), values (T-1, N)), "acceleration": (t (T-2,), (T-2, N)),
+        "jerk": (t (T-3,), (T-3, N))}, each at the midpoints of the samples it uses. A
+        change of posture between two samples at the same time is an infinite velocity;
+        repeated samples (same time, same posture) are merged.
+    """
+    t = np.asarray(times, float)
+    q = np.asarray(postures, float)
+    dt = np.diff(t)
+    dq = np.diff(q, axis=0)
+    same = dt <= 0
+    if np.any(same & np.any(dq != 0, axis=1)):
+        k = int(np.argmax(same & np.any(dq != 0, axis=1)))
+        v = np.zeros((1, q.shape[1]))
+        v[0, np.abs(dq[k]) > 0] = np.inf
+        empty = (np.zeros(0), np.zeros((0, q.shape[1])))
+        return {"velocity": (t[k:k + 1], v), "acceleration": empty, "jerk": empty}
+    keep = np.r_[True, ~same]
+    t, q = t[keep], q[keep]
+    out = {}
+    x, tx = q, t
+    for k in _KINDS:
+        if len(tx) < 2:
+            out[k] = (np.zeros(0), np.zeros((0, q.shape[1])))
+            tx = np.zeros(0)
+            continue
+        x = np.diff(x, axis=0) / np.diff(tx)[:, None]
+        tx = 0.5 * (tx[1:] + tx[:-1])
+        out[k] = (tx, x)
+    return out
+
+
+@dataclass(frozen=True)
+class KinematicReport:
+    """A trajectory's peak velocity, acceleration and jerk per joint against the limits.
+
+    Attributes:
+        joint_names: (N,) in the limits' order.
+        peaks: {"velocity" | "acceleration" | "jerk": (N,) peak |value| [rad/s, rad/s^2,
+            rad/s^3]}.
+        times: the same keys: (N,) when each peak occurs [s].
+        ratios: the same keys: (N,) peak / limit.
+        limits: the :class:`Limits`.
+        rate: the median sample rate [Hz] (None with fewer than two samples).
+    """
+
+    joint_names: tuple[str, ...]
+    peaks: dict
+    times: dict
+    ratios: dict
+    limits: Limits
+    rate: float | None = None
+    tolerance: float = 1e-6
+    worst: dict = field(default_factory=dict)
+
+    @property
+    def ok(self) -> bool:
+        """No peak above its limit (within ``tolerance``, relative)."""
+        return all(float(np.max(self.ratios[k], initial=0.0)) <= 1 + self.tolerance
+                   for k in _KINDS)
+
+    def violations(self) -> list[tuple[str, str, float, float]]:
+        """(kind, joint, ratio, time [s]) of every peak above its limit."""
+        out = []
+        for k in _KINDS:
+            for j, name in enumerate(self.joint_names):
+                r = float(self.ratios[k][j])
+                if r > 1 + self.tolerance:
+                    out.append((k, name, r, float(self.times[k][j])))
+        return out
+
+    def max_ratio(self, kind: str) -> float:
+        return float(np.max(self.ratios[kind], initial=0.0))
+
+    def to_dict(self) -> dict:
+        """JSON-ready (stored in ``trajectory.meta['kinematics']``); inf as None."""
+        def num(x):
+            x = float(x)
+            return x if math.isfinite(x) else None
+
+        return {
+            "ok": self.ok,
+            "rate": self.rate,
+            "joints": list(self.joint_names),
+            **{k: {"peak": [num(x) for x in self.peaks[k]],
+                   "ratio": [num(x) for x in self.ratios[k]],
+                   "time": [num(x) for x in self.times[k]],
+                   "limit": getattr(self.limits, k).tolist(),
+                   "max_ratio": num(self.max_ratio(k))} for k in _KINDS},
+            "violations": [[k, j, num(r), t] for k, j, r, t in self.violations()],
+        }
+
+    def summary(self) -> str:
+        """A table for the terminal: per joint peak, ratio to the limit and when."""
+        status = "within limits" if self.ok else "EXCEEDS LIMITS"
+        rate = "" if self.rate is None else f", {self.rate:.0f} Hz samples"
+        lines = [f"joint limits: {status} (peaks by finite differences of the positions{rate})",
+                 f"  {'joint':<22}" + "".join(f"{k:>28}" for k in _KINDS)]
+        for j, name in enumerate(self.joint_names):
+            cells = []
+            for k in _KINDS:
+                p, r, t = self.peaks[k][j], self.ratios[k][j], self.times[k][j]
+                mark = "!" if r > 1 + self.tolerance else " "
+                cells.append(f"{p:>9.3g} {r:>6.2f}x{mark}@{t:>7.3f}s")
+            lines.append(f"  {name:<22}" + "".join(f"{c:>28}" for c in cells))
+        lines.append("  (peak [" + ", ".join(_UNITS[k] for k in _KINDS) + "], ratio to the "
+                     "limit, time of the peak)")
+        return "\n".join(lines)
+
+
+def kinematic_report(trajectory: Trajectory, limits: Limits,
+                     tolerance: float = 1e-6) -> KinematicReport:
+    """Peaks of a trajectory's velocity, acceleration and jerk per joint against ``limits``.
+
+    The trajectory's joints may come in any order (a CSV of another tool); they must be the
+    limits' joints. Derivatives are divided differences of the positions at the recorded
+    times (:func:`finite_differences`), what a position-controlled robot would be asked to do.
+    """
+    names = list(trajectory.joint_names)
+    want = list(limits.joint_names)
+    missing = [j for j in want if j not in names]
+    extra = [j for j in names if j not in want]
+    if missing or extra:
+        raise TrajectoryError(f"trajectory joints do not match the robot's: missing {missing}, "
+                              f"unexpected {extra}; expected {want}")
+    q = trajectory.postures[:, [names.index(j) for j in want]]
+    d = finite_differences(trajectory.times, q)
+    peaks, times, ratios = {}, {}, {}
+    for k in _KINDS:
+        tx, x = d[k]
+        if len(tx) == 0:
+            peaks[k] = np.zeros(len(want))
+            times[k] = np.full(len(want), float(trajectory.times[0]))
+        else:
+            ax = np.abs(x)
+            i = np.argmax(ax, axis=0)
+            peaks[k] = ax[i, np.arange(len(want))]
+            times[k] = tx[i]
+        ratios[k] = peaks[k] / getattr(limits, k)
+    dt = np.diff(trajectory.times)
+    dt = dt[dt > 0]
+    rate = float(1.0 / np.median(dt)) if len(dt) else None
+    return KinematicReport(tuple(want), peaks, times, ratios, limits, rate, tolerance)
