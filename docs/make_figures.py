@@ -10,6 +10,8 @@ Writes:
     field_planar3.png      Figure 3: the target-distance field at three instants
     replay_panda.png       a screenshot of `cortical replay --html` for a Panda motion
                            (headless Chromium; skipped with --no-screenshot)
+    timing_panda.png       the shelf task's exported trajectory: joint positions, velocities
+                           and accelerations over time with Franka's published limits
 
 Every motion drawn is planned by the toolkit (``plan_task`` on the shipped task files), on
 maps trained here with the robot files' settings.
@@ -91,8 +93,8 @@ def navigation_figure(out: Path, robot=None, cmap=None) -> Path:
                            title="planar3 behind a wall (tasks/planar3_wall.yaml)")
 
 
-def panda_screenshot(out: Path) -> Path:
-    """A replay of the shipped shelf scene (planned on maps/panda.npz, trained if missing)."""
+def _panda():
+    """The Panda and maps/panda.npz (trained if missing)."""
     from cortical.map import CorticalMap
 
     robot = Robot.from_file(ROOT / "robots/panda.yaml")
@@ -103,6 +105,25 @@ def panda_screenshot(out: Path) -> Path:
         map_file.parent.mkdir(exist_ok=True)
         cmap = train(robot)
         cmap.save(map_file)
+    return robot, cmap
+
+
+def timing_figure(out: Path) -> Path:
+    """The shelf task's trajectory as exported (timed to Franka's limits at 1 kHz)."""
+    from cortical.figures import plot_timing
+
+    robot, cmap = _panda()
+    traj = _plan("panda_shelf", robot, cmap)
+    s = traj.meta["summary"]
+    return plot_timing(traj, out / "timing_panda.png", robot.motion_limits,
+                       title=f"Panda into the shelf (tasks/panda_shelf.yaml): {s['duration']:.2f}"
+                       f" s at {s['timing']['rate']:g} Hz (planned {s['planned_duration']:.2f} s)"
+                       ", dashed: Franka's limits")
+
+
+def panda_screenshot(out: Path) -> Path:
+    """A replay of the shipped shelf scene (planned on maps/panda.npz, trained if missing)."""
+    robot, cmap = _panda()
     traj = _plan("panda_shelf", robot, cmap)
     with tempfile.TemporaryDirectory() as tmp:
         html = export_html(traj, Path(tmp) / "replay.html", robot, frame=int(len(traj) * 0.6))
@@ -117,6 +138,7 @@ def main(argv=None) -> int:
     args.out.mkdir(parents=True, exist_ok=True)
     written = planar2_figures(args.out) + planar3_figures(args.out)
     written.append(navigation_figure(args.out))
+    written.append(timing_figure(args.out))
     if not args.no_screenshot:
         written.append(panda_screenshot(args.out))
     for w in written:

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 import yaml
 
-from cortical.check import check_trajectory, densify
+from cortical.check import check_trajectory, densify, thin
 from cortical.cli.main import main
 from cortical.errors import TrajectoryError
 from cortical.geometry import RobotGeometry
@@ -53,6 +53,22 @@ def test_planted_collision_between_two_samples_is_found(planar2):
     # without densification the two samples alone would miss it
     coarse = check_trajectory(geom, scene, traj, max_link_step=100.0, max_joint_step=100.0)
     assert coarse.ok and coarse.checked_postures == 2
+
+
+def test_finely_sampled_trajectories_are_thinned_but_still_caught(planar2):
+    """At 1 kHz most samples are within the check's bound of the last checked one."""
+    robot, geom = planar2
+    t = np.linspace(0.0, 1.0, 1001)
+    q = np.c_[-0.5 + t, np.full_like(t, 0.2)]
+    keep = thin(geom, q, 0.01, 0.01)
+    assert keep[0] == 0 and keep[-1] == 1000 and 20 < len(keep) < 300
+    for a, b in zip(keep[:-1], keep[1:], strict=True):  # no skipped sample moved too far
+        assert np.abs(q[a:b + 1] - q[a]).max() <= 0.01 + 1e-12
+        assert max(geom.motion_bound(d) for d in q[a:b + 1] - q[a]) <= 0.01 + 1e-12
+    scene = Scene(parse_obstacles(SPHERE))
+    report = check_trajectory(geom, scene, Trajectory(t, q, robot.joint_names))
+    assert not report.ok and report.checked_postures < 300
+    assert report.collisions[0][1:] == ("link1", "obstacles[0] (sphere)")
 
 
 def test_densify_bounds_the_motion_of_every_link_point(planar2):

@@ -1,7 +1,9 @@
 """Dense collision checking of trajectories against a scene and the robot itself.
 
-Between two samples of a trajectory the postures are interpolated linearly in joint space, with
-enough intermediate checks that no point of the robot moves more than ``max_link_step`` [m]
+Samples closer together than the bounds below are thinned first (:func:`thin`; a trajectory
+timed at 1 kHz moves far less than a centimetre per sample). Between two samples of a
+trajectory the postures are interpolated linearly in joint space, with enough intermediate
+checks that no point of the robot moves more than ``max_link_step`` [m]
 between two checked postures. The bound is kinematic and posture-independent: along a straight
 joint motion dmu, a point of collision object g moves at most sum_j reach[g, j] |dmu_j|, with
 reach[g, j] the sum of the kinematic chain's offsets from joint j to the object plus the radius
@@ -23,7 +25,7 @@ from .geometry import RobotGeometry
 from .scene import Scene
 from .trajectory import Trajectory
 
-__all__ = ["CollisionReport", "check_trajectory", "check_postures", "densify",
+__all__ = ["CollisionReport", "check_trajectory", "check_postures", "densify", "thin",
            "align_postures"]
 
 
@@ -152,6 +154,36 @@ def densify(geometry: RobotGeometry, times: np.ndarray, postures: np.ndarray,
     return np.concatenate(ts), np.concatenate(qs)
 
 
+def thin(geometry: RobotGeometry, postures: np.ndarray, max_link_step: float,
+         max_joint_step: float = math.inf) -> np.ndarray:
+    """Indices of the samples to check: the first, the last, and each sample beyond which the
+    motion from the last kept one (summed along the samples in between, per collision object)
+    would exceed max_link_step [m] or max_joint_step [rad]. Every skipped sample, and the
+    path through it, stays within those bounds of a kept one: a trajectory sampled finely
+    (1 kHz) is checked as densely as needed, not once per sample.
+
+    Args:
+        postures: (T, N) [rad]. Returns: (K,) increasing indices, 0 and T - 1 included.
+    """
+    steps = np.abs(np.diff(postures, axis=0))
+    if len(steps) == 0:
+        return np.arange(len(postures))
+    link = (geometry.reach @ steps.T).T  # (T-1, G) motion bound of each object per step
+    keep = [0]
+    acc_link = np.zeros(link.shape[1])
+    acc_joint = np.zeros(steps.shape[1])
+    for k in range(len(steps)):
+        acc_link += link[k]
+        acc_joint += steps[k]
+        if acc_link.max() > max_link_step or acc_joint.max() > max_joint_step:
+            if keep[-1] != k:
+                keep.append(k)  # the sample before this step
+            acc_link, acc_joint = link[k].copy(), steps[k].copy()
+    if keep[-1] != len(postures) - 1:
+        keep.append(len(postures) - 1)
+    return np.asarray(keep)
+
+
 def check_postures(geometry: RobotGeometry, scene: Scene | None, times: np.ndarray,
                    postures: np.ndarray, *, self_collision: bool = True) -> dict:
     """Exact checks at the given postures (C, N); the fields of a :class:`CollisionReport`."""
@@ -207,7 +239,9 @@ def check_trajectory(geometry: RobotGeometry, scene: Scene | None, trajectory: T
     """
     t0 = time.perf_counter()
     postures = align_postures(trajectory, geometry.robot.joint_names)
-    times, dense = densify(geometry, trajectory.times, postures, max_link_step, max_joint_step)
+    keep = thin(geometry, postures, max_link_step, max_joint_step)
+    times, dense = densify(geometry, trajectory.times[keep], postures[keep], max_link_step,
+                           max_joint_step)
     fields = check_postures(geometry, scene, times, dense, self_collision=self_collision)
     return CollisionReport(samples=len(trajectory), max_link_step=float(max_link_step),
                            seconds=time.perf_counter() - t0, **fields)

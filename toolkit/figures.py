@@ -10,6 +10,8 @@
     :func:`plot_series`  a line plot (benchmarks: error or time against M).
     :func:`plot_navigation`  the navigation field on the elements, the lateral connections,
                          the route, and the arm along the plan (next to a straight descent).
+    :func:`plot_timing`  joint positions, velocities and accelerations over time with the
+                         velocity and acceleration limits drawn.
     :func:`write_plan_plots`  ``cortical plan --plots DIR``: Figure 4 and Figure 3 of a plan.
 
 Workspace plots use equal aspect and metres. Planar arms (every link in the base's x-y plane)
@@ -50,6 +52,7 @@ __all__ = [
     "is_planar",
     "obstacle_outline",
     "write_plan_plots",
+    "plot_timing",
     "DPI",
 ]
 
@@ -551,4 +554,54 @@ def plot_navigation(robot, cmap, route, trajectory, path: str | Path, *,
         ax.autoscale_view()
     fig.suptitle(title or f"{robot.name}: around the obstacle over the lateral connections "
                  f"({trajectory.meta.get('status', '')})", fontsize=10)
+    return _save(fig, path)
+
+
+# ---------------------------------------------------------------------------- timing
+def plot_timing(trajectory, path: str | Path, limits: Mapping | None = None, *,
+                title: str | None = None) -> Path:
+    """Joint positions [rad], velocities [rad/s] and accelerations [rad/s^2] over time [s],
+    one colour per joint, with each joint's velocity and acceleration limits as dashed lines
+    of its colour (+-limit).
+
+    Args:
+        trajectory: a :class:`cortical.trajectory.Trajectory`; its ``velocities`` and
+            ``accelerations`` when present, else central differences of the positions.
+        limits: {"velocity": (N,), "acceleration": (N,)} in the trajectory's joint order
+            (``Robot.motion_limits``); None: ``trajectory.meta["limits"]``, or no limit lines.
+    """
+    t = trajectory.times
+    q = trajectory.postures
+    v = trajectory.velocities
+    a = trajectory.accelerations
+    if len(t) > 2 and (v is None or a is None):
+        v = np.gradient(q, t, axis=0) if v is None else v
+        a = np.gradient(v, t, axis=0) if a is None else a
+    limits = limits if limits is not None else trajectory.meta.get("limits")
+    if limits is not None and "joints" in limits:
+        order = [list(limits["joints"]).index(j) for j in trajectory.joint_names]
+        limits = {k: np.asarray(limits[k], float)[order] for k in ("velocity", "acceleration")}
+    fig = Figure(figsize=(8.0, 7.5), layout="constrained")
+    axs = fig.subplots(3, 1, sharex=True)
+    colors = colormaps["tab10"](np.arange(q.shape[1]) % 10)
+    rows = (("position [rad]", q, None), ("velocity [rad/s]", v, "velocity"),
+            ("acceleration [rad/s²]", a, "acceleration"))
+    for ax, (label, values, kind) in zip(axs, rows, strict=True):
+        if values is not None:
+            for j, name in enumerate(trajectory.joint_names):
+                ax.plot(t, values[:, j], color=colors[j], lw=1.4,
+                        label=name if kind is None else None)
+                if kind is not None and limits is not None:
+                    lim = float(limits[kind][j])
+                    for sgn in (1, -1):
+                        ax.axhline(sgn * lim, color=colors[j], lw=0.8, ls="--", alpha=0.8)
+        ax.set_ylabel(label)
+        ax.grid(True, alpha=0.3)
+    axs[0].legend(loc="center left", bbox_to_anchor=(1.01, 0.5), fontsize=8)
+    axs[-1].set_xlabel("time [s]")
+    if limits is not None:
+        axs[1].set_title("dashed: each joint's limit (same colour)", fontsize=8, loc="right")
+    planned = trajectory.planned_times
+    extra = "" if planned is None else f", planned {planned[-1] - planned[0]:.2f} s"
+    fig.suptitle(title or f"{len(t)} samples over {t[-1] - t[0]:.2f} s{extra}", fontsize=10)
     return _save(fig, path)

@@ -319,6 +319,7 @@ class Planner:
         self.validator = validator
         self.navigator = navigator
         self.lower, self.upper = _box(robot, cmap)
+        self._damping, self._previous = 1.0, None  # the smooth step's gain control
         self.gain = settings.gain
         self._auto_gain = settings.gain is None
         for f in self.fields:
@@ -333,7 +334,12 @@ class Planner:
 
     def _terms(self, mu: np.ndarray, ctx: Context
                ) -> tuple[float, np.ndarray, np.ndarray | None]:
-        """Potential, gradient (N,) and the stiff fields' weighted Hessian (N, N) or None."""
+        """Potential, gradient (N,) and the stiff fields' weighted Hessian (N, N) or None.
+
+        With the hand sensed and ``smooth``, the joint-limit field is evaluated on the posture
+        itself (the motor vector is known exactly, like the sensed hand): its sampled form
+        (eq. 4) acts up to a few sigma outside its band, where the step's curvature of the
+        barrier is zero, and makes the descent zig-zag there."""
         s = self.settings
         if s.hand in ("sensed", "exact"):
             ctx.sensed, ctx.sensed_jacobian = self.robot.observe_jacobian(mu)
@@ -341,7 +347,8 @@ class Planner:
         stiff = None
         code = None
         for f in self.fields:
-            exact = s.hand == "exact" or getattr(f, "evaluate", "map") == "exact"
+            exact = (s.hand == "exact" or getattr(f, "evaluate", "map") == "exact"
+                     or (s.smooth and s.hand == "sensed" and isinstance(f, JointLimitField)))
             if getattr(f, "stiff", False):
                 v, g, H = f.terms(mu)
                 stiff = f.weight * H if stiff is None else stiff + f.weight * H
@@ -385,10 +392,12 @@ class Planner:
         of the target, parallelism, joint-limit and posture fields too: a step then never
         overshoots the minimum of the fields' local quadratic model, so the descent does not
         oscillate where a field is stiffer than the gain was chosen for (the joint-limit
-        barrier's band, a stretched arm). Without stiff fields and ``smooth`` off it is the
-        explicit step dmu = -gain dt grad eps of eq. 5."""
+        barrier's band, a stretched arm); and a step that turns back on the previous one
+        halves the gain for the next (recovering by 10 % per step), so the descent settles at
+        a balance of fields instead of chattering there. Without stiff fields and ``smooth``
+        off it is the explicit step dmu = -gain dt grad eps of eq. 5."""
         value, grad, H = self._terms(mu, ctx)
-        k = self.gain * self.settings.dt
+        k = self.gain * self.settings.dt * self._damping
         if H is not None and np.any(H):
             dmu = -np.linalg.solve(np.eye(len(mu)) / k + H, grad)
         else:
@@ -397,7 +406,17 @@ class Planner:
         if peak > self.settings.max_step:
             dmu *= self.settings.max_step / peak
         new = np.clip(mu + dmu, self.lower, self.upper)
-        return new, value, new - mu
+        applied = new - mu
+        if self.settings.smooth:
+            # a step that turns back on the previous one halves the gain, which then recovers
+            # by 10 % per step: the descent cannot chatter between two postures at a
+            # balance of fields (a local minimum, a contact), it settles there
+            if self._previous is not None and float(applied @ self._previous) < 0:
+                self._damping = max(self._damping * 0.5, 1e-3)
+            else:
+                self._damping = min(self._damping * 1.1, 1.0)
+            self._previous = applied
+        return new, value, applied
 
     # ------------------------------------------------------------------ a plan
     def timed(self, planned: Trajectory) -> Trajectory:
@@ -437,6 +456,7 @@ class Planner:
         """Plan from posture ``start`` (N,) [rad] through ``targets`` in order."""
         s = self.settings
         robot = self.robot
+        self._damping, self._previous = 1.0, None
         mu = np.clip(np.asarray(start, float), self.lower, self.upper)
         start_rot = robot.hand_pose(mu).rotation.copy() if robot.has_orientation else None
         times, postures, vts, pots, segments = [0.0], [mu.copy()], [], [], []

@@ -1,0 +1,313 @@
+"""Joint velocity, acceleration and jerk limits: the robot file, the time parameterization, the
+exported files and the checks."""
+
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+import yaml
+from conftest import ROBOTS, TASKS
+
+from cortical.cli.main import main
+from cortical.errors import SpecError
+from cortical.planner import Planner, PlannerSettings, plan_task
+from cortical.robot import Robot
+from cortical.task import TargetSpec, load_task
+from cortical.timing import (
+    Limits,
+    TimingSettings,
+    finite_differences,
+    kinematic_report,
+    parameterize,
+    path_length,
+)
+from cortical.trajectory import Trajectory, meta_path
+
+KINDS = ("velocity", "acceleration", "jerk")
+
+
+# ---------------------------------------------------------------------------- robot files
+def test_panda_ships_frankas_published_limits(panda):
+    assert panda.velocity_limit.tolist() == [2.175] * 4 + [2.61] * 3
+    assert panda.acceleration_limit.tolist() == [15, 7.5, 10, 12.5, 15, 20, 20]
+    assert panda.jerk_limit.tolist() == [7500, 3750, 5000, 6250, 7500, 10000, 10000]
+    assert panda.motion_limits["given"] == ["velocity", "acceleration", "jerk"]
+
+
+def test_velocity_defaults_to_the_urdf_and_the_rest_to_documented_defaults(planar3):
+    from cortical.spec import DEFAULT_ACCELERATION, DEFAULT_JERK
+
+    urdf = planar3.model.velocityLimit[planar3._v_index]
+    assert np.array_equal(planar3.velocity_limit, urdf) and np.all(urdf > 0)
+    assert np.all(planar3.acceleration_limit == DEFAULT_ACCELERATION)
+    assert np.all(planar3.jerk_limit == DEFAULT_JERK)
+    assert planar3.motion_limits["given"] == []
+
+
+def _robot_file(tmp_path, limits) -> Path:
+    doc = yaml.safe_load((ROBOTS / "planar2.yaml").read_text())
+    doc["urdf"] = str((ROBOTS / doc["urdf"]).resolve())
+    doc["limits"] = limits
+    path = tmp_path / "robot.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    return path
+
+
+def test_limits_keys_one_number_a_list_and_errors(tmp_path):
+    r = Robot.from_file(_robot_file(tmp_path, {"velocity": 1.5, "acceleration": [3, 4]}))
+    assert r.velocity_limit.tolist() == [1.5, 1.5]
+    assert r.acceleration_limit.tolist() == [3, 4]
+    with pytest.raises(SpecError) as e:
+        Robot.from_file(_robot_file(tmp_path, {"jerk": [1, 2, 3]}))
+    assert e.value.key == "limits.jerk" and "2 numbers" in str(e.value)
+    with pytest.raises(SpecError) as e:
+        Robot.from_file(_robot_file(tmp_path, {"acceleration": -1}))
+    assert "limits.acceleration" in str(e.value)
+    with pytest.raises(SpecError) as e:
+        Robot.from_file(_robot_file(tmp_path, {"snap": 1}))
+    assert "snap" in str(e.value)
+
+
+# ---------------------------------------------------------------------------- parameterization
+def _wavy_path(n_joints=3, seed=0):
+    rng = np.random.default_rng(seed)
+    s = np.linspace(0, 1, 300)[:, None]
+    a, f = rng.uniform(0.3, 1.0, n_joints), rng.uniform(0.5, 2.0, n_joints)
+    return a * np.sin(np.pi * f * s) + 0.5 * s
+
+
+@pytest.mark.parametrize("seed", [0, 1, 2])
+def test_timed_path_is_within_every_limit_from_rest_to_rest_on_the_path(planar3, seed):
+    limits = Limits.of(planar3)
+    path = _wavy_path(seed=seed)
+    timed = parameterize(path, limits, TimingSettings(rate=500.0))
+    assert np.allclose(np.diff(timed.times), 1 / 500.0)
+    assert np.allclose(timed.positions[0], path[0]) and np.allclose(timed.positions[-1], path[-1])
+    assert np.allclose(timed.velocities[[0, -1]], 0.0)
+    traj = Trajectory(timed.times, timed.positions, planar3.joint_names)
+    report = kinematic_report(traj, limits)
+    assert report.ok, report.summary()
+    assert max(report.max_ratio(k) for k in KINDS) > 0.9  # it uses the limits, not a crawl
+    # on the path: every timed posture is within 2 mrad of the polyline of the input
+    dense = np.concatenate([path[:-1] + u * np.diff(path, axis=0)
+                            for u in np.linspace(0, 1, 20)[:, None, None]])
+    gap = np.min(np.linalg.norm(timed.positions[:, None] - dense[None], axis=2), axis=1)
+    assert gap.max() < 2e-3
+    assert np.all(np.diff(timed.s) >= -1e-12) and timed.s[-1] == pytest.approx(
+        path_length(path)[-1], rel=1e-6)
+
+
+def test_jerk_limit_comes_from_the_moving_average(planar3):
+    """TOPP-RA alone switches the acceleration at once; the filter bounds the jerk."""
+    limits = Limits.of(planar3)
+    path = _wavy_path(seed=3)
+    plain = parameterize(path, limits, TimingSettings(jerk=False))
+    smooth = parameterize(path, limits, TimingSettings(jerk=True))
+    jerk = {name: kinematic_report(Trajectory(t.times, t.positions, planar3.joint_names),
+                                   limits).max_ratio("jerk") for name, t in
+            (("plain", plain), ("smooth", smooth))}
+    assert jerk["plain"] > 2.0 and jerk["smooth"] <= 1.0 + 1e-6
+    assert smooth.duration >= plain.duration
+
+
+def test_scale_plans_for_a_fraction_of_the_limits(planar3):
+    limits = Limits.of(planar3)
+    timed = parameterize(_wavy_path(seed=4), limits, TimingSettings(scale=0.5))
+    rep = kinematic_report(Trajectory(timed.times, timed.positions, planar3.joint_names), limits)
+    assert all(rep.max_ratio(k) <= 0.5 + 1e-6 for k in KINDS)
+
+
+def test_finite_differences_of_a_cubic():
+    t = np.linspace(0, 2, 201)
+    q = (t**3)[:, None]
+    d = finite_differences(t, q)
+    tv, v = d["velocity"]
+    assert np.allclose(v[:, 0], 3 * tv**2, atol=1e-3)
+    assert np.allclose(d["jerk"][1], 6.0, atol=1e-6)
+    same = finite_differences(np.array([0.0, 1.0, 1.0]), np.array([[0.0], [1.0], [2.0]]))
+    assert np.isinf(same["velocity"][1]).any()
+
+
+# ---------------------------------------------------------------------------- files
+def _timed_traj(planar3):
+    timed = parameterize(_wavy_path(seed=5), Limits.of(planar3), TimingSettings(rate=200.0))
+    n = len(timed.times)
+    return Trajectory(timed.times, timed.positions, planar3.joint_names,
+                      planar3.hand_position(timed.positions), np.zeros((n, 3)), np.zeros(n),
+                      {"status": "reached", "seed": 7}, velocities=timed.velocities,
+                      accelerations=timed.accelerations, planned_times=2 * timed.times)
+
+
+def test_csv_reads_with_pandas_numpy_and_csv_defaults(planar3, tmp_path):
+    pd = pytest.importorskip("pandas")
+    traj = _timed_traj(planar3)
+    path = traj.save(tmp_path / "t.csv")
+    joints = list(planar3.joint_names)
+    header = ["t", *joints, "hand_x", "hand_y", "hand_z", *[f"vel_{j}" for j in joints],
+              *[f"acc_{j}" for j in joints], "planned_t"]
+    frame = pd.read_csv(path)
+    assert list(frame.columns) == header and len(frame) == len(traj)
+    assert np.allclose(frame[[f"vel_{j}" for j in joints]].to_numpy(), traj.velocities)
+    table = np.loadtxt(path, delimiter=",", skiprows=1)
+    assert table.shape == (len(traj), len(header))
+    rows = list(csv.reader(path.open()))
+    assert rows[0] == header and all(len(r) == len(header) for r in rows)
+    assert "#" not in path.read_text()
+    meta = json.loads(meta_path(path).read_text())
+    assert meta["seed"] == 7
+    back = Trajectory.load(path)
+    assert back.meta == traj.meta and np.array_equal(back.accelerations, traj.accelerations)
+    assert np.array_equal(back.planned_times, traj.planned_times)
+
+
+def test_csv_of_earlier_versions_with_a_comment_line_still_reads(tmp_path):
+    p = tmp_path / "old.csv"
+    p.write_text('t,joint1,joint2\n0,0.1,0.2\n1,0.2,0.3\n# cortical: {"seed": 3}\n')
+    tr = Trajectory.load(p)
+    assert tr.meta == {"seed": 3} and tr.velocities is None
+
+
+def test_json_is_a_joint_trajectory(planar3, tmp_path):
+    traj = _timed_traj(planar3)
+    path = traj.save(tmp_path / "t.json")
+    doc = json.loads(path.read_text())
+    assert doc["joint_names"] == list(planar3.joint_names)
+    assert len(doc["points"]) == len(traj)
+    for k in (0, len(traj) // 2, len(traj) - 1):
+        p = doc["points"][k]
+        assert p["positions"] == traj.postures[k].tolist()
+        assert p["velocities"] == traj.velocities[k].tolist()
+        assert p["accelerations"] == traj.accelerations[k].tolist()
+        d = p["time_from_start"]
+        assert 0 <= d["nanosec"] < 10**9
+        assert d["sec"] + 1e-9 * d["nanosec"] == pytest.approx(traj.times[k], abs=1e-9)
+    back = Trajectory.load(path)
+    assert np.array_equal(back.velocities, traj.velocities) and back.meta == traj.meta
+    doc.pop("cortical")  # a foreign JointTrajectory: the times come from time_from_start
+    path.write_text(json.dumps(doc))
+    foreign = Trajectory.load(path)
+    assert np.allclose(foreign.times, traj.times, atol=1e-9) and foreign.hand is None
+
+
+# ---------------------------------------------------------------------------- check
+def test_check_flags_a_too_fast_csv_and_names_joint_kind_and_time(tmp_path, capsys):
+    task = TASKS / "planar2_reach.yaml"
+    t = np.linspace(0, 1, 101)
+    fast = tmp_path / "fast.csv"
+    q1 = 1.2 * np.sin(2 * np.pi * t)  # peak 7.5 rad/s, the URDF allows 2
+    fast.write_text("t,joint1,joint2\n" + "".join(f"{a},{b},0.5\n" for a, b in zip(t, q1,
+                                                                                   strict=True)))
+    assert main(["check", str(task), str(fast)]) == 1
+    out = capsys.readouterr().out
+    assert "EXCEEDS LIMITS" in out and "OVER LIMIT: joint1 velocity" in out
+    assert "OVER LIMIT: joint2" not in out
+    slow = tmp_path / "slow.csv"
+    q = 0.1 * np.sin(2 * np.pi * t / 10)
+    slow.write_text("t,joint1,joint2\n" + "".join(f"{10 * a},{b},0.5\n" for a, b in zip(
+        t, q, strict=True)))
+    assert main(["check", str(task), str(slow), "--json"]) == 0
+    doc = json.loads(capsys.readouterr().out)
+    assert doc["kinematics"]["ok"] and doc["kinematics"]["velocity"]["max_ratio"] < 1
+
+
+# ---------------------------------------------------------------------------- the planner
+@pytest.fixture(scope="module")
+def shipped_maps(planar2_map, planar3_map, panda_map):
+    return {"planar2": planar2_map, "planar3": planar3_map, "panda": panda_map}
+
+
+def test_every_shipped_task_exports_a_trajectory_within_the_limits(shipped_maps, tmp_path,
+                                                                    capsys):
+    robots = {}
+    for path in sorted(TASKS.glob("*.yaml")):
+        if path.name.startswith("_"):
+            continue
+        task = load_task(path)
+        name = task.robot_file.stem
+        robot = robots.setdefault(name, Robot.from_file(task.robot_file))
+        res = plan_task(task, robot=robot, cmap=shipped_maps[name])
+        out = res.trajectory.save(tmp_path / f"{path.stem}.csv")
+        back = Trajectory.load(out)
+        assert back.velocities is not None and back.accelerations is not None
+        rep = kinematic_report(back, Limits.of(robot))
+        assert rep.ok, f"{path.name}: {rep.violations()}"
+        assert res.summary["within_motion_limits"]
+        assert np.allclose(np.diff(back.times), 1 / task.rate)
+        assert main(["check", str(path), str(out), "--json", "--no-self"]) in (0, 1)
+        assert json.loads(capsys.readouterr().out)["kinematics"]["ok"], path.name
+
+
+def test_a_trajectory_over_a_limit_is_not_reported_reached(planar2, planar2_map):
+    start = planar2.posture("home")
+    target = planar2.hand_position(start + np.array([0.8, -0.6]))
+    fast = PlannerSettings(duration=0.3, hold=0.3, max_step=0.5,
+                           timing=TimingSettings(mode="planned"))
+    from cortical.fields import TargetField
+
+    res = Planner(planar2, planar2_map, [TargetField()], fast).plan(start, [TargetSpec(target)])
+    assert res.summary["final_error"] <= fast.tolerance  # the hand got there ...
+    assert not res.reached and res.status == "exceeds_limits"  # ... too fast
+    assert "exceeds the" in res.summary["message"]
+    timed = Planner(planar2, planar2_map, [TargetField()],
+                    PlannerSettings(duration=0.3, hold=0.3, max_step=0.5)).plan(
+        start, [TargetSpec(target)])
+    assert timed.reached and timed.summary["within_motion_limits"]
+    assert timed.summary["duration"] > 0.3  # slower than asked: the limits rule
+
+
+def test_planned_timing_is_kept_per_sample(planar3, planar3_map):
+    task = load_task(TASKS / "planar3_reach.yaml")
+    res = plan_task(task, robot=planar3, cmap=planar3_map)
+    tr, planned = res.trajectory, res.planned
+    assert len(planned) == res.summary["steps"] + 1
+    assert np.all(np.diff(tr.planned_times) >= 0)
+    assert tr.planned_times[0] == 0 and tr.planned_times[-1] <= planned.times[-1] + 1e-9
+    # where the executed motion is at planned time tp, the descent was there at tp
+    k = len(tr) // 2
+    j = np.searchsorted(planned.times, tr.planned_times[k])
+    near = planned.postures[max(j - 1, 0): j + 1]
+    assert np.min(np.linalg.norm(near - tr.postures[k], axis=1)) < 0.02
+
+
+# ---------------------------------------------------------------------------- smooth descent
+def _zigzags(postures):
+    d = np.diff(postures, axis=0)
+    n = np.linalg.norm(d, axis=1)
+    c = np.sum(d[1:] * d[:-1], axis=1) / np.maximum(n[1:] * n[:-1], 1e-12)
+    return int(np.sum((c < 0.5) & (n[1:] > 1e-3) & (n[:-1] > 1e-3)))
+
+
+def test_descent_does_not_go_back_and_forth_on_open_reaches(panda, panda_map):
+    """Random reaches of the Panda with no obstacle: the smooth step keeps the hand near the
+    line's length with no zig-zag; the explicit step on the same reaches does zig-zag."""
+    task = load_task(TASKS / "panda_reach.yaml")
+    rng = np.random.default_rng(0)
+    goals = [panda.hand_position(rng.uniform(panda.lower, panda.upper)) for _ in range(11)]
+    ratios, zig_smooth, zig_explicit = [], 0, 0
+    for k in (1, 3, 5, 6, 9, 10):
+        t = task.replace(targets=(TargetSpec(goals[k]),))
+        res = plan_task(t, robot=panda, cmap=panda_map)
+        ratios.append(res.summary["path_ratio"])
+        zig_smooth += _zigzags(res.planned.postures)
+        old = plan_task(t, robot=panda, cmap=panda_map, smooth=False)
+        zig_explicit += _zigzags(old.planned.postures)
+    assert max(ratios) < 1.15, ratios
+    assert zig_smooth <= 2 and zig_explicit > 10 * max(zig_smooth, 1)
+
+
+def test_refinement_is_blended_into_the_descent_not_appended(planar3, planar3_map):
+    task = load_task(TASKS / "planar3_reach.yaml")
+    res = plan_task(task, robot=planar3, cmap=planar3_map, hold=0.0)
+    info = res.summary["refine"]
+    assert info and info.get("blended"), info  # no hold: the refinement has work to do
+    planned = res.planned
+    assert len(planned) == res.summary["steps"] + 1  # no extra segment
+    assert res.summary["final_error"] < 1e-4
+    steps = np.abs(np.diff(planned.postures, axis=0)).max(1)
+    assert steps.max() <= task.max_step + 1e-9
+    old = plan_task(task, robot=planar3, cmap=planar3_map, hold=0.0, smooth=False)
+    assert len(old.planned) > old.summary["steps"] + 1  # the old way: a segment appended
