@@ -158,13 +158,15 @@ def test_task_without_obstacles_has_no_obstacle_field_and_a_straight_target(
 # search on this module's 3000-element map: 60 trials, start and target posture uniform in the
 # robot file's joint box (numpy default_rng(0)), each kept when python-fcl finds the start free
 # of self-collision, the target the hand position at the other posture; plans with
-# fields: {self_collision: {weight: 0}} self-collided in 21 of them. Values rounded.
+# fields: {self_collision: {weight: 0}} self-collided in 10 of them (with the smooth descent;
+# 21 with the explicit one). Values rounded.
 UR5_REACHES = {
-    # upper arm / wrist 3 at t = 1.07 s of the descent, -70 mm, without the field
-    "descent": ([1.092, -2.143, 1.181, -0.249, 0.047, 1.82], [-0.0678, -0.3399, -0.3404]),
-    # forearm / wrist 2 during the final refinement's motion (t > 3 s), -44 mm
-    "refinement": ([-2.614, -0.526, 1.608, -1.638, 2.366, -2.774],
-                   [-0.2847, 0.6663, 0.2417]),
+    # trial 5: forearm / wrist 3 at t = 0.74 s of the descent (planned time), -42 mm, without
+    # the field; with it, reached and 8 mm clear
+    "descent": ([-0.6, -2.518, -2.292, 0.505, -1.265, 1.081], [-0.0193, -0.5905, 0.5571]),
+    # trial 7: forearm / wrist 2, -45 mm, without the field; with it the straight descent
+    # stops short and the refinement that would collide is rejected; the navigation reaches
+    "refinement": ([-0.536, -0.834, 1.182, 2.715, -2.419, 1.439], [-0.1085, 0.0227, 0.1799]),
 }
 
 
@@ -184,8 +186,14 @@ def _ur5_plan(ur5, ur5_small, folder, case, **changes):
 
 
 def _descent_end(result) -> float:
-    """Time [s] of the last descent step (what follows is the refinement's motion)."""
-    return float(result.trajectory.times[result.summary["steps"]])
+    """Planned time [s] of the last descent step (what follows is the refinement's motion)."""
+    return float(result.planned.times[result.summary["steps"]])
+
+
+def _planned_time(result, t: float) -> float:
+    """The planned time [s] of the executed trajectory's time t (its point of the path)."""
+    tr = result.trajectory
+    return float(np.interp(t, tr.times, tr.planned_times))
 
 
 @pytest.fixture(scope="module")
@@ -202,7 +210,7 @@ def test_ur5_reach_self_collides_without_the_field(ur5, ur5_off):
     assert report.self_collisions and report.min_self_clearance < 0
     assert not report.collisions  # no obstacles: it is the arm against itself
     first = min(t for t, _, _ in report.self_collisions)
-    assert first < _descent_end(result)  # the descent itself runs into the arm
+    assert _planned_time(result, first) < _descent_end(result)  # the descent runs into the arm
 
 
 @pytest.mark.parametrize("case", sorted(UR5_REACHES))
@@ -224,7 +232,7 @@ def test_ur5_defaults_avoid_self_collision(ur5, ur5_small, tmp_path, case):
         assert result.reached and result.summary["final_error"] < 1e-3
     else:  # the straight descent stops short; a refinement that would collide is rejected
         assert result.reached or "collides" in result.summary["refine"]["rejected"]
-    descent = result.trajectory
+    descent = result.planned
     n = result.summary["steps"]
     descent = Trajectory(descent.times[:n + 1], descent.postures[:n + 1], descent.joint_names)
     assert not _check(ur5, task, descent).self_collisions  # the field keeps the descent free
@@ -243,7 +251,7 @@ def test_ur5_navigation_avoids_self_collision(ur5, ur5_small, tmp_path, case):
     assert result.summary["virtual_target"] == "navigation"
     assert result.reached and result.summary["final_error"] < 1e-3
     assert report.ok and not report.self_collisions and report.min_self_clearance > 0
-    end = result.trajectory.postures[result.summary["steps"]]
+    end = result.planned.postures[result.summary["steps"]]
     target = task.targets[0].position
     start = np.asarray(task.start)
     # the descent alone closes most of the distance (the refinement only finishes)

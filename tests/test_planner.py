@@ -76,8 +76,8 @@ def test_eq6_paper_form_diverges_where_eq7_converges(planar2, planar2_map):
     target = TargetSpec(np.array([0.2, 1.6, 0.0]))
     out = {}
     for form in ("exact", "paper"):
-        p = Planner(planar2, planar2_map, [TargetField(1.0)],
-                    PlannerSettings(hand="map", gradient=form, refine=False))
+        p = Planner(planar2, planar2_map, [TargetField(1.0)],  # eq. 5 as the paper: explicit
+                    PlannerSettings(hand="map", gradient=form, refine=False, smooth=False))
         out[form] = p.plan(start, [target]).summary
     assert out["exact"]["final_error"] < 0.2  # a few % of reach: the map's own error
     assert out["paper"]["final_error"] > 2 * out["exact"]["final_error"]
