@@ -329,3 +329,16 @@ def test_replay_plays_the_parameterized_timing(planar3, planar3_map, tmp_path):
     times = np.array([k["time"] for k in keys[".position"]["keys"]])
     assert times[-1] == pytest.approx(traj.duration)
     assert np.all(np.isin(np.round(times, 9), np.round(traj.times, 9)))
+
+
+def test_export_gives_a_foreign_csv_velocities_and_accelerations(tmp_path, capsys):
+    src = tmp_path / "other.csv"
+    t = np.linspace(0.0, 1.0, 51)
+    src.write_text("t,joint1,joint2\n" + "".join(f"{a},{a * a},{1 - a}\n" for a in t))
+    out = tmp_path / "other.json"
+    assert main(["export", str(src), str(out)]) == 0
+    assert "central differences" in capsys.readouterr().out
+    back = Trajectory.load(out)
+    np.testing.assert_allclose(back.velocities[1:-1, 0], 2 * t[1:-1], atol=1e-9)
+    np.testing.assert_allclose(back.velocities[:, 1], -1.0, atol=1e-9)
+    np.testing.assert_allclose(back.accelerations[2:-2, 0], 2.0, atol=1e-6)
