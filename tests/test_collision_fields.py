@@ -295,7 +295,7 @@ def test_semi_implicit_step_holds_still_behind_a_box(panda, behind_the_box):
     start, goal, scene, fields, settings = behind_the_box
     planner = Planner(panda, None, fields, settings)
     result = planner.plan(start, [TargetSpec(goal)])
-    P, pot = result.trajectory.postures, result.trajectory.potential
+    P, pot = result.planned.postures, result.planned.potential  # the descent's own steps
     n_move = int(round(DURATION / DT))
     steps = np.diff(P, axis=0)
     assert np.abs(steps).max() <= settings.max_step * (1 + 1e-12)
