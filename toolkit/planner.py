@@ -17,6 +17,11 @@ seconds while the posture settles. The descent integrates eq. 5 with explicit Eu
 mu <- clip(mu - gain * dt * grad eps(mu), box), each step capped at ``max_step`` [rad].
 A target out of reach ends with the hand on the workspace boundary closest to it (the
 projected descent slides along the joint box); the residual is reported.
+
+The record (:class:`PlanResult`): the descent's samples at its own timing are the plan
+(``planned``); the trajectory (``trajectory``) is that path timed to the robot's velocity,
+acceleration and jerk limits at the task's control rate (:mod:`cortical.timing`), with each
+sample's planned time. A trajectory over a limit is not reported reached.
 """
 
 from __future__ import annotations
