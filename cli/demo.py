@@ -28,6 +28,11 @@ end_effector: panda_hand
 sensors: [position, orientation]
 postures:
   ready: [0.0, -0.785398, 0.0, -2.356194, 0.0, 1.570796, 0.785398]
+limits:    # Franka's published joint limits, as robots/panda.yaml
+  velocity: [2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61]
+  acceleration: [15, 7.5, 10, 12.5, 15, 20, 20]
+  jerk: [7500, 3750, 5000, 6250, 7500, 10000, 10000]
+  source: "Franka FCI documentation, robot and interface specifications (joint space limits)"
 map:
   elements: {elements}
   postures: {postures}

@@ -342,3 +342,13 @@ def test_export_gives_a_foreign_csv_velocities_and_accelerations(tmp_path, capsy
     np.testing.assert_allclose(back.velocities[1:-1, 0], 2 * t[1:-1], atol=1e-9)
     np.testing.assert_allclose(back.velocities[:, 1], -1.0, atol=1e-9)
     np.testing.assert_allclose(back.accelerations[2:-2, 0], 2.0, atol=1e-6)
+
+
+def test_the_demos_embedded_panda_has_the_shipped_limits(panda, tmp_path):
+    from cortical.cli.demo import DEMO_ROBOT
+
+    path = tmp_path / "panda.yaml"
+    path.write_text(DEMO_ROBOT.format(elements=10, postures=10))
+    demo = Robot.from_file(path)
+    for k in KINDS:
+        assert np.array_equal(getattr(demo, f"{k}_limit"), getattr(panda, f"{k}_limit")), k
