@@ -51,12 +51,14 @@ def default_robot():
     ``cortical demo``: a wheel install has no robots/ folder."""
     import tempfile
 
+    from ..files import atomic_output
     from ..robot import Robot
     from .demo import DEMO_ROBOT
 
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "panda.yaml"
-        path.write_text(DEMO_ROBOT.format(elements=20000, postures=200000))
+        with atomic_output(path, "w") as f:
+            f.write(DEMO_ROBOT.format(elements=20000, postures=200000))
         return Robot.from_file(path)
 
 
