@@ -352,3 +352,12 @@ def test_the_demos_embedded_panda_has_the_shipped_limits(panda, tmp_path):
     demo = Robot.from_file(path)
     for k in KINDS:
         assert np.array_equal(getattr(demo, f"{k}_limit"), getattr(panda, f"{k}_limit")), k
+
+
+def test_plan_plots_add_the_timing_figure(planar3, planar3_map, tmp_path):
+    from cortical.figures import write_plan_plots
+
+    res = plan_task(load_task(TASKS / "planar3_reach.yaml"), robot=planar3, cmap=planar3_map)
+    written = write_plan_plots(planar3, planar3_map, res.trajectory, [], tmp_path)
+    assert [w.name for w in written] == ["sticks.png", "timing.png"]
+    assert written[1].stat().st_size > 20_000

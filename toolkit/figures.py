@@ -459,7 +459,8 @@ def plot_series(xs, ys_by_label: Mapping, path: str | Path, xlabel: str, ylabel:
 # ---------------------------------------------------------------------------- for `cortical plan`
 def write_plan_plots(robot, cmap, trajectory, snapshots, folder: str | Path, *,
                      obstacles: Sequence[Obstacle] | None = None) -> list[Path]:
-    """``cortical plan ... --plots DIR``: write ``sticks.png`` and ``field.png`` into ``folder``.
+    """``cortical plan ... --plots DIR``: write ``sticks.png`` and ``field.png`` into ``folder``,
+    and ``timing.png`` (:func:`plot_timing`) when the trajectory has velocities (a timed plan).
 
     Args:
         robot: the robot (planar arms in their plane; others in x-y and x-z projections).
@@ -481,6 +482,8 @@ def write_plan_plots(robot, cmap, trajectory, snapshots, folder: str | Path, *,
         if snapshots:
             written.append(plot_field(cmap, snapshots, folder / "field.png", trajectory,
                                       label="target field ε_i = ½|x_v − β_i|² [m²]"))
+    if trajectory.velocities is not None and len(trajectory) > 2:
+        written.append(plot_timing(trajectory, folder / "timing.png", robot.motion_limits))
     return written
 
 
