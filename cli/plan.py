@@ -76,6 +76,11 @@ def print_summary(result, out: Path) -> None:
                "timed to the joint limits" + (", jerk-limited" if timing["jerk"] else ""))
         print(f"  duration            {s['duration']:.3f} s at {timing['rate']:g} Hz ({how}); "
               f"planned {s['planned_duration']:.3f} s")
+        own = s.get("planned_peaks")
+        if own:
+            print("  planned timing      peaks at " + ", ".join(
+                f"{own[k]:.2f}x the {k}" for k in ("velocity", "acceleration", "jerk"))
+                + " limits (the descent's own steps)")
     kin = s.get("kinematics")
     if kin:
         print(f"  joint limits        {'within' if kin['ok'] else 'EXCEEDED'}: peak / limit")

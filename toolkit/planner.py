@@ -589,6 +589,8 @@ class Planner:
         traj = self.timed(planned)
         kin = kinematic_report(traj, Limits.of(robot))
         summary.update(planned_duration=planned.duration, duration=traj.duration,
+                       planned_peaks={k: own.max_ratio(k) for k in
+                                      ("velocity", "acceleration", "jerk")},
                        timing={"mode": s.timing.mode, "rate": s.timing.rate,
                                "jerk": s.timing.jerk, "scale": s.timing.scale,
                                "seconds": time.perf_counter() - t2},
