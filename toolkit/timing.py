@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import logging
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -373,6 +373,7 @@ class KinematicReport:
         ratios: the same keys: (N,) peak / limit.
         limits: the :class:`Limits`.
         rate: the median sample rate [Hz] (None with fewer than two samples).
+        tolerance: a peak counts as over its limit above (1 + tolerance) x the limit.
     """
 
     joint_names: tuple[str, ...]
@@ -382,7 +383,6 @@ class KinematicReport:
     limits: Limits
     rate: float | None = None
     tolerance: float = 1e-6
-    worst: dict = field(default_factory=dict)
 
     @property
     def ok(self) -> bool:
