@@ -588,6 +588,7 @@ class Planner:
         planned = traj
         traj = self.timed(planned)
         kin = kinematic_report(traj, Limits.of(robot))
+        own = kinematic_report(planned, Limits.of(robot))  # the descent's own timing
         summary.update(planned_duration=planned.duration, duration=traj.duration,
                        planned_peaks={k: own.max_ratio(k) for k in
                                       ("velocity", "acceleration", "jerk")},
