@@ -252,6 +252,8 @@ def main(argv=None) -> None:
     p.add_argument("--out", type=Path, default=None, help="write every record as JSON")
     p.add_argument("--debug", action="store_true", help="print tracebacks of planner errors")
     args = p.parse_args(argv)
+    if args.out:  # before a run of many minutes, not after it
+        args.out.parent.mkdir(parents=True, exist_ok=True)
     robots = args.robot or sorted(d.name for d in SCENES.iterdir()
                                   if d.is_dir() and any(d.glob("*.yaml")))
     t0 = time.perf_counter()

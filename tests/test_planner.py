@@ -175,3 +175,26 @@ def test_panda_reaches_random_targets_with_refinement(panda, panda_map, hand):
         res = Planner(panda, panda_map, fields, PlannerSettings(hand=hand)).plan(start, [target])
         assert res.summary["final_error"] < 1e-3
         assert res.summary["within_limits"]
+
+
+@pytest.mark.parametrize("changes", [{"hand": "mapp"}, {"gradient": "papr"}, {"dt": 0.0},
+                                     {"duration": float("nan")}])
+def test_programming_errors_raise_value_error_not_bad_input(changes):
+    """Settings built in code are the programmer's: a ValueError, not the CLI's SpecError
+    (exit 2, 'bad input')."""
+    from cortical.errors import CorticalError
+
+    with pytest.raises(ValueError) as e:
+        PlannerSettings(**changes)
+    assert not isinstance(e.value, CorticalError)
+
+
+def test_unknown_gradient_form_is_refused_not_read_as_eq6(planar3, planar3_map):
+    from cortical.fields import sampled_gradient
+
+    mu = planar3.postures["home"]
+    code = planar3_map.population_code(mu)
+    samples = np.ones(len(code.index[0]))
+    sampled_gradient(samples, planar3_map, mu, code, "paper")
+    with pytest.raises(ValueError, match="form must be"):
+        sampled_gradient(samples, planar3_map, mu, code, "Exact")

@@ -23,7 +23,13 @@ ROBOTS = sorted((Path(__file__).resolve().parents[1] / "robots").glob("*.yaml"))
 # 4.0 / 1.4, planar3 0.5 / 0.2, ur5 7.1 / 2.1, xarm7 20.1 / 1.5, z1 3.7 / 0.4; a map whose
 # sensory prototypes are shuffled is at 1.9x its bound or more.
 BOUNDS = {"panda": (13, 6), "planar2": (6, 3), "planar3": (1, 1), "ur5": (11, 5),
-          "xarm7": (30, 4), "z1": (6, 2)}
+          "xarm7": (30, 4), "z1": (6, 2),
+          # ur3 6.2 / 0.7, ur10 6.5 / 1.4, kinova 8.9 / 0.0, baxter 8.6 / 0.5, so100 3.0 / 0.9,
+          # so101 3.3 / 1.4, double pendulum 0.3 / 0.0, pr2 3.9 / 0.0, tiago 2.2 / 1.0,
+          # talos arm 3.4 / 1.2
+          "ur3": (10, 3), "ur10": (10, 4), "kinova": (14, 2), "baxter": (13, 2),
+          "so100": (5, 2), "so101": (5, 3), "double_pendulum": (1, 1), "pr2": (6, 1),
+          "tiago": (4, 3), "talos_arm": (6, 3), "romeo": (7, 3)}  # romeo 4.0 / 0.7
 
 
 def test_every_shipped_robot_has_bounds():
@@ -41,7 +47,7 @@ def test_robot_file_trains_and_plans(path):
     small = robot.map_settings.model_copy(update={
         "elements": 300, "postures": 6000, "epochs": 1, "batch": 256, "neighbours": 16,
         "fit_postures": 6000, "holdout": 500})
-    cmap = train(robot, small)
+    cmap = train(robot, small, self_clearance=False)  # the cover is tested elsewhere
     accuracy, reach = BOUNDS[path.stem]
     ev = evaluate(cmap, robot, count=200)
     assert 100 * ev["median"] / robot.reach < accuracy

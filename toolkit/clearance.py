@@ -267,7 +267,7 @@ def _object_shapes(geometry: RobotGeometry) -> list[_Shape]:
                                       pin.GeometryType.COLLISION,
                                       package_dirs=[str(p) for p in robot.package_dirs])
     if robot.locked_joint_ids:
-        _, geom = pin.buildReducedModel(robot.full_model, full_geom, robot.locked_joint_ids,
+        _, geom = pin.buildReducedModel(robot.reducible_model, full_geom, robot.locked_joint_ids,
                                         robot.reference_configuration)
     else:
         geom = full_geom
@@ -548,7 +548,7 @@ class SphereCover:
             if j == 0:
                 continue
             J = pin.getJointJacobian(geom.model, data, j, pin.LOCAL_WORLD_ALIGNED)
-            J = J[:, geom._v_index]                         # (6, N)
+            J = geom.robot.motor_columns(J)                 # (6, N)
             r = cj - M.translation                          # (p, 3)
             # v = v_o + w x r = v_o - [r]x w
             skew = np.zeros((len(sel), 3, 3))
@@ -951,15 +951,22 @@ def _sphere_groups(cover: SphereCover) -> list[np.ndarray]:
     objects on one joint merged while the merged bounding ball is at most 1.2 times the
     larger of the two (the Panda's finger pads become one group)."""
     groups = []
+    merged: dict[tuple, float] = {}  # radius of the ball of two groups, by their sphere sets
+
+    def radius_of(s: np.ndarray) -> float:
+        key = tuple(np.sort(s))
+        if key not in merged:
+            merged[key] = _ball_of_balls(cover.local[s], cover.radius[s])[1]
+        return merged[key]
+
     for j in np.unique(cover.joint):
         objs = [np.nonzero(cover.obj == g)[0] for g in np.unique(cover.obj[cover.joint == j])]
-        balls = [_ball_of_balls(cover.local[s], cover.radius[s])[1] for s in objs]
+        balls = [radius_of(s) for s in objs]
         while len(objs) > 1:
             best = None
             for a in range(len(objs)):
                 for b in range(a + 1, len(objs)):
-                    s = np.r_[objs[a], objs[b]]
-                    r = _ball_of_balls(cover.local[s], cover.radius[s])[1]
+                    r = radius_of(np.r_[objs[a], objs[b]])
                     ratio = r / max(balls[a], balls[b])
                     if ratio <= 1.2 and (best is None or ratio < best[0]):
                         best = (ratio, a, b, r)

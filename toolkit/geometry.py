@@ -192,7 +192,7 @@ class RobotGeometry:
             first = str(exc).strip().splitlines()[0] if str(exc).strip() else "error"
             raise RobotError(f"cannot build collision geometry: {first}", file=file) from None
         if robot.locked_joint_ids:
-            model, geom = pin.buildReducedModel(robot.full_model, full_geom,
+            model, geom = pin.buildReducedModel(robot.reducible_model, full_geom,
                                                 robot.locked_joint_ids,
                                                 robot.reference_configuration)
         else:
@@ -233,7 +233,8 @@ class RobotGeometry:
 
     # ------------------------------------------------------------------ set-up
     def _self_pairs(self, robot) -> list[tuple[int, int]]:
-        disabled = read_srdf_disabled(robot.srdf_path) | urdf_adjacent_links(robot.urdf_text)
+        disabled = (read_srdf_disabled(robot.srdf_path) | urdf_adjacent_links(robot.urdf_text)
+                    | getattr(robot, "disabled_collisions", set()))
         pairs = []
         G = len(self.objects)
         for g in range(G):
@@ -398,7 +399,7 @@ class RobotGeometry:
         # v_p = v_o + w x r = v_o - r x w = v_o - [r]x w
         skew = np.array([[0, -r[2], r[1]], [r[2], 0, -r[0]], [-r[1], r[0], 0]])
         Jp = J[:3] - skew @ J[3:]
-        return Jp[:, self._v_index]
+        return self.robot.motor_columns(Jp)
 
     def distance_gradient(self, mu: np.ndarray, result: DistanceResult, eps: float = 1e-6
                           ) -> np.ndarray | None:

@@ -27,15 +27,16 @@ The steps (:func:`navigate`):
 4. **Lazy edges.** Only the connections on the path are checked, densely (joint steps of at
    most ``edge_step`` [rad], sphere-cover clearance); a blocked one is removed and the field
    recomputed, at most ``repairs`` times.
-5. **Bridge.** When the repairs run out (a goal inside a compartment, a narrow window), two
-   trees grow from the parts of the graph joined to the start and to the goals by connections
-   found free, towards random postures and then towards each other (RRT-Connect), at most
-   ``bridge`` rounds; their postures become nodes of the graph.
-6. **Growth.** When the map is too sparse near a goal (its nearest free element farther than
+5. **Growth.** When the map is too sparse near a goal (its nearest free element farther than
    ``sparse`` [rad]) or the free graph holds no path (a narrow passage), ``grow`` elements
    are added around the goals and along the start-goal segment, connected to their nearest
    nodes, and the search runs (again), at most twice more. The map grows locally,
    for this scene only; the plan's metadata records how many elements were added.
+6. **Bridge.** When even the grown graph holds no way (a goal deep in a compartment, a narrow
+   window), two trees grow from the parts of the graph joined to the start and to the goals
+   by connections found free, towards random postures and then towards each other
+   (RRT-Connect, each step checked like a connection), at most ``bridge`` rounds; their
+   postures become nodes of the graph.
 7. **Shortcut and smoothing.** Random shortcuts between path postures that are free, then
    corner cutting (Chaikin) when the smoothed path stays free.
 
@@ -86,7 +87,7 @@ class NavigationSettings:
         sparse: the map grows near the goals before the first search when a goal's nearest
             free element is farther than this [rad].
         bridge: rounds of the trees that join the start's and the goals' sides of the graph
-            through a narrow passage when the lazy search finds no way (0: none).
+            through a narrow passage when even the grown graph holds no way (0: none).
         bridge_step: the trees' step [rad per joint].
         limit_margin: goal postures keep this distance from the joint limits when they can
             [rad] (the joint-limit field's margin, so the descent can rest at the goal).
@@ -498,13 +499,11 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
                 graph.remove_edge(u, v)
         if path is not None:
             break
-        if attempt == 0 and s.bridge > 0:
-            # a narrow passage (a goal inside a compartment): the two sides of the graph are
-            # joined by trees grown from each towards the other (RRT-Connect)
-            path = _bridge(graph, start_id, goal_ids, checked, need, checker, lower, upper, s,
-                           rng, info)
-            if path is not None:
-                break
+    if path is None and s.bridge > 0:
+        # a narrow passage the growth did not open (a goal deep in a compartment): the two
+        # sides of the graph are joined by trees grown from each towards the other
+        path = _bridge(graph, start_id, goal_ids, checked, need, checker, lower, upper, s,
+                       rng, info)
     info.update(repairs=repairs, grown=grown, graph_seconds=time.perf_counter() - t2,
                 nodes=len(graph.nodes))
     if path is None:

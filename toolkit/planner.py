@@ -141,16 +141,16 @@ class PlannerSettings:
     timing: TimingSettings = TimingSettings()
 
     def __post_init__(self):
-        from .errors import SpecError
-
+        # task files are validated when they load (cortical.task): a bad value here is a
+        # programming error, not bad input
         if self.hand not in HAND_MODES:
-            raise SpecError(f"expected one of {HAND_MODES}", key="hand", got=self.hand)
+            raise ValueError(f"hand must be one of {HAND_MODES}, got {self.hand!r}")
         if self.gradient not in GRADIENT_FORMS:
-            raise SpecError(f"expected one of {GRADIENT_FORMS}", key="gradient", got=self.gradient)
+            raise ValueError(f"gradient must be one of {GRADIENT_FORMS}, got {self.gradient!r}")
         for k in ("dt", "duration", "max_step", "tolerance"):
             v = getattr(self, k)
             if not (np.isfinite(v) and v > 0):
-                raise SpecError("expected a positive number", key=k, got=v)
+                raise ValueError(f"{k} must be a positive number, got {v!r}")
 
 
 @dataclass(frozen=True)
@@ -213,7 +213,7 @@ def settings_from_task(task: Task) -> PlannerSettings:
     )
 
 
-def build_fields(robot, cmap: CorticalMap | None, task: Task, start: np.ndarray) -> list[Field]:
+def build_fields(robot, cmap: CorticalMap | None, task: Task) -> list[Field]:
     """The weighted fields of a task (eq. 8), in the order target, parallelism, joint limits,
     repulsion, obstacles. Fields with weight 0 are left out."""
     f = task.fields
@@ -275,10 +275,12 @@ def navigation_settings(task: Task):
     from .navigation import NavigationSettings
 
     n = task.navigation
+    limits = task.fields.joint_limits
     return NavigationSettings(goals=n.goals, repairs=n.repairs, grow=n.grow,
                               clearance=n.clearance, goal_clearance=n.goal_clearance,
                               edge_step=n.edge_step, connect=n.connect,
-                              shortcuts=n.shortcuts, seed=n.seed)
+                              shortcuts=n.shortcuts, bridge=n.bridge, seed=n.seed,
+                              limit_margin=limits.margin if limits is not None else 0.0)
 
 
 def _cache_dir(task: Task) -> Path | None:
@@ -510,8 +512,11 @@ class Planner:
             for k in range(1, n_max + 1):
                 tl = k * s.dt
                 ctx.t, ctx.mu = tl, mu
-                if route is not None and k > n_move:  # the last stretch: the plain hand target
-                    ctx.virtual_target, ctx.virtual_posture = goal, None
+                if route is not None and k > n_move:
+                    # the last stretch: the hand target itself, the posture field holding the
+                    # route's goal posture (whose hand is on the target, at the goal's
+                    # clearance: a redundant arm would otherwise drift along its null space)
+                    ctx.virtual_target, ctx.virtual_posture = goal, route.goal
                     ctx.target_rotation = target.rotation
                 else:
                     ctx.virtual_target = vt.position(tl)
@@ -721,6 +726,29 @@ def _collision_validator(robot, task: Task):
     return ok
 
 
+def check_start_clear(robot, start: np.ndarray, task: Task) -> None:
+    """Raise SpecError (key ``start``) naming every colliding pair when the start posture
+    already collides with an obstacle or with the robot itself: no plan from there can be
+    collision-free. Parts that touch by design go in the robot file's ``disable_collisions``."""
+    from .errors import SpecError
+    from .scene import Scene
+
+    hits = robot.collision_geometry.collides(start, Scene(task.obstacles))
+    if not hits:
+        return
+    own = {f.name for f in robot.full_model.frames}
+    pairs = ", ".join(f"{a} - {b}" for a, b in hits)
+    selfs = [(a, b) for a, b in hits if b in own]
+    hint = ""
+    if selfs:
+        listed = ", ".join(f"[{a}, {b}]" for a, b in selfs)
+        hint = (f"; if these parts touch by design, list them in the robot file "
+                f"({robot.source or robot.urdf_path}): disable_collisions: [{listed}] (or in an "
+                "SRDF's <disable_collisions>)")
+    raise SpecError(f"the start posture already collides: {pairs}{hint}", key="start",
+                    file=task.file)
+
+
 def plan_task(task: Task, robot=None, cmap: CorticalMap | None = None,
               **overrides) -> PlanResult:
     """Plan a task end to end: load robot and map (checked against the robot), build the
@@ -730,14 +758,16 @@ def plan_task(task: Task, robot=None, cmap: CorticalMap | None = None,
     from .robot import Robot
 
     robot = robot or Robot.from_file(task.robot_file)
+    hand = overrides.get("hand", task.hand)
     if cmap is None and task.map_file is not None:
-        if task.hand != "exact" or task.map_file.is_file():
+        if hand != "exact" or task.map_file.is_file():
             cmap = CorticalMap.load(task.map_file, robot=robot)
     settings = replace(settings_from_task(task), **overrides)
     start = robot.posture(task.start if isinstance(task.start, str) else list(task.start),
                           key="start", file=task.file)
     robot.check_limits(start, key="start", file=task.file, what="start posture")
-    fields = build_fields(robot, cmap, task, start)
+    check_start_clear(robot, start, task)
+    fields = build_fields(robot, cmap, task)
     navigator = None
     if uses_navigation(task, cmap) and settings.hand != "exact":
         from .navigation import navigator_for

@@ -150,6 +150,104 @@ def _captured_stderr():
             lines += tmp.read().decode(errors="replace").splitlines()
 
 
+def _joint_kinds(root: ET.Element) -> dict[str, str]:
+    """URDF joint name -> its type ('revolute', 'continuous', 'prismatic', ...)."""
+    return {j.get("name"): j.get("type") for j in root.findall("joint")}
+
+
+def _mimic_joints(root: ET.Element, movable: list[str]) -> dict[str, tuple[str, float, float]]:
+    """URDF ``<mimic joint= multiplier= offset=>``: follower -> (master, multiplier, offset);
+    q_follower = multiplier * q_master + offset."""
+    out = {}
+    for j in root.findall("joint"):  # not the <joint> references inside <transmission>
+        m = j.find("mimic")
+        if m is not None and j.get("name") in movable and m.get("joint") in movable:
+            out[j.get("name")] = (m.get("joint"), float(m.get("multiplier", 1.0)),
+                                  float(m.get("offset", 0.0)))
+    return out
+
+
+def _reducible(full: pin.Model, lock_ids: list[int]) -> pin.Model:
+    """A copy of ``full`` that ``pin.buildReducedModel`` can lock ``lock_ids`` in: a locked
+    joint named like another frame (SO-100's joint and link 'gripper') becomes a fixed frame of
+    the same name and Pinocchio refuses the ambiguity ('Several frames match the filter'), so
+    such a joint is renamed '<name>_joint' in the copy (frame order unchanged)."""
+    model = full.copy()
+    taken = {f.name for f in model.frames} | set(model.names)
+    for jid in lock_ids:
+        name = model.names[jid]
+        if sum(f.name == name for f in model.frames) < 2:
+            continue
+        new = name + "_joint"
+        while new in taken:
+            new += "_"
+        taken.add(new)
+        model.names[jid] = new
+        for i, f in enumerate(model.frames):
+            if f.name == name and f.type == pin.FrameType.JOINT:
+                f.name = new
+                model.frames[i] = f
+    return model
+
+
+def _one_angle(jm) -> bool:
+    """A joint with one degree of freedom: revolute or prismatic (nq 1), or continuous
+    (Pinocchio's unbounded revolute: nq 2 = (cos, sin), nv 1)."""
+    return jm.nv == 1 and jm.nq in (1, 2)
+
+
+def _set_angle(model: pin.Model, q: np.ndarray, joint: str, value: float) -> None:
+    """Put one joint of ``model`` at ``value`` [rad or m] in configuration q (in place)."""
+    jm = model.joints[model.getJointId(joint)]
+    if jm.nq == 2:
+        q[jm.idx_q], q[jm.idx_q + 1] = math.cos(value), math.sin(value)
+    else:
+        q[jm.idx_q] = value
+
+
+@dataclass(frozen=True)
+class _MotorLayout:
+    """Where the motor vector mu (N,) goes in one Pinocchio model's q and v."""
+
+    q_index: np.ndarray      # (N,) first q coordinate of each motor joint
+    v_index: np.ndarray      # (N,) its v coordinate
+    continuous: np.ndarray   # (N,) bool: (cos, sin) at q_index, q_index + 1
+    mimic_q: np.ndarray      # (F,) q coordinate of each follower present in the model
+    mimic_col: np.ndarray    # (F,) the master's index in mu
+    mimic_mult: np.ndarray   # (F,)
+    mimic_offset: np.ndarray  # (F,)
+    v_map: np.ndarray        # (model.nv, N): v = v_map @ dmu
+
+    @classmethod
+    def of(cls, model: pin.Model, joints, mimic: dict) -> _MotorLayout:
+        jms = [model.joints[model.getJointId(j)] for j in joints]
+        v_map = np.zeros((model.nv, len(joints)))
+        for i, jm in enumerate(jms):
+            v_map[jm.idx_v, i] = 1.0
+        mq, mc, mm, mo = [], [], [], []
+        for f, (master, mult, offset) in mimic.items():
+            if master in joints and model.existJointName(f):
+                jm = model.joints[model.getJointId(f)]
+                col = list(joints).index(master)
+                mq.append(jm.idx_q), mc.append(col), mm.append(mult), mo.append(offset)
+                v_map[jm.idx_v, col] += mult
+        return cls(np.array([jm.idx_q for jm in jms], int), np.array([jm.idx_v for jm in jms], int),
+                   np.array([jm.nq == 2 for jm in jms], bool), np.array(mq, int),
+                   np.array(mc, int), np.array(mm, float), np.array(mo, float), v_map)
+
+    def configuration(self, q: np.ndarray, mu: np.ndarray) -> np.ndarray:
+        """q with the motor joints at mu (N,) and the followers at their masters' values."""
+        mu = np.asarray(mu, float)
+        c = self.continuous
+        q[self.q_index[~c]] = mu[~c]
+        if c.any():
+            q[self.q_index[c]] = np.cos(mu[c])
+            q[self.q_index[c] + 1] = np.sin(mu[c])
+        if len(self.mimic_q):
+            q[self.mimic_q] = self.mimic_mult * mu[self.mimic_col] + self.mimic_offset
+        return q
+
+
 def _urdfdom_reason(lines: list[str]) -> str | None:
     """The first 'Error: ...' line urdfdom printed, without its source location."""
     for ln in lines:
@@ -172,6 +270,10 @@ class Robot:
     Attributes:
         name: robot name.
         joint_names: (N,) names of the motor joints, mu's order.
+        joint_kinds: (N,) their URDF types ('revolute', 'continuous', 'prismatic').
+        mimic: URDF mimic joints, follower -> (master, multiplier, offset).
+        disabled_collisions: link pairs (frozensets) the robot file's ``disable_collisions``
+            removes from the self-collision pairs.
         lower, upper: (N,) the joint box the map covers [rad].
         limits_lower, limits_upper: (N,) the URDF limits [rad].
         velocity_limit: (N,) [rad/s] (robot file ``limits.velocity``, default the URDF's);
@@ -195,6 +297,8 @@ class Robot:
         postures: dict[str, list[float]] | None = None,
         map_settings: MapSettings | None = None,
         motion_limits: MotionLimits | None = None,
+        position_limits: dict[str, tuple[float, float]] | None = None,
+        disable_collisions: list[tuple[str, str]] | None = None,
         name: str | None = None,
         srdf: str | Path | None = None,
         package_dirs: list[Path] | None = None,
@@ -228,44 +332,82 @@ class Robot:
         movable = [full.names[j] for j in range(1, full.njoints)]
         if len(set(joints)) != len(joints):
             raise SpecError("joint listed twice", key="joints", file=src, got=joints)
-        for j in joints:
-            if j not in movable:
-                raise UnknownNameError("joint", j, movable, file=src, key="joints")
-            jid = full.getJointId(j)
-            if full.joints[jid].nq != 1:
-                raise RobotError(
-                    f"joint '{j}' has {full.joints[jid].nq} position coordinates; only revolute "
-                    "and prismatic joints can be motor joints",
-                    file=src, key="joints",
-                )
+        kinds = _joint_kinds(xml_root)
+        self.mimic = _mimic_joints(xml_root, movable)
+        unknown = [j for j in joints if j not in movable]
+        if unknown:
+            raise UnknownNameError("joint", unknown[0], movable, file=src, key="joints")
+        bad = [f"'{j}' ({kinds.get(j, full.joints[full.getJointId(j)].shortname())})"
+               for j in joints if not _one_angle(full.joints[full.getJointId(j)])]
+        if bad:
+            raise RobotError(f"joints {', '.join(bad)} cannot be motor joints: only revolute, "
+                             "continuous and prismatic joints (one coordinate) can",
+                             file=src, key="joints")
+        followers = [j for j in joints if j in self.mimic]
+        if followers:
+            raise RobotError(
+                "joints " + ", ".join(f"'{j}' (mimics '{self.mimic[j][0]}')" for j in followers)
+                + " follow their masters (URDF <mimic>); list the masters instead",
+                file=src, key="joints")
         self.joint_names = tuple(joints)
+        self.joint_kinds = tuple(kinds.get(j, "revolute") for j in joints)
         self.locked = {}
         locked = dict(locked or {})
-        for j in locked:
-            if j not in movable:
-                raise UnknownNameError("joint", j, movable, file=src, key="locked")
-            if j in joints:
-                raise SpecError(f"joint '{j}' is both a motor joint and locked", key="locked",
-                                file=src)
+        unknown = [j for j in locked if j not in movable]
+        if unknown:
+            raise UnknownNameError("joint", unknown[0], movable, file=src, key="locked")
+        both = [j for j in locked if j in joints]
+        if both:
+            raise SpecError(f"joints {both} are both motor joints and locked", key="locked",
+                            file=src)
+        def follows(j):
+            master, mult, offset = self.mimic[j]
+            if master in joints:
+                return None
+            return mult * float(locked.get(master, 0.0)) + offset
+
+        clash = [j for j in locked if j in self.mimic and (
+            follows(j) is None or abs(float(locked[j]) - follows(j)) > 1e-9)]
+        if clash:
+            raise SpecError(
+                "joints " + ", ".join(
+                    f"'{j}' (mimics '{self.mimic[j][0]}'" + (
+                        ", a motor joint)" if follows(j) is None else
+                        f", which puts it at {follows(j):.6g}, not {float(locked[j]):.6g})")
+                    for j in clash)
+                + " follow their masters (URDF <mimic>); lock the masters only",
+                key="locked", file=src)
+        bad = [j for j in locked if not _one_angle(full.joints[full.getJointId(j)])]
+        if bad:
+            raise RobotError(f"locked joints {bad} have more than one coordinate (floating, "
+                             "planar or spherical): they cannot be locked at one value",
+                             file=src, key="locked")
         q_ref = pin.neutral(full)
         for j, v in locked.items():
-            jid = full.getJointId(j)
-            if full.joints[jid].nq != 1:
-                raise RobotError(f"locked joint '{j}' needs a single value", file=src, key="locked")
-            q_ref[full.joints[jid].idx_q] = v
-        lock_ids = [full.getJointId(j) for j in movable if j not in joints]
+            _set_angle(full, q_ref, j, float(v))
+        # mimic joints whose master is locked are locked where the master puts them; those
+        # whose master moves stay in the model and follow it (see configuration())
+        values = {j: float(v) for j, v in locked.items()}
+        for j, (master, mult, offset) in self.mimic.items():
+            if master not in joints:
+                values[j] = mult * values.get(master, 0.0) + offset
+                _set_angle(full, q_ref, j, values[j])
+        lock_ids = [full.getJointId(j) for j in movable
+                    if j not in joints and not (j in self.mimic and self.mimic[j][0] in joints)]
         for jid in lock_ids:
             jn = full.names[jid]
             idx = full.joints[jid].idx_q
             self.locked[jn] = [float(x) for x in q_ref[idx: idx + full.joints[jid].nq]]
         self.locked_joint_ids = lock_ids
         self.reference_configuration = q_ref
-        self.model = pin.buildReducedModel(full, lock_ids, q_ref) if lock_ids else full.copy()
+        self.reducible_model = _reducible(full, lock_ids)
+        self.model = (pin.buildReducedModel(self.reducible_model, lock_ids, q_ref) if lock_ids
+                      else full.copy())
         self.data = self.model.createData()
-        # permutation: mu index -> reduced q index
-        ids = [self.model.getJointId(j) for j in joints]
-        self._q_index = np.array([self.model.joints[i].idx_q for i in ids])
-        self._v_index = np.array([self.model.joints[i].idx_v for i in ids])
+        self._layout = _MotorLayout.of(self.model, joints, self.mimic)
+        self._full_layout = _MotorLayout.of(full, joints, self.mimic)
+        self._q_index = self._layout.q_index
+        self._v_index = self._layout.v_index
         frames = [f.name for f in self.model.frames]
         if not self.model.existFrame(end_effector):
             raise UnknownNameError("frame", end_effector, _unique(frames), file=src,
@@ -276,6 +418,24 @@ class Robot:
         self.sensors = tuple(sensors or ["position"])
         self.limits_lower = self.model.lowerPositionLimit[self._q_index].copy()
         self.limits_upper = self.model.upperPositionLimit[self._q_index].copy()
+        circle = self._layout.continuous
+        # a continuous joint has no limits: the whole circle once, [-pi, pi] (``range`` may set
+        # another interval)
+        self.limits_lower[circle], self.limits_upper[circle] = -np.pi, np.pi
+        links = [f.name for f in full.frames if f.type == pin.FrameType.BODY]
+        unknown = sorted({x for pair in (disable_collisions or []) for x in pair} - set(links))
+        if unknown:
+            raise UnknownNameError("link", unknown[0], links, file=src, key="disable_collisions")
+        self.disabled_collisions = {frozenset(p) for p in (disable_collisions or [])}
+        for j, (a, b) in (position_limits or {}).items():
+            if j not in self.joint_names:
+                raise UnknownNameError("joint", j, self.joint_names, file=src,
+                                       key="position_limits")
+            if not a < b:
+                raise SpecError(f"expected lower < upper, got [{a}, {b}]",
+                                key=f"position_limits.{j}", file=src, got=[a, b])
+            i = self.joint_names.index(j)
+            self.limits_lower[i], self.limits_upper[i] = a, b
         self.postures = {}
         for pname, value in (postures or {}).items():
             if len(value) != len(joints):
@@ -349,7 +509,9 @@ class Robot:
         return cls(
             urdf, list(spec.joints), spec.end_effector, sensors=list(spec.sensors),
             locked=dict(spec.locked), joint_range=spec.range, postures=dict(spec.postures),
-            map_settings=spec.map, motion_limits=spec.limits, name=spec.name or path.stem,
+            map_settings=spec.map, motion_limits=spec.limits,
+            position_limits=dict(spec.position_limits),
+            disable_collisions=[tuple(p) for p in spec.disable_collisions], name=spec.name or path.stem,
             srdf=srdf,
             package_dirs=package_dirs, source=path,
         )
@@ -446,13 +608,15 @@ class Robot:
                                     expected=(float(la), float(ua)), got=[a, b])
         empty = [j for j, a, b in zip(self.joint_names, lo, hi, strict=True) if not a < b]
         if empty:
-            raise SpecError(f"the joint range is empty for {empty} (the box around the posture "
-                            "lies outside the URDF limits, or a half width is not positive)",
-                            key="range", file=src, got=empty)
+            raise SpecError(f"the joint range is empty for {empty} (the URDF gives them equal "
+                            "limits, the box around the posture lies outside them, or a half "
+                            "width is not positive); position_limits: {joint: [lower, upper]} "
+                            "replaces the URDF's limits", key="range", file=src, got=empty)
         bad = [j for j, a, b in zip(self.joint_names, lo, hi, strict=True)
                if not (math.isfinite(a) and math.isfinite(b)) or b - a > 100]
         if bad:
-            raise SpecError(f"joints {bad} have no finite limits in the URDF; give them a range",
+            raise SpecError(f"joints {bad} have no finite limits in the URDF; give them "
+                            "position_limits: {joint: [lower, upper]} (or a range)",
                             key="range", file=src)
         return lo, hi
 
@@ -556,17 +720,18 @@ class Robot:
 
     # ------------------------------------------------------------------ kinematics
     def configuration(self, mu: np.ndarray) -> np.ndarray:
-        """Reduced-model configuration q (model.nq,) from a motor vector mu (N,)."""
-        q = pin.neutral(self.model)
-        q[self._q_index] = mu
-        return q
+        """Reduced-model configuration q (model.nq,) from a motor vector mu (N,): angles of
+        continuous joints as (cos, sin), mimic joints at multiplier * master + offset."""
+        return self._layout.configuration(pin.neutral(self.model), mu)
 
     def full_configuration(self, mu: np.ndarray) -> np.ndarray:
         """Full-model configuration (locked joints at their values) from mu (N,)."""
-        q = self.reference_configuration.copy()
-        for j, v in zip(self.joint_names, mu, strict=True):
-            q[self.full_model.joints[self.full_model.getJointId(j)].idx_q] = v
-        return q
+        return self._full_layout.configuration(self.reference_configuration.copy(), mu)
+
+    def motor_columns(self, J: np.ndarray) -> np.ndarray:
+        """A Jacobian over the model's velocity (..., model.nv) -> over mu (..., N): a motor
+        joint's column, plus multiplier times the columns of the joints that mimic it."""
+        return J @ self._layout.v_map
 
     def _fk(self, mu: np.ndarray) -> None:
         pin.forwardKinematics(self.model, self.data, self.configuration(mu))
@@ -620,7 +785,7 @@ class Robot:
         rows = []
         for kind, fid in zip(self._sensors.kinds, self._sensors.frames, strict=True):
             J = pin.getFrameJacobian(self.model, self.data, fid, pin.LOCAL_WORLD_ALIGNED)
-            J = J[:, self._v_index]
+            J = self.motor_columns(J)
             if kind == "orientation":
                 R = self.data.oMf[fid].rotation
                 # dR/dmu_j = [w_j]x R, w_j the world angular velocity column
@@ -636,7 +801,7 @@ class Robot:
         pin.computeJointJacobians(self.model, self.data, q)
         pin.updateFramePlacements(self.model, self.data)
         J = pin.getFrameJacobian(self.model, self.data, self.frame_id, pin.LOCAL_WORLD_ALIGNED)
-        return pin.SE3(self.data.oMf[self.frame_id]), J[:, self._v_index].copy()
+        return pin.SE3(self.data.oMf[self.frame_id]), self.motor_columns(J)
 
     def within_limits(self, mu: np.ndarray, tol: float = 1e-9) -> bool:
         mu = np.asarray(mu, float)

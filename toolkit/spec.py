@@ -157,6 +157,11 @@ class RobotFile(Strict):
         pydantic.Discriminator(_range_kind),
     ] | None = Field(None, description="{joint: [lower, upper]} or {around, half_width}")
     postures: dict[str, Vector] = Field(default_factory=dict)
+    disable_collisions: list[tuple[str, str]] = Field(
+        default_factory=list, description="[[link, link], ...] never checked against each "
+        "other (parts that touch by design), added to the SRDF's <disable_collisions>")
+    position_limits: dict[str, tuple[FiniteFloat, FiniteFloat]] = Field(
+        default_factory=dict, description="{joint: [lower, upper]} replacing the URDF's limits")
     limits: MotionLimits = Field(default_factory=MotionLimits)
     map: MapSettings = Field(default_factory=MapSettings)
 

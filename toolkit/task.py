@@ -19,7 +19,7 @@ from pydantic import Field, model_validator
 from .errors import SpecError
 from .files import key_line, load_yaml, missing_file_hint, sha256_text
 from .rotations import quaternion_to_matrix, rpy_to_matrix
-from .spec import FiniteFloat, PositiveFloat, Strict, check_vector, validate
+from .spec import FiniteFloat, Int, PositiveFloat, Strict, check_vector, validate
 
 __all__ = ["Task", "TargetSpec", "load_task", "TaskFile", "HAND_MODES", "GRADIENT_FORMS",
            "rotation_from", "rpy_to_matrix"]
@@ -107,16 +107,17 @@ class NavigationFile(Strict):
     """Tuning of the navigation field (``navigation:`` in a task file); see
     :class:`cortical.navigation.NavigationSettings`."""
 
-    goals: int = Field(8, ge=1)
-    repairs: int = Field(100, ge=0)
-    grow: int = Field(2000, ge=0)
+    goals: Int = Field(8, ge=1)
+    repairs: Int = Field(100, ge=0)
+    grow: Int = Field(2000, ge=0)
     clearance: FiniteFloat = 0.01
     goal_clearance: FiniteFloat = 0.005
     edge_step: PositiveFloat = 0.01
-    connect: int = Field(10, ge=1)
-    shortcuts: int = Field(40, ge=0)
+    connect: Int = Field(10, ge=1)
+    shortcuts: Int = Field(40, ge=0)
+    bridge: Int = Field(1500, ge=0)
     weight: PositiveFloat = 10.0
-    seed: int = 0
+    seed: Int = Field(0, ge=0)
 
 
 class TimingFile(Strict):
@@ -147,14 +148,14 @@ class TaskFile(Strict):
     refine: bool = True
     tolerance: PositiveFloat = 0.001
     orientation_tolerance: PositiveFloat = 0.01
-    restarts: int = Field(8, ge=0)
+    restarts: Int = Field(8, ge=0)
     fields: FieldsFile = Field(default_factory=FieldsFile)
     obstacles: list[dict] = Field(default_factory=list)
     virtual_target: Literal["auto", "navigation", "straight"] = "auto"
     navigation: NavigationFile = Field(default_factory=NavigationFile)
     rate: PositiveFloat = Field(1000.0, description="control rate of the trajectory [Hz]")
     timing: TimingFile = Field(default_factory=TimingFile)
-    seed: int = 0
+    seed: Int = Field(0, ge=0)
 
     @model_validator(mode="after")
     def _targets(self):

@@ -275,6 +275,7 @@ def train(
     settings: MapSettings | None = None,
     *,
     progress: Callable[[int, int], None] | None = None,
+    self_clearance: bool = True,
     **options,
 ) -> CorticalMap:
     """Learn a map of ``robot`` by self-supervised soft competitive learning (eq. 2).
@@ -295,6 +296,9 @@ def train(
         robot: a :class:`cortical.robot.Robot`.
         settings: training settings (default: the robot file's ``map:`` block).
         progress: called as progress(done, total) with presentations done so far.
+        self_clearance: store the robot's sphere cover and every prototype's self clearance
+            (the navigation's; seconds to build on robots with many collision objects). A map
+            without them gets them computed when a plan first needs them.
     """
     s = settings or robot.map_settings
     opt = _options(s, options)
@@ -481,7 +485,8 @@ def train(
     extra = {"lateral": lateral.edges, "lateral_age": lateral.age}
     meta["lateral"] = {**lateral.stats(), "postures": len(shown), "max_age": MAX_AGE,
                        "seconds": round(time.perf_counter() - t_lat, 3)}
-    extra.update(_self_clearance(robot, motor))
+    if self_clearance:
+        extra.update(_self_clearance(robot, motor))
     meta["train_seconds"] = round(time.perf_counter() - t0, 3)
     return CorticalMap(motor, sensory, variance, jacobian, meta, metric=metric, extra=extra)
 
