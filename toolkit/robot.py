@@ -511,8 +511,8 @@ class Robot:
             locked=dict(spec.locked), joint_range=spec.range, postures=dict(spec.postures),
             map_settings=spec.map, motion_limits=spec.limits,
             position_limits=dict(spec.position_limits),
-            disable_collisions=[tuple(p) for p in spec.disable_collisions], name=spec.name or path.stem,
-            srdf=srdf,
+            disable_collisions=[tuple(p) for p in spec.disable_collisions],
+            name=spec.name or path.stem, srdf=srdf,
             package_dirs=package_dirs, source=path,
         )
 
