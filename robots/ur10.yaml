@@ -14,6 +14,10 @@ range:                      # a working box (the URDF allows +-2 pi on every joi
   wrist_3_joint: [-3.1416, 3.1416]
 postures:
   home: [0.0, -1.5708, 1.5708, -1.5708, -1.5708, 0.0]
+limits:    # UR10 datasheet: base and shoulder 120 deg/s, elbow and wrists 180 deg/s (the URDF says
+           # 2.16-3.2 rad/s); no published joint acceleration or jerk: the conservative defaults
+  velocity: [2.0944, 2.0944, 3.1416, 3.1416, 3.1416, 3.1416]
+  source: "UR10 technical specifications (joint speeds); acceleration, jerk: defaults"
 map:
   elements: 20000
   postures: 200000
