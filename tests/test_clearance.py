@@ -142,6 +142,7 @@ def test_cover_is_memoized_per_geometry_and_settings(bodies):
     g3 = RobotGeometry(robot)
     assert np.all(np.bincount(sphere_cover(g3, max_spheres=3).obj) <= 3)
     assert g3 in _COVERS
+    gc.collect()  # geometries other tests left unreachable go first
     alive, count = weakref.ref(g3), len(_COVERS)
     del g3, robot
     gc.collect()

@@ -515,6 +515,56 @@ class SelfCollisionField(_SphereField):
     """
 
     name = "self_collision"
+    RESTING_SAMPLES = 64  # seeded random postures per pair for its resting distance
+
+    def __init__(self, cover, weight: float = 1.0, margin: float = 0.05) -> None:
+        super().__init__(cover, weight, margin)
+        self._pair_margin: dict[tuple[int, int], float] = {}
+
+    def pair_margin(self, g: int, h: int) -> float:
+        """The margin of the object pair (g, h) [m]: the field's, or half the pair's resting
+        distance when that is smaller. Parts that sit close by design (the UR5's forearm and
+        second wrist link, 13-14 mm apart at most postures) would otherwise be pushed apart at
+        every step, against the target. The resting distance is the median python-fcl
+        distance of the pair over ``RESTING_SAMPLES`` postures drawn uniformly in the joint box
+        (numpy default_rng(0)), computed once per pair when it first comes near."""
+        key = (g, h)
+        if key not in self._pair_margin:
+            from .geometry import pair_distance
+
+            geom = self.cover.geometry
+            robot = geom.robot
+            mu = np.random.default_rng(0).uniform(robot.lower, robot.upper,
+                                                  (self.RESTING_SAMPLES, robot.nq))
+            d = []
+            for m in mu:
+                placed = geom.place(m)
+                d.append(pair_distance(placed.objects[g], placed.objects[h], True)[0])
+            self._pair_margin[key] = float(min(self.margin, 0.5 * max(np.median(d), 0.0))
+                                           or self.margin)
+        return self._pair_margin[key]
+
+    def terms(self, mu: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """As :meth:`_SphereField.terms`, each pair with its own margin (:meth:`pair_margin`)."""
+        mu = np.asarray(mu, float)
+        n = len(mu)
+        zero = (0.0, np.zeros(n), np.zeros((n, n)))
+        centers = self.cover.centers(mu)[0]
+        d, _, pair = self._distances(mu, centers, None, 2 * self.margin)
+        if d is None:
+            return zero
+        value, grad, H = 0.0, np.zeros(n), np.zeros((n, n))
+        for k in np.unique(pair, axis=0):
+            m = self.pair_margin(int(k[0]), int(k[1]))
+            dk, gk = self._pair_terms(mu, k)
+            if dk >= 2 * m or gk is None:
+                continue
+            H += np.outer(gk, gk) / m**2
+            if dk < m:
+                e, slope = repulsion(dk, m)
+                value += float(e)
+                grad += float(slope) * gk
+        return value, grad, H
 
     def _pair_terms(self, mu, pair):
         from .geometry import pair_distance
