@@ -439,17 +439,22 @@ class _SphereField(Field):
         if d is None:
             return zero
         value, grad, H = 0.0, np.zeros(n), np.zeros((n, n))
-        curv = 1.0 / self.margin**2
         for k in np.unique(pair, axis=0):
+            m = self.pair_margin(int(k[0]), int(k[1]))
             dk, gk = self._pair_terms(mu, k)
-            if dk >= 2 * self.margin or gk is None:
+            if dk >= 2 * m or gk is None:
                 continue
-            H += curv * np.outer(gk, gk)
-            if dk < self.margin:
-                e, slope = repulsion(dk, self.margin)
+            H += np.outer(gk, gk) / m**2
+            if dk < m:
+                e, slope = repulsion(dk, m)
                 value += float(e)
                 grad += float(slope) * gk
         return value, grad, H
+
+    def pair_margin(self, a: int, b: int) -> float:
+        """The margin [m] of the candidate pair (a, b): the field's (at most, see
+        :meth:`SelfCollisionField.pair_margin`)."""
+        return self.margin
 
     def _pair_terms(self, mu, pair) -> tuple[float, np.ndarray | None]:
         """python-fcl's signed distance of one pair of objects at mu [m] and its gradient
@@ -543,28 +548,6 @@ class SelfCollisionField(_SphereField):
             self._pair_margin[key] = float(min(self.margin, 0.5 * max(np.median(d), 0.0))
                                            or self.margin)
         return self._pair_margin[key]
-
-    def terms(self, mu: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-        """As :meth:`_SphereField.terms`, each pair with its own margin (:meth:`pair_margin`)."""
-        mu = np.asarray(mu, float)
-        n = len(mu)
-        zero = (0.0, np.zeros(n), np.zeros((n, n)))
-        centers = self.cover.centers(mu)[0]
-        d, _, pair = self._distances(mu, centers, None, 2 * self.margin)
-        if d is None:
-            return zero
-        value, grad, H = 0.0, np.zeros(n), np.zeros((n, n))
-        for k in np.unique(pair, axis=0):
-            m = self.pair_margin(int(k[0]), int(k[1]))
-            dk, gk = self._pair_terms(mu, k)
-            if dk >= 2 * m or gk is None:
-                continue
-            H += np.outer(gk, gk) / m**2
-            if dk < m:
-                e, slope = repulsion(dk, m)
-                value += float(e)
-                grad += float(slope) * gk
-        return value, grad, H
 
     def _pair_terms(self, mu, pair):
         from .geometry import pair_distance
