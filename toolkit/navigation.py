@@ -544,20 +544,23 @@ def _grow(graph: _Graph, start, goals, checker: _Checker, lower, upper, s: Navig
     return int(free.sum())
 
 
-def _reachable(seeds, checked: set) -> list[int]:
-    """The nodes joined to ``seeds`` by connections found free (breadth first)."""
+def _free_tree(seeds, checked: set) -> dict[int, int]:
+    """The nodes joined to ``seeds`` by connections found free, each with the next node on its
+    way to a seed (-1 at the seeds): a breadth-first tree."""
     nbrs: dict[int, list[int]] = {}
     for u, v in checked:
         nbrs.setdefault(u, []).append(v)
-    seen = {int(x) for x in seeds}
-    todo = list(seen)
+    prev = {int(x): -1 for x in seeds}
+    todo = list(prev)
     while todo:
-        u = todo.pop()
-        for v in nbrs.get(u, ()):
-            if v not in seen:
-                seen.add(v)
-                todo.append(v)
-    return sorted(seen)
+        nxt = []
+        for u in todo:
+            for v in nbrs.get(u, ()):
+                if v not in prev:
+                    prev[v] = u
+                    nxt.append(v)
+        todo = nxt
+    return prev
 
 
 def _bridge(graph: _Graph, start_id: int, goal_ids, checked: set, need: dict,
@@ -572,9 +575,10 @@ def _bridge(graph: _Graph, start_id: int, goal_ids, checked: set, need: dict,
     node path start -> goal, or None after ``s.bridge`` rounds.
     """
     t0 = time.perf_counter()
-    sides = [_reachable([start_id], checked), _reachable(goal_ids, checked)]
-    parent = [{u: -1 for u in sides[0]}, {u: -1 for u in sides[1]}]
-    members = [list(sides[0]), list(sides[1])]
+    # each tree starts as the part of the graph joined to its side by connections found free;
+    # parent leads every node back to the start (side 0) or to a goal (side 1)
+    parent = [_free_tree([start_id], checked), _free_tree(goal_ids, checked)]
+    members = [list(parent[0]), list(parent[1])]
     pts = [graph.nodes[members[0]].copy(), graph.nodes[members[1]].copy()]
     step = s.bridge_step
     base = len(graph.nodes)
@@ -607,20 +611,11 @@ def _bridge(graph: _Graph, start_id: int, goal_ids, checked: set, need: dict,
         return v, reached
 
     def chain(side: int, v: int) -> list[int]:
+        """From v back to the side's start or goal."""
         out = [v]
         while parent[side][out[-1]] >= 0:
             out.append(parent[side][out[-1]])
         return out
-
-    def graph_chain(side: int, v: int) -> list[int]:
-        """From v back into the side's graph part, then along verified connections."""
-        c = chain(side, v)
-        root = c[-1]
-        seeds = [start_id] if side == 0 else [int(g) for g in goal_ids]
-        if root in seeds:
-            return c
-        sub = _verified_path(graph, checked, root, seeds)
-        return c + sub[1:]
 
     active = 0
     result = None
@@ -637,10 +632,9 @@ def _bridge(graph: _Graph, start_id: int, goal_ids, checked: set, need: dict,
                 if w < 0:
                     break
                 if reached:
-                    a, b = graph_chain(active, v), graph_chain(other, w)
-                    path = a[::-1] + b if active == 0 else b[::-1] + a
-                    # v and w are the same posture: drop one
-                    result = [n for k, n in enumerate(path) if k == 0 or n != path[k - 1]]
+                    a, b = chain(active, v), chain(other, w)
+                    # v and w are the same posture: the route keeps one of them
+                    result = a[::-1] + b[1:] if active == 0 else b[::-1] + a[1:]
                     break
             if result is not None:
                 break
@@ -653,30 +647,6 @@ def _bridge(graph: _Graph, start_id: int, goal_ids, checked: set, need: dict,
                       "joined": result is not None,
                       "seconds": time.perf_counter() - t0}
     return result
-
-
-def _verified_path(graph: _Graph, checked: set, a: int, targets) -> list[int]:
-    """A path a -> one of ``targets`` over connections found free (breadth first)."""
-    nbrs: dict[int, list[int]] = {}
-    for u, v in checked:
-        nbrs.setdefault(u, []).append(v)
-    goal = {int(t) for t in targets}
-    prev = {a: -1}
-    todo = [a]
-    while todo:
-        nxt = []
-        for u in todo:
-            if u in goal:
-                out = [u]
-                while prev[out[-1]] >= 0:
-                    out.append(prev[out[-1]])
-                return out[::-1]
-            for v in nbrs.get(u, ()):
-                if v not in prev:
-                    prev[v] = u
-                    nxt.append(v)
-        todo = nxt
-    raise AssertionError("the bridge's tree root is not joined to its side")
 
 
 def _shortcut(path: np.ndarray, checker: _Checker, s: NavigationSettings,
