@@ -62,6 +62,7 @@ from __future__ import annotations
 import json
 import math
 import time
+import weakref
 from collections.abc import Callable
 from pathlib import Path
 
@@ -513,6 +514,28 @@ class SphereObstacleField(_SphereField):
         return d[p, o], np.einsum("nk,nkj->nj", grad_c, J[p]), pair
 
 
+_RESTING: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # geometry -> {pair: m}
+
+
+def resting_distance(geometry: RobotGeometry, g: int, h: int, samples: int = 64) -> float:
+    """The median python-fcl distance [m] of the robot's objects g and h over ``samples``
+    postures drawn uniformly in the joint box (numpy default_rng(0)); computed once per
+    geometry and pair (memoized, the memo dies with the geometry)."""
+    memo = _RESTING.setdefault(geometry, {})
+    key = (g, h, samples)
+    if key not in memo:
+        from .geometry import pair_distance
+
+        robot = geometry.robot
+        mu = np.random.default_rng(0).uniform(robot.lower, robot.upper, (samples, robot.nq))
+        d = []
+        for m in mu:
+            placed = geometry.place(m)
+            d.append(pair_distance(placed.objects[g], placed.objects[h], True)[0])
+        memo[key] = float(np.median(d))
+    return memo[key]
+
+
 class SelfCollisionField(_SphereField):
     """eps_self = sum over the cover's self pairs (p, q) of rho(|c_p - c_q| - r_p - r_q).
 
@@ -522,32 +545,13 @@ class SelfCollisionField(_SphereField):
     name = "self_collision"
     RESTING_SAMPLES = 64  # seeded random postures per pair for its resting distance
 
-    def __init__(self, cover, weight: float = 1.0, margin: float = 0.05) -> None:
-        super().__init__(cover, weight, margin)
-        self._pair_margin: dict[tuple[int, int], float] = {}
-
     def pair_margin(self, g: int, h: int) -> float:
         """The margin of the object pair (g, h) [m]: the field's, or half the pair's resting
-        distance when that is smaller. Parts that sit close by design (the UR5's forearm and
-        second wrist link, 13-14 mm apart at most postures) would otherwise be pushed apart at
-        every step, against the target. The resting distance is the median python-fcl
-        distance of the pair over ``RESTING_SAMPLES`` postures drawn uniformly in the joint box
-        (numpy default_rng(0)), computed once per pair when it first comes near."""
-        key = (g, h)
-        if key not in self._pair_margin:
-            from .geometry import pair_distance
-
-            geom = self.cover.geometry
-            robot = geom.robot
-            mu = np.random.default_rng(0).uniform(robot.lower, robot.upper,
-                                                  (self.RESTING_SAMPLES, robot.nq))
-            d = []
-            for m in mu:
-                placed = geom.place(m)
-                d.append(pair_distance(placed.objects[g], placed.objects[h], True)[0])
-            self._pair_margin[key] = float(min(self.margin, 0.5 * max(np.median(d), 0.0))
-                                           or self.margin)
-        return self._pair_margin[key]
+        distance (:func:`resting_distance`) when that is smaller and positive. Parts that sit
+        close by design (the UR5's forearm and second wrist link, 13-14 mm apart at most
+        postures) would otherwise be pushed apart at every step, against the target."""
+        half = 0.5 * resting_distance(self.cover.geometry, g, h, self.RESTING_SAMPLES)
+        return half if 0.0 < half < self.margin else self.margin
 
     def _pair_terms(self, mu, pair):
         from .geometry import pair_distance
