@@ -115,6 +115,8 @@ class PlannerSettings:
         tolerance: success radius [m]; orientation_tolerance [rad]; restarts: when the
         refinement does not converge, restarts from this many of the map's candidate postures
         (:mod:`cortical.inverse`) and as many random postures; seed: their random draws.
+        candidates: whether those restarts include the map's candidate postures (False:
+        random postures only, the budget a map-free solver gets).
         smooth: the semi-implicit descent step (:meth:`Planner.step`) and the refinement's
         correction blended into the descent's last stretch (one continuous path); False: the
         explicit step and the correction appended as its own joint-space segment (the
@@ -135,6 +137,7 @@ class PlannerSettings:
     tolerance: float = 1e-3
     orientation_tolerance: float = 0.01
     restarts: int = 8
+    candidates: bool = True
     seed: int = 0
     settle: float = 1e-6
     smooth: bool = True
@@ -469,7 +472,7 @@ class Planner:
         times, postures, vts, pots, segments = [0.0], [mu.copy()], [], [], []
         t = 0.0
         steps = 0
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         vts.append(self.hand_estimate(mu))
         pots.append(np.nan)
         routes: list[dict] = []
@@ -537,7 +540,7 @@ class Planner:
             t1 = time.perf_counter()
             last = targets[-1]
             seeds = None
-            if self.cmap is not None and s.restarts:
+            if self.cmap is not None and s.restarts and s.candidates:
                 from .inverse import candidate_postures
 
                 seeds = candidate_postures(self.cmap, last.position, last.rotation, s.restarts)
@@ -572,6 +575,7 @@ class Planner:
                     mu = mu_ref
             refine_info["seconds"] = time.perf_counter() - t1
         plan_seconds = time.perf_counter() - t0
+        plan_cpu = time.process_time() - c0
         P = np.asarray(postures)
         hand = robot.hand_position(P)
         traj = Trajectory(np.asarray(times), P, robot.joint_names, hand, np.asarray(vts),
@@ -579,6 +583,7 @@ class Planner:
         summary = summarize(robot, traj, targets, segments, start_rot,
                             tolerance=s.tolerance, orientation_tolerance=s.orientation_tolerance)
         summary.update(steps=steps, descent_seconds=descent_seconds, plan_seconds=plan_seconds,
+                       plan_cpu_seconds=plan_cpu,
                        step_seconds=descent_seconds / max(steps, 1), gain=self.gain,
                        hand_mode=s.hand, gradient=s.gradient, refine=refine_info or None,
                        virtual_target="navigation" if self.navigator is not None else "straight")
