@@ -30,6 +30,7 @@ from .map import CorticalMap, PopulationCode
 
 __all__ = [
     "Context",
+    "FieldPack",
     "Field",
     "TargetField",
     "ParallelismField",
@@ -37,6 +38,7 @@ __all__ = [
     "RepulsionField",
     "PostureField",
     "sampled_gradient",
+    "barrier",
 ]
 
 
@@ -56,6 +58,8 @@ class Context:
         hand: "map", "sensed" or "exact": where the target field takes the hand from.
         virtual_posture: (N,) the posture of the virtual target mu_v(t) [rad] while it moves
             along a navigation route, else None.
+        predicted: (S,) the map's forward model at mu (eq. 3), and predicted_jacobian (S, N)
+            its derivative, when the planner computed them for this step; else None.
     """
 
     t: float
@@ -68,6 +72,51 @@ class Context:
     sensed_jacobian: np.ndarray | None = None
     hand: str = "sensed"
     virtual_posture: np.ndarray | None = None
+    predicted: np.ndarray | None = None
+    predicted_jacobian: np.ndarray | None = None
+
+
+def _predicted(cmap: CorticalMap, mu: np.ndarray, code: PopulationCode,
+               ctx: Context) -> tuple[np.ndarray, np.ndarray]:
+    """The map's forward model and its derivative at mu: the step state's, else computed."""
+    if ctx.predicted is not None and ctx.predicted_jacobian is not None:
+        return ctx.predicted, ctx.predicted_jacobian
+    return cmap.forward_jacobian(mu, code)
+
+
+@dataclass
+class FieldPack:
+    """The parameters of the compiled fields (:func:`cortical.kernels.field_terms`), filled
+    once per plan by each field's :meth:`Field.pack`.
+
+    Attributes:
+        weights: (6,) target, orientation (relative), parallelism, joint limits, repulsion,
+            posture (0 = absent).
+        lower, upper: (N,) the joint-limit field's limits [rad]; margin: its band [rad];
+        limits_on_posture: the joint-limit field evaluated on the posture (else sampled).
+        repulse: (N + 1,) the repulsion posture [rad] and its width [rad].
+        static: (M,) weighted samples of the static sampled fields (summed), or (0,).
+    """
+
+    N: int
+    M: int
+    weights: np.ndarray = None
+    lower: np.ndarray = None
+    upper: np.ndarray = None
+    margin: float = 1.0
+    limits_on_posture: bool = False
+    repulse: np.ndarray = None
+    static: np.ndarray = None
+
+    def __post_init__(self):
+        self.weights = np.zeros(6)
+        self.lower, self.upper = np.zeros(self.N), np.zeros(self.N)
+        self.repulse = np.r_[np.zeros(self.N), 1.0]
+        self.static = np.zeros(0)
+
+    def add_static(self, samples: np.ndarray) -> None:
+        """Add weighted samples (M,) of a static sampled field."""
+        self.static = samples.copy() if self.static.size == 0 else self.static + samples
 
 
 def sampled_gradient(
@@ -106,9 +155,37 @@ class Field(ABC):
     """
 
     name: ClassVar[str] = "field"
+    #: evaluated on the body at the posture ("exact") or on the map ("map"): a field's own
+    #: setting (the obstacle field's ``evaluate`` key), read by the planner
+    evaluate: str = "map"
+    #: stiff fields return their own curvature from :meth:`terms` and enter the semi-implicit
+    #: step whatever the ``smooth`` setting (obstacle and self-collision repulsion)
+    stiff: ClassVar[bool] = False
+    #: zero far from contact: left out of the automatic gain (bounded by max_step there)
+    contact: ClassVar[bool] = False
 
     def __init__(self, weight: float = 1.0) -> None:
         self.weight = float(weight)
+
+    def prepare(self, cmap: CorticalMap) -> Field:
+        """Sample what the field needs on ``cmap`` before a plan (default: nothing)."""
+        return self
+
+    def terms(self, mu: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
+        """Value, gradient (N,) and curvature (N, N) at mu (stiff fields only)."""
+        raise NotImplementedError(f"the {self.name} field is not stiff")
+
+    def on_posture(self, hand: str, smooth: bool) -> bool:
+        """Whether the planner evaluates the field on the posture itself (its ``exact``
+        form) rather than on the map: on the exact body, or when the field says so
+        (``evaluate``)."""
+        return hand == "exact" or self.evaluate == "exact"
+
+    def pack(self, pack: FieldPack, cmap: CorticalMap, hand: str, smooth: bool) -> bool:
+        """Put the field's parameters into the compiled fields ``pack`` and return True, or
+        return False when it has no compiled form under these settings (the planner then
+        evaluates it in Python and adds its terms to the compiled step)."""
+        return False
 
     @abstractmethod
     def samples(self, cmap: CorticalMap, index: np.ndarray, ctx: Context) -> np.ndarray:
@@ -162,6 +239,14 @@ class TargetField(Field):
     def _uses_rotation(self, ctx: Context) -> bool:
         return self.orientation_weight > 0 and ctx.target_rotation is not None
 
+    def pack(self, pack, cmap, hand, smooth):
+        if not (cmap.first_order or hand == "sensed") or self.weight <= 0:
+            return False
+        if self.orientation_weight > 0 and cmap.sensory.shape[1] < 12:
+            return False
+        pack.weights[0], pack.weights[1] = self.weight, self.orientation_weight
+        return True
+
     def samples(self, cmap, index, ctx):
         x = cmap.sensory[index, :3]
         e = 0.5 * ((x - ctx.virtual_target) ** 2).sum(-1)
@@ -189,7 +274,7 @@ class TargetField(Field):
     def map_value_and_gradient(self, cmap, mu, code, ctx, form="exact"):
         if ctx.hand == "map" and not cmap.first_order:
             return super().map_value_and_gradient(cmap, mu, code, ctx, form)
-        beta_hat, J_hat = cmap.forward_jacobian(mu, code)
+        beta_hat, J_hat = _predicted(cmap, mu, code, ctx)
         beta = ctx.sensed if ctx.hand == "sensed" and ctx.sensed is not None else beta_hat
         r, cols = self._residual(beta, ctx)
         J = J_hat[cols] * self._scale(ctx)
@@ -226,6 +311,12 @@ class ParallelismField(Field):
 
     name = "parallelism"
 
+    def pack(self, pack, cmap, hand, smooth):
+        if not cmap.first_order or self.weight <= 0:
+            return False
+        pack.weights[2] = self.weight
+        return True
+
     def samples(self, cmap, index, ctx):
         if ctx.start_rotation is None:
             f0 = ctx.start.sum()
@@ -242,7 +333,7 @@ class ParallelismField(Field):
             # f0)^2 is 1/2 (f(mu) - f0)^2 exactly.
             d = mu.sum() - ctx.start.sum()
             return 0.5 * d * d, np.full(mu.shape, d)
-        beta_hat, J_hat = cmap.forward_jacobian(mu, code)
+        beta_hat, J_hat = _predicted(cmap, mu, code, ctx)
         beta = ctx.sensed if ctx.hand == "sensed" and ctx.sensed is not None else beta_hat
         r = beta[3:12] - ctx.start_rotation.reshape(-1)
         return 0.5 * float(r @ r), J_hat[3:12].T @ r
@@ -266,10 +357,12 @@ class ParallelismField(Field):
         return jacobian[3:12].T @ jacobian[3:12]
 
 
-def _barrier(s: np.ndarray, margin: float) -> tuple[np.ndarray, np.ndarray]:
-    """Smooth one-sided quadratic barrier: b(s) = 1/2 ((margin - s)/margin)^2 for s < margin,
-    else 0; s = distance to the limit. Returns (b, db/ds)."""
-    over = np.clip(margin - s, 0.0, None) / margin
+def barrier(s: np.ndarray | float, margin: float) -> tuple[np.ndarray, np.ndarray]:
+    """The one barrier of the fields: b(s) = 1/2 ((margin - s)/margin)^2 for s < margin, else
+    0, and db/ds; s the distance to the limit (a joint limit [rad], an obstacle [m]), any
+    shape. C1, zero in the interior; its curvature inside the band is 1 / margin^2. The joint
+    limits, the obstacle clearance and the self-collision fields all use it."""
+    over = np.clip(margin - np.asarray(s, float), 0.0, None) / margin
     return 0.5 * over**2, -over / margin
 
 
@@ -294,10 +387,26 @@ class JointLimitField(Field):
         self.upper = np.asarray(upper, float)
         self.margin = float(margin)
 
+    def pack(self, pack, cmap, hand, smooth):
+        if self.weight <= 0:
+            return False
+        pack.weights[3] = self.weight
+        pack.lower, pack.upper, pack.margin = self.lower, self.upper, self.margin
+        pack.limits_on_posture = self.on_posture(hand, smooth)
+        return True
+
+    def on_posture(self, hand: str, smooth: bool) -> bool:
+        """Whether the planner evaluates the field on the posture itself: on the exact body,
+        and with the hand sensed and the smooth step: the motor vector is known exactly, like
+        the sensed hand;
+        the sampled form (eq. 4) acts up to a few sigma outside its band, where the step's
+        curvature of the barrier is zero, and makes the descent zig-zag there."""
+        return hand == "exact" or (smooth and hand == "sensed")
+
     def value_at(self, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Value (...) and gradient (..., N) at postures mu (..., N)."""
-        bl, dl = _barrier(mu - self.lower, self.margin)
-        bu, du = _barrier(self.upper - mu, self.margin)
+        bl, dl = barrier(mu - self.lower, self.margin)
+        bu, du = barrier(self.upper - mu, self.margin)
         return (bl + bu).sum(-1), dl - du
 
     def samples(self, cmap, index, ctx):
@@ -326,6 +435,13 @@ class RepulsionField(Field):
         self.posture = np.asarray(posture, float)
         self.width = float(width)
 
+    def pack(self, pack, cmap, hand, smooth):
+        if self.weight <= 0:
+            return False
+        pack.weights[4] = self.weight
+        pack.repulse = np.r_[self.posture, self.width]
+        return True
+
     def value_at(self, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         d = mu - self.posture
         g = np.exp(-(d * d).sum(-1) / (2 * self.width**2))
@@ -348,6 +464,12 @@ class PostureField(Field):
     """
 
     name = "posture"
+
+    def pack(self, pack, cmap, hand, smooth):
+        if self.weight <= 0:
+            return False
+        pack.weights[5] = self.weight
+        return True
 
     def samples(self, cmap, index, ctx):
         if ctx.virtual_posture is None:

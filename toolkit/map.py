@@ -49,7 +49,12 @@ __all__ = [
 
 LOGIT_FLOOR = -80.0  # exp(-80) ~ 1.8e-35: far above the denormal range of float64 and float32
 WARM_FACTOR = 4  # the K = 1 query keeps the WARM_FACTOR * k nearest elements as candidates
+WALK_FACTOR = 3  # the walk keeps WALK_FACTOR * k elements while it searches (its "ef"):
+# on Panda maps of 20,000-50,000 elements it then finds the KD-tree's k nearest on 99.5 % of
+# the steps of real descents (2: 97.5-98.8 %, 1: 94 %; benchmarks/bench_speed.py)
+ACTIVATIONS = ("walk", "tree")
 _ONE = np.ones(1)
+_EMPTY2 = np.zeros((0, 0))
 
 
 # ---------------------------------------------------------------------------- eq. 1
@@ -181,6 +186,11 @@ class CorticalMap:
         self._warm = None
         self._last = None
         self._gscale = None
+        self._graph = None  # the lateral connections as CSR (indptr, indices), built on use
+        self._walk = None  # (z, active elements, bubble radius) of the last single posture
+        self._mark, self._stamp = None, 0
+        self.activation = "walk" if "lateral" in self.extra else "tree"
+        self.activation_stats = {"walk": 0, "tree": 0}
         self._check()
 
     def _check(self, file=None) -> None:
@@ -271,13 +281,21 @@ class CorticalMap:
     def population_code(self, mu: np.ndarray) -> PopulationCode:
         """Eq. 1 at postures mu (K, N) (or (N,), giving K = 1).
 
-        For one posture the k nearest elements come from a warm-started search: the last
-        tree query kept the WARM_FACTOR * k nearest elements of its point z0 and the distance
-        R of the next one; at a new point z (|z - z0| = delta) the k nearest candidates are
-        provably the k nearest elements when their largest distance is at most R - delta.
-        Otherwise the tree is queried again. The result is exact either way; a descent that
-        moves the posture smoothly re-queries only every few steps. The code of the last
-        posture is kept, so asking twice for the same posture costs nothing.
+        For one posture the k nearest elements are found locally (``activation``):
+
+        * ``walk`` (the default when the map has lateral connections): from the previous
+          posture's active elements, by walking the lateral connections
+          (:func:`cortical.kernels.walk_nearest`): the active bubble moves with the posture.
+          The KD-tree is the fallback when there is no previous bubble or the posture jumped
+          farther than the bubble's radius (the k-th element's distance).
+        * ``tree``: a warm-started KD-tree search, exact: the last tree query kept the
+          WARM_FACTOR * k nearest elements of its point z0 and the distance R of the next
+          one; at a new point z (|z - z0| = delta) the k nearest candidates are provably the
+          k nearest elements when their largest distance is at most R - delta. Otherwise the
+          tree is queried again.
+
+        ``activation_stats`` counts the single-posture searches of each kind. The code of the
+        last posture is kept, so asking twice for the same posture costs nothing.
         """
         mu = np.asarray(mu, float)
         if mu.ndim == 1 or mu.shape[0] == 1:
@@ -300,17 +318,97 @@ class CorticalMap:
         if self.neighbours is None:
             U = activation(mu, self.motor, self.variance, self.metric)
             idx = np.arange(self.size)
+            P = self.motor[idx]
+            mbar = U @ P
         else:
-            idx, d2 = self._nearest_one(mu if self.metric is None else mu * self.metric)
-            U = np.exp(np.maximum((d2.min() - d2) * (0.5 / self.variance), LOGIT_FLOOR))
-            U /= U.sum()
-        P = self.motor[idx]
-        code = PopulationCode(idx[None], U[None], (U @ P)[None])
+            from . import kernels
+
+            idx, d2 = self.nearest_one(mu if self.metric is None else mu * self.metric)
+            U, mbar = kernels.population_code(idx, d2, self.motor, self.variance)
+            P = None
+        code = PopulationCode(idx[None], U[None], mbar[None])
         self._last = (key, code, P)
         return code
 
-    def _nearest_one(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Indices (k,) and squared distances (k,) of the k elements nearest to z (weighted)."""
+    @property
+    def lateral_graph(self) -> tuple[np.ndarray, np.ndarray] | None:
+        """The lateral connections (file array ``lateral``) as a CSR adjacency (indptr (M + 1,),
+        indices (2E,)), int64; None when the map has none."""
+        if self._graph is None and "lateral" in self.extra:
+            e = np.asarray(self.extra["lateral"], np.int64).reshape(-1, 2)
+            src = np.concatenate([e[:, 0], e[:, 1]])
+            dst = np.concatenate([e[:, 1], e[:, 0]])
+            order = np.argsort(src, kind="stable")
+            indptr = np.zeros(self.size + 1, np.int64)
+            np.cumsum(np.bincount(src, minlength=self.size), out=indptr[1:])
+            self._graph = (indptr, np.ascontiguousarray(dst[order]))
+        return self._graph
+
+    def reset_activation(self) -> None:
+        """Forget the last posture's bubble and caches (the next single-posture code starts
+        with a KD-tree query): a plan then does not depend on what was planned before."""
+        self._walk = self._warm = self._last = None
+
+    def walk_seeds(self, z: np.ndarray) -> np.ndarray | None:
+        """The previous bubble's active elements (k,) when the walk may start from them at z
+        (weighted coordinates): activation ``walk``, lateral connections present, and z within
+        the bubble's radius of its point; else None (the KD-tree is the fallback)."""
+        walk = self._walk
+        if self.activation != "walk" or walk is None or self.lateral_graph is None:
+            return None
+        z0, active, radius = walk
+        return active if math.dist(z, z0) <= radius else None
+
+    def walk_marks(self) -> np.ndarray:
+        """(M,) int64 scratch of the walk (visited stamps)."""
+        if self._mark is None:
+            self._mark, self._stamp = np.full(self.size, -1, np.int64), 0
+        return self._mark
+
+    def next_stamp(self) -> int:
+        """A fresh stamp for one walk over :meth:`walk_marks`."""
+        mark = self.walk_marks()
+        if self._stamp >= 2**62:
+            mark.fill(-1)
+            self._stamp = 0
+        self._stamp += 1
+        return self._stamp
+
+    def walked(self, z: np.ndarray, active: np.ndarray, radius: float) -> None:
+        """Record a walk's result: the new bubble (its point, active elements, radius)."""
+        self.activation_stats["walk"] += 1
+        self._walk = (np.array(z, float), np.array(active, np.int64), float(radius))
+
+    def nearest_one(self, z: np.ndarray, tree: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """Indices (k,) and squared distances (k,) of the k elements nearest to z (weighted
+        coordinates): the walk from the last bubble when it may start (:meth:`walk_seeds`),
+        else (or with ``tree``) the warm-started KD-tree."""
+        k = self.neighbours
+        seeds = None if tree else self.walk_seeds(z)
+        if seeds is not None:
+            from . import kernels
+
+            indptr, indices = self._graph
+            idx, d2, _ = kernels.walk_nearest(z, self.scaled, indptr, indices, seeds, k,
+                                              WALK_FACTOR * k, self.walk_marks(),
+                                              self.next_stamp())
+            if len(idx) == k:
+                self.walked(z, idx, math.sqrt(d2[-1]))
+                return idx, d2
+        self.activation_stats["tree"] += 1
+        idx, d2 = self._tree_nearest(z)
+        order = np.lexsort((idx, d2))  # canonical: by distance, ties by index
+        idx, d2 = np.asarray(idx[order], np.int64), d2[order]
+        self._walk = (z.copy(), idx, math.sqrt(d2[-1]))
+        return idx, d2
+
+    def nearest_exact(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The k nearest elements of z (N,) (weighted coordinates) from a fresh KD-tree query:
+        indices (k,) and squared distances (k,), ascending (the reference for the walk)."""
+        d, i = self.tree.query(z, k=self.neighbours or self.size)
+        return np.atleast_1d(i), np.atleast_1d(d) ** 2
+
+    def _tree_nearest(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         k = self.neighbours
         warm = self._warm
         if warm is not None:
@@ -351,13 +449,15 @@ class CorticalMap:
         return beta[0] if one else beta
 
     def forward_jacobian(
-        self, mu: np.ndarray, code: PopulationCode | None = None
+        self, mu: np.ndarray, code: PopulationCode | None = None, compiled: bool = True
     ) -> tuple[np.ndarray, np.ndarray]:
         """The map's forward model and its exact derivative at one posture mu (N,).
 
         Returns beta_hat (S,) and d beta_hat / d mu (S, N), using dU_i/dmu = U_i w^2 (mu_i -
         mu_bar) / sigma^2 (eq. 7, first form) and, for first-order maps, the elements'
-        Jacobians (through the cached affine models, one gather and two products).
+        Jacobians (through the cached affine models). ``compiled``: the numba kernel
+        (:func:`cortical.kernels.forward_jacobian`); False: the numpy products (the
+        reference; both agree to rounding).
         """
         mu = np.asarray(mu, float)
         code = code or self.population_code(mu)
@@ -365,8 +465,14 @@ class CorticalMap:
         S, N = self.sensory.shape[1], mu.size
         if self._gscale is None:
             self._gscale = self.metric_sq / self.variance
-        last = self._last
-        P = (last[2] if last is not None and last[1] is code else self.motor[idx]) - mbar
+        if compiled:
+            from . import kernels
+
+            A = self.affine if self.jacobian is not None else _EMPTY2
+            return kernels.forward_jacobian(mu, np.asarray(idx, np.int64), U, mbar, self.motor,
+                                            A, self.sensory, self.jacobian is not None,
+                                            self._gscale)
+        P = self.motor[idx] - mbar
         if self.jacobian is None:
             local = self.sensory[idx]
             return U @ local, ((local.T * U) @ P) * self._gscale

@@ -69,7 +69,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import CorticalError, MapError, SpecError
-from .fields import Context, Field
+from .fields import Context, Field, barrier
 from .files import atomic_output, sha256_text
 from .geometry import RobotGeometry
 from .map import CorticalMap, PopulationCode, softmax_logits
@@ -82,10 +82,9 @@ __all__ = ["ObstacleField", "SphereObstacleField", "SelfCollisionField", "repuls
 CACHE_VERSION = 2
 
 
-def repulsion(d: np.ndarray | float, margin: float) -> tuple[np.ndarray, np.ndarray]:
-    """rho(d) = 1/2 ((d0 - d)/d0)^2 for d < d0 else 0, and rho'(d); d [m] any shape, d0 [m]."""
-    over = np.clip(margin - np.asarray(d, float), 0.0, None) / margin
-    return 0.5 * over**2, -over / margin
+#: rho(d) = 1/2 ((d0 - d)/d0)^2 for d < d0 else 0, and rho'(d); d [m] any shape, d0 [m]: the
+#: fields' one barrier (:func:`cortical.fields.barrier`) on the clearance
+repulsion = barrier
 
 
 def map_hash(cmap: CorticalMap) -> str:
@@ -151,6 +150,7 @@ class ObstacleField(Field):
     """
 
     name = "obstacles"
+    contact = True
 
     def __init__(self, geometry: RobotGeometry, scene: Scene, weight: float = 1.0,
                  margin: float = 0.05, cache_dir: str | Path | None = None,
@@ -298,6 +298,18 @@ class ObstacleField(Field):
         return d, gr
 
     # ------------------------------------------------------------------ the Field API
+    def pack(self, pack, cmap, hand, smooth):
+        """Compiled when sampled once per scene at the map's own activation (``evaluate:
+        map``, ``lazy: false``, ``order: 0``, no own variance or neighbours): one lookup of
+        the elements' samples per step."""
+        if (self.evaluate != "map" or self.lazy or self.order != 0 or self.variance is not None
+                or self.neighbours is not None or self.weight <= 0 or hand == "exact"):
+            return False
+        if self.values is None or self._cmap_id != id(cmap):
+            self.prepare(cmap)
+        pack.add_static(self.weight * self.values)
+        return True
+
     def samples(self, cmap: CorticalMap, index: np.ndarray, ctx: Context | None = None
                 ) -> np.ndarray:
         """Samples e_i at the elements ``index`` (any shape), same shape."""
@@ -404,6 +416,7 @@ class _SphereField(Field):
 
     evaluate = "exact"
     stiff = True
+    contact = True
 
     def __init__(self, cover, weight: float = 1.0, margin: float = 0.05) -> None:
         super().__init__(weight)

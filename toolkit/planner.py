@@ -27,7 +27,7 @@ sample's planned time. A trajectory over a limit is not reported reached.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import numpy as np
@@ -45,6 +45,7 @@ from .fields import (
 from .inverse import refine
 from .map import CorticalMap
 from .navigation import NoPathError, RouteTarget
+from .step import CompiledStep, compiles
 from .task import GRADIENT_FORMS, HAND_MODES, TargetSpec, Task
 from .timing import Limits, TimingSettings, kinematic_report, parameterize, path_length, retime
 from .trajectory import Trajectory
@@ -53,12 +54,15 @@ __all__ = [
     "PlannerSettings",
     "PlanResult",
     "Planner",
+    "Descent",
     "VirtualTarget",
     "minimum_jerk",
     "build_fields",
     "refine",
     "summarize",
     "plan_task",
+    "task_planner",
+    "with_task_meta",
     "settings_from_task",
     "uses_navigation",
     "auto_gain",
@@ -121,6 +125,9 @@ class PlannerSettings:
         correction blended into the descent's last stretch (one continuous path); False: the
         explicit step and the correction appended as its own joint-space segment (the
         behaviour before both, kept for comparisons).
+        compiled: the compiled step (:mod:`cortical.step`, one numba call per step) where it
+            applies (a k-nearest map, hand map or sensed); False: the numpy step, the
+            reference (both agree to rounding).
         timing: :class:`cortical.timing.TimingSettings`, how the planned path is timed
             (control rate, limits, jerk).
     """
@@ -141,6 +148,7 @@ class PlannerSettings:
     seed: int = 0
     settle: float = 1e-6
     smooth: bool = True
+    compiled: bool = True
     timing: TimingSettings = TimingSettings()
 
     def __post_init__(self):
@@ -175,6 +183,34 @@ class PlanResult:
         return self.summary["final_error"]
 
 
+@dataclass
+class Descent:
+    """The samples of one descent (:meth:`Planner.descend`), before its record.
+
+    times (K,) [s], postures (K, N) [rad], virtual_targets (K, 3) [m], potentials (K,) as
+    lists; segments: (start, goal) hand positions per target; routes / route_objects: the
+    navigation's routes (records and objects); no_path: the navigation's message when it found
+    none; stretch: index of the first sample of the last target's stretch; steps; seconds
+    (wall) and cpu_seconds of the descent; refine: what the refinement tail did.
+    """
+
+    start_rotation: np.ndarray | None
+    times: list = field(default_factory=list)
+    postures: list = field(default_factory=list)
+    virtual_targets: list = field(default_factory=list)
+    potentials: list = field(default_factory=list)
+    segments: list = field(default_factory=list)
+    routes: list = field(default_factory=list)
+    route_objects: list = field(default_factory=list)
+    no_path: str | None = None
+    stretch: int = 0
+    steps: int = 0
+    seconds: float = 0.0
+    cpu_seconds: float = 0.0
+    refine: dict = field(default_factory=dict)
+    refine_cpu_seconds: float = 0.0
+
+
 def auto_gain(robot, fields: list[Field], ctx: Context, dt: float, factor: float = 0.8) -> float:
     """Default gamma of eq. 5: factor / (dt lambda_max(H)), H the Hessian of the weighted
     potential on the exact body at the context's posture (central differences of the exact
@@ -192,7 +228,7 @@ def auto_gain(robot, fields: list[Field], ctx: Context, dt: float, factor: float
             m[j] += sgn * h
             g = np.zeros(n)
             for f in fields:
-                if f.name in ("obstacles", "self_collision"):
+                if f.contact:
                     continue  # zero far from contact; bounded by max_step near it
                 sub = Context(t=ctx.t, mu=m, virtual_target=ctx.virtual_target,
                               start=ctx.start, target_rotation=ctx.target_rotation,
@@ -332,9 +368,15 @@ class Planner:
         self._damping, self._previous = 1.0, None  # the smooth step's gain control
         self.gain = settings.gain
         self._auto_gain = settings.gain is None
-        for f in self.fields:
-            if hasattr(f, "prepare") and cmap is not None and settings.hand != "exact":
+        if cmap is not None and settings.hand != "exact":
+            for f in self.fields:
                 f.prepare(cmap)
+        self._compiled = None
+        if settings.compiled and compiles(cmap, settings.hand):
+            self._compiled = CompiledStep(robot, cmap, self.fields, hand=settings.hand,
+                                          gradient=settings.gradient, smooth=settings.smooth,
+                                          max_step=settings.max_step, lower=self.lower,
+                                          upper=self.upper)
 
     # ------------------------------------------------------------------ one step
     def potential(self, mu: np.ndarray, ctx: Context) -> tuple[float, np.ndarray]:
@@ -342,51 +384,62 @@ class Planner:
         value, grad, _ = self._terms(mu, ctx)
         return value, grad
 
-    def _terms(self, mu: np.ndarray, ctx: Context
-               ) -> tuple[float, np.ndarray, np.ndarray | None]:
-        """Potential, gradient (N,) and the stiff fields' weighted Hessian (N, N) or None.
-
-        With the hand sensed and ``smooth``, the joint-limit field is evaluated on the posture
-        itself (the motor vector is known exactly, like the sensed hand): its sampled form
-        (eq. 4) acts up to a few sigma outside its band, where the step's curvature of the
-        barrier is zero, and makes the descent zig-zag there."""
+    def state(self, mu: np.ndarray, ctx: Context):
+        """Fill the step state ``ctx`` at mu, once per step: the sensed observables and their
+        exact Jacobian (hand sensed or exact), the population code and the map's forward
+        model with its derivative (first-order maps, or the hand sensed). Returns the code
+        (None on the exact body)."""
         s = self.settings
+        ctx.mu = mu
         if s.hand in ("sensed", "exact"):
             ctx.sensed, ctx.sensed_jacobian = self.robot.observe_jacobian(mu)
+        ctx.predicted = ctx.predicted_jacobian = None
+        if self.cmap is None or s.hand == "exact":
+            return None
+        code = self.cmap.population_code(mu)
+        if self.cmap.first_order or s.hand == "sensed":
+            ctx.predicted, ctx.predicted_jacobian = self.cmap.forward_jacobian(
+                mu, code, compiled=s.compiled)
+        return code
+
+    def _terms(self, mu: np.ndarray, ctx: Context
+               ) -> tuple[float, np.ndarray, np.ndarray | None]:
+        """Potential, gradient (N,) and the weighted Hessian (N, N) or None: the stiff
+        fields' and, with ``smooth``, every field's Gauss-Newton curvature (numpy step).
+
+        A field is evaluated on the posture (its exact form) when it says so
+        (:meth:`cortical.fields.Field.on_posture`: on the exact body, ``evaluate: exact``, the
+        joint limits with the hand sensed and ``smooth``), else on the map."""
+        s = self.settings
+        code = self.state(mu, ctx)
         value, grad = 0.0, np.zeros_like(mu)
         stiff = None
-        code = None
         for f in self.fields:
-            exact = (s.hand == "exact" or getattr(f, "evaluate", "map") == "exact"
-                     or (s.smooth and s.hand == "sensed" and isinstance(f, JointLimitField)))
-            if getattr(f, "stiff", False):
+            if f.stiff:
                 v, g, H = f.terms(mu)
                 stiff = f.weight * H if stiff is None else stiff + f.weight * H
-            elif exact:
+            elif code is None or f.on_posture(s.hand, s.smooth):
                 v, g = f.exact(self.robot, mu, ctx)
             else:
-                if code is None:
-                    code = self.cmap.population_code(mu)
                 v, g = f.map_value_and_gradient(self.cmap, mu, code, ctx, s.gradient)
             value += f.weight * v
             grad += f.weight * g
         if s.smooth:
-            curv = self._curvature(mu, ctx, code)
+            curv = self._curvature(mu, ctx)
             if curv is not None:
                 stiff = curv if stiff is None else stiff + curv
         return value, grad, stiff
 
-    def _curvature(self, mu: np.ndarray, ctx: Context, code) -> np.ndarray | None:
+    def _curvature(self, mu: np.ndarray, ctx: Context) -> np.ndarray | None:
         """The weighted Gauss-Newton curvature (N, N) of the fields that have one (target,
         parallelism, joint limits, posture), with the exact Jacobian when the hand is sensed
-        and the map's otherwise; None when none applies."""
+        and the map's (first-order maps) otherwise; None when none applies."""
         J = ctx.sensed_jacobian
         if J is None and self.cmap is not None and self.cmap.first_order:
-            code = code if code is not None else self.cmap.population_code(mu)
-            J = self.cmap.forward_jacobian(mu, code)[1]
+            J = ctx.predicted_jacobian
         total = None
         for f in self.fields:
-            if f.weight <= 0 or getattr(f, "stiff", False):
+            if f.weight <= 0 or f.stiff:
                 continue
             c = f.curvature(J, mu, ctx)
             if c is not None:
@@ -406,6 +459,9 @@ class Planner:
         halves the gain for the next (recovering by 10 % per step), so the descent settles at
         a balance of fields instead of chattering there. Without stiff fields and ``smooth``
         off it is the explicit step dmu = -gain dt grad eps of eq. 5."""
+        if self._compiled is not None:
+            self._compiled(mu, ctx, self.gain * self.settings.dt, self._damping, self._previous)
+            return self.stepped()
         value, grad, H = self._terms(mu, ctx)
         k = self.gain * self.settings.dt * self._damping
         if H is not None and np.any(H):
@@ -427,6 +483,21 @@ class Planner:
                 self._damping = min(self._damping * 1.1, 1.0)
             self._previous = applied
         return new, value, applied
+
+    def stepped(self) -> tuple[np.ndarray, float, np.ndarray]:
+        """The compiled step just run (:meth:`step`, or :func:`cortical.step.step_many` for
+        many planners): its (new mu, potential, applied step), with the gain control's state
+        updated."""
+        new, value, applied, self._damping = self._compiled.finish()
+        if self.settings.smooth:
+            self._previous = applied
+        return new, value, applied
+
+    def prepare_step(self, mu: np.ndarray, ctx: Context) -> None:
+        """Fill the compiled step's arguments for a step at mu (its kernel runs later, alone or
+        batched with other planners' steps)."""
+        self._compiled.prepare(mu, ctx, self.gain * self.settings.dt, self._damping,
+                               self._previous)
 
     # ------------------------------------------------------------------ a plan
     def timed(self, planned: Trajectory) -> Trajectory:
@@ -463,43 +534,63 @@ class Planner:
         return self.robot.hand_position(mu)
 
     def plan(self, start: np.ndarray, targets: list[TargetSpec] | tuple) -> PlanResult:
-        """Plan from posture ``start`` (N,) [rad] through ``targets`` in order."""
+        """Plan from posture ``start`` (N,) [rad] through ``targets`` in order: the descent
+        (:meth:`descend`), the refinement tail (:meth:`refine_tail`) and the record
+        (:meth:`record`)."""
+        descent = self.descend(start, targets)
+        self.refine_tail(descent, targets[-1])
+        return self.record(descent, targets)
+
+    def descend(self, start: np.ndarray, targets: list[TargetSpec] | tuple) -> Descent:
+        """The descent of eq. 5 from ``start`` through ``targets``: per target, the virtual
+        target (straight, or along the navigation field's route) and the steps until the
+        posture settles after the move. Returns the :class:`Descent` (its samples)."""
+        run = self.descent(start, targets)
+        try:
+            mu, ctx = next(run)
+            while True:
+                mu, ctx = run.send(self.step(mu, ctx))
+        except StopIteration as stop:
+            return stop.value
+
+    def descent(self, start: np.ndarray, targets: list[TargetSpec] | tuple):
+        """The descent as a generator: it yields (mu, ctx) for each step it needs and is sent
+        the step's (new mu, potential, applied step); it returns the :class:`Descent`.
+        :meth:`descend` sends it :meth:`step`; :func:`cortical.batch.plan_many` runs many in
+        lockstep with one compiled call per step for all of them."""
         s = self.settings
         robot = self.robot
         self._damping, self._previous = 1.0, None
+        if self._compiled is not None:
+            self._compiled.reset()
+        elif self.cmap is not None:
+            self.cmap.reset_activation()
         mu = np.clip(np.asarray(start, float), self.lower, self.upper)
         start_rot = robot.hand_pose(mu).rotation.copy() if robot.has_orientation else None
-        times, postures, vts, pots, segments = [0.0], [mu.copy()], [], [], []
-        t = 0.0
-        steps = 0
+        d = Descent(start_rotation=start_rot, times=[0.0], postures=[mu.copy()],
+                    virtual_targets=[self.hand_estimate(mu)], potentials=[np.nan])
         t0, c0 = time.perf_counter(), time.process_time()
-        vts.append(self.hand_estimate(mu))
-        pots.append(np.nan)
-        routes: list[dict] = []
-        route_objects = []
-        no_path = None
-        stretch = 0  # index of the first sample of the last target's stretch
+        t = 0.0
         for target in targets:
-            stretch = len(postures) - 1
+            d.stretch = len(d.postures) - 1
             x0 = self.hand_estimate(mu)
             goal = np.asarray(target.position, float)
-            segments.append((x0, goal))
+            d.segments.append((x0, goal))
             route = None
             duration = s.duration
             if self.navigator is not None:
                 try:
                     route = self.navigator(mu, target, self.lower, self.upper)
                 except NoPathError as exc:
-                    no_path = exc.message
+                    d.no_path = exc.message
                     break
                 # the route's peak joint speed (1.875 L / T for minimum jerk) stays below
                 # half the step cap
                 duration = max(s.duration, 3.75 * route.length * s.dt / s.max_step)
                 vt = RouteTarget(robot, route.postures, duration, target.rotation)
-                route_objects.append(route)
-                routes.append({**route.info, "length": route.length,
-                               "duration": duration,
-                               "postures": route.postures.tolist()})
+                d.route_objects.append(route)
+                d.routes.append({**route.info, "length": route.length, "duration": duration,
+                                 "postures": route.postures.tolist()})
             else:
                 R0 = robot.hand_pose(mu).rotation.copy() if target.rotation is not None else None
                 vt = VirtualTarget(x0, goal, s.duration, s.profile, R0, target.rotation)
@@ -525,74 +616,94 @@ class Planner:
                     ctx.virtual_target = vt.position(tl)
                     ctx.target_rotation = vt.rotation(tl)
                     ctx.virtual_posture = vt.posture(tl) if route is not None else None
-                mu, value, dmu = self.step(mu, ctx)
+                mu, value, dmu = yield mu, ctx
                 t += s.dt
-                steps += 1
-                times.append(t)
-                postures.append(mu.copy())
-                vts.append(np.array(ctx.virtual_target, float))
-                pots.append(value)
+                d.steps += 1
+                d.times.append(t)
+                d.postures.append(mu.copy())
+                d.virtual_targets.append(np.array(ctx.virtual_target, float))
+                d.potentials.append(value)
                 if k > n_move and np.max(np.abs(dmu)) < s.settle:
                     break
-        descent_seconds = time.perf_counter() - t0
-        refine_info = {}
-        if s.refine and no_path is None:
-            t1 = time.perf_counter()
-            last = targets[-1]
-            seeds = None
-            if self.cmap is not None and s.restarts and s.candidates:
-                from .inverse import candidate_postures
+        d.seconds = time.perf_counter() - t0
+        d.cpu_seconds = time.process_time() - c0
+        return d
 
-                seeds = candidate_postures(self.cmap, last.position, last.rotation, s.restarts)
-            mu_ref, refine_info = refine(robot, mu, last, self.lower, self.upper,
-                                         tolerance=s.tolerance * 1e-2, seeds=seeds,
-                                         restarts=s.restarts, seed=s.seed)
-            if not np.allclose(mu_ref, mu) and s.smooth:
-                blended = _blend_correction(np.asarray(postures[stretch:]), mu_ref,
-                                            self.lower, self.upper)
-                if self.validator is not None and not self.validator(
-                        np.asarray(times[stretch:]), blended):
-                    refine_info["rejected"] = "the refinement's motion collides"
-                else:
-                    postures[stretch:] = list(blended)
-                    mu = mu_ref
-                    refine_info["blended"] = len(blended)
-            elif not np.allclose(mu_ref, mu):
-                n = max(2, int(round(min(s.duration, 0.5) / s.dt)))
-                far = np.max(np.abs(mu_ref - mu)) > 0.05
-                n = max(n, int(round(s.duration / s.dt))) if far else n
-                seg_t = t + s.dt * np.arange(1, n + 1)
-                seg = mu + (mu_ref - mu) * minimum_jerk(np.arange(1, n + 1) / n)[:, None]
-                if self.validator is not None and not self.validator(
-                        np.r_[[times[-1]], seg_t], np.vstack([mu, seg])):
-                    refine_info["rejected"] = "the refinement's motion collides"
-                else:
-                    times.extend(seg_t.tolist())
-                    postures.extend(seg)
-                    vts.extend([np.asarray(last.position, float)] * n)
-                    pots.extend([np.nan] * n)
-                    t = float(seg_t[-1])
-                    mu = mu_ref
-            refine_info["seconds"] = time.perf_counter() - t1
-        plan_seconds = time.perf_counter() - t0
-        plan_cpu = time.process_time() - c0
-        P = np.asarray(postures)
+    def refine_tail(self, d: Descent, last: TargetSpec) -> dict:
+        """The refinement on the exact body (:func:`cortical.inverse.refine`, with the map's
+        candidate postures and random postures as restarts), blended into the descent's last
+        stretch (``smooth``) or appended as its own segment; a refinement motion that the
+        validator rejects (it collides) is left out. Updates ``d`` in place; returns (and
+        keeps in ``d.refine``) what it did."""
+        s = self.settings
+        if not s.refine or d.no_path is not None:
+            return d.refine
+        t1, c1 = time.perf_counter(), time.process_time()
+        mu = d.postures[-1]
+        seeds = None
+        if self.cmap is not None and s.restarts and s.candidates:
+            from .inverse import candidate_postures
+
+            seeds = candidate_postures(self.cmap, last.position, last.rotation, s.restarts)
+        mu_ref, info = refine(self.robot, mu, last, self.lower, self.upper,
+                              tolerance=s.tolerance * 1e-2, seeds=seeds, restarts=s.restarts,
+                              seed=s.seed)
+        stretch = d.stretch
+        if not np.allclose(mu_ref, mu) and s.smooth:
+            blended = _blend_correction(np.asarray(d.postures[stretch:]), mu_ref,
+                                        self.lower, self.upper)
+            if self.validator is not None and not self.validator(
+                    np.asarray(d.times[stretch:]), blended):
+                info["rejected"] = "the refinement's motion collides"
+            else:
+                d.postures[stretch:] = list(blended)
+                info["blended"] = len(blended)
+        elif not np.allclose(mu_ref, mu):
+            n = max(2, int(round(min(s.duration, 0.5) / s.dt)))
+            far = np.max(np.abs(mu_ref - mu)) > 0.05
+            n = max(n, int(round(s.duration / s.dt))) if far else n
+            t = d.times[-1]
+            seg_t = t + s.dt * np.arange(1, n + 1)
+            seg = mu + (mu_ref - mu) * minimum_jerk(np.arange(1, n + 1) / n)[:, None]
+            if self.validator is not None and not self.validator(
+                    np.r_[[t], seg_t], np.vstack([mu, seg])):
+                info["rejected"] = "the refinement's motion collides"
+            else:
+                d.times.extend(seg_t.tolist())
+                d.postures.extend(seg)
+                d.virtual_targets.extend([np.asarray(last.position, float)] * n)
+                d.potentials.extend([np.nan] * n)
+        info["seconds"] = time.perf_counter() - t1
+        d.refine = info
+        d.refine_cpu_seconds = time.process_time() - c1
+        return info
+
+    def record(self, d: Descent, targets: list[TargetSpec] | tuple) -> PlanResult:
+        """The plan's record: the planned path (the descent's samples at its own timing),
+        its summary measured with exact forward kinematics, and the executed trajectory
+        timed to the robot's limits at the control rate (:meth:`timed`)."""
+        s = self.settings
+        robot = self.robot
+        P = np.asarray(d.postures)
         hand = robot.hand_position(P)
-        traj = Trajectory(np.asarray(times), P, robot.joint_names, hand, np.asarray(vts),
-                          np.asarray(pots, float))
-        summary = summarize(robot, traj, targets, segments, start_rot,
+        traj = Trajectory(np.asarray(d.times), P, robot.joint_names, hand,
+                          np.asarray(d.virtual_targets), np.asarray(d.potentials, float))
+        summary = summarize(robot, traj, targets, d.segments, d.start_rotation,
                             tolerance=s.tolerance, orientation_tolerance=s.orientation_tolerance)
-        summary.update(steps=steps, descent_seconds=descent_seconds, plan_seconds=plan_seconds,
-                       plan_cpu_seconds=plan_cpu,
-                       step_seconds=descent_seconds / max(steps, 1), gain=self.gain,
-                       hand_mode=s.hand, gradient=s.gradient, refine=refine_info or None,
+        refine_seconds = d.refine.get("seconds", 0.0) if d.refine else 0.0
+        summary.update(steps=d.steps, descent_seconds=d.seconds,
+                       plan_seconds=d.seconds + refine_seconds,
+                       plan_cpu_seconds=d.cpu_seconds + d.refine_cpu_seconds,
+                       step_seconds=d.seconds / max(d.steps, 1), gain=self.gain,
+                       hand_mode=s.hand, gradient=s.gradient, refine=d.refine or None,
+                       compiled=self._compiled is not None,
                        virtual_target="navigation" if self.navigator is not None else "straight")
-        if routes:
+        if d.routes:
             summary["navigation"] = [{k: v for k, v in r.items() if k != "postures"}
-                                     for r in routes]
-        if no_path is not None:
+                                     for r in d.routes]
+        if d.no_path is not None:
             summary["reached"] = False
-            summary["message"] = no_path
+            summary["message"] = d.no_path
         # the record: the path timed to the robot's limits at the control rate
         t2 = time.perf_counter()
         planned = traj
@@ -614,15 +725,15 @@ class Planner:
         reached = bool(summary["reached"])
         if reached:
             status = "reached"
-        elif no_path:
+        elif d.no_path:
             status = "no_path"
         else:
             status = "not_reached" if kin.ok else "exceeds_limits"
         traj = traj.with_meta(status=status, summary=summary, limits=robot.motion_limits)
-        if routes:
-            traj = traj.with_meta(navigation=routes)
+        if d.routes:
+            traj = traj.with_meta(navigation=d.routes)
         planned = planned.with_meta(status=status, summary=summary)
-        return PlanResult(traj, summary, reached, status, tuple(route_objects), planned)
+        return PlanResult(traj, summary, reached, status, tuple(d.route_objects), planned)
 
 
 def _blend_correction(postures: np.ndarray, goal: np.ndarray, lower: np.ndarray,
@@ -758,6 +869,15 @@ def plan_task(task: Task, robot=None, cmap: CorticalMap | None = None,
               **overrides) -> PlanResult:
     """Plan a task end to end: load robot and map (checked against the robot), build the
     fields, run the planner. ``overrides`` replace PlannerSettings fields."""
+    planner, start, meta = task_planner(task, robot, cmap, **overrides)
+    return with_task_meta(planner.plan(start, task.targets), meta)
+
+
+def task_planner(task: Task, robot=None, cmap: CorticalMap | None = None,
+                 **overrides) -> tuple[Planner, np.ndarray, dict]:
+    """What :func:`plan_task` plans with: the task's :class:`Planner` (robot, map checked
+    against it, fields, navigation, validator), its start posture (N,) [rad], checked within
+    the limits and clear of collisions, and the record's metadata."""
     from dataclasses import replace
 
     from .robot import Robot
@@ -781,7 +901,6 @@ def plan_task(task: Task, robot=None, cmap: CorticalMap | None = None,
         navigator = navigator_for(robot, cmap, Scene(task.obstacles), navigation_settings(task))
     planner = Planner(robot, cmap, fields, settings, validator=_collision_validator(robot, task),
                       navigator=navigator)
-    result = planner.plan(start, task.targets)
     meta = {
         "robot_file": str(task.robot_file),
         "task_file": str(task.file) if task.file else None,
@@ -795,7 +914,11 @@ def plan_task(task: Task, robot=None, cmap: CorticalMap | None = None,
         "settings": {k: _plain(getattr(settings, k)) for k in settings.__dataclass_fields__},
         "fields": [{"name": f.name, "weight": f.weight} for f in fields],
     }
+    return planner, start, meta
+
+
+def with_task_meta(result: PlanResult, meta: dict) -> PlanResult:
+    """The result with the task's metadata on its trajectories."""
     traj = result.trajectory.with_meta(**meta)
     return PlanResult(traj, result.summary, result.reached, result.status, result.routes,
                       result.planned.with_meta(**meta))
-

@@ -1,0 +1,609 @@
+"""The compiled inner loop: the descent step without per-step Python overhead.
+
+Numba functions (``cache=True``: compiled on first use, then cached on disk next to this
+module, or in numba's user-wide cache when the install is read-only, so a second process only
+loads them). Nothing is compiled at install. Each is the array form of a piece of the paper:
+
+* :func:`walk_nearest`: the local activation. The k elements nearest to a posture are found
+  from the previous step's active elements by walking the map's lateral connections (a
+  best-first search over the graph, kept to the ``ef`` best elements seen): the active bubble
+  moves with the posture, as in the paper's local computation on the field.
+* :func:`population_code`: eq. 1 over those elements (softmax of -|z - z_i|^2 / 2 sigma^2,
+  logits shifted by their maximum and floored at -80) and mu_bar = sum_i mu_i U_i.
+* :func:`forward_jacobian`: the forward model (eq. 3, zero or first order) and its exact
+  derivative through dU_i/dmu = U_i w^2 (mu_i - mu_bar) / sigma^2.
+* :func:`descent_step`: the weighted fields of eq. 8 that have a compiled form (target with
+  orientation, parallelism, joint limits, repulsion, the posture field, static sampled fields
+  such as the obstacle clearance) summed with the terms of the other fields (computed in
+  Python and passed in), and the semi-implicit Euler step of eq. 5 with its step cap, box and
+  gain control.
+
+Shapes: M elements, N joints, S observables, k active elements. All float64.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+__all__ = ["walk_nearest", "population_code", "forward_jacobian", "field_terms",
+           "descent_step", "planner_step", "planner_step_many", "map_step", "code_forward",
+           "rotation_jacobian", "hand_observables", "LOGIT_FLOOR"]
+
+LOGIT_FLOOR = -80.0
+
+
+@njit(cache=True)
+def _insert(res_i, res_d, expanded, n, ef, item, d):
+    """Insert (item, d) into the ascending arrays res_* of length n (capacity ef)."""
+    if n == ef:
+        if d >= res_d[n - 1]:
+            return n
+        n -= 1
+    a = n
+    while a > 0 and res_d[a - 1] > d:
+        res_i[a] = res_i[a - 1]
+        res_d[a] = res_d[a - 1]
+        expanded[a] = expanded[a - 1]
+        a -= 1
+    res_i[a] = item
+    res_d[a] = d
+    expanded[a] = False
+    return n + 1
+
+
+@njit(cache=True)
+def walk_nearest(z, scaled, indptr, indices, seeds, k, ef, mark, stamp):
+    """The k elements nearest to z found by walking the lateral connections from ``seeds``.
+
+    Args:
+        z: (N,) posture in the map's weighted coordinates (w * mu).
+        scaled: (M, N) weighted motor prototypes.
+        indptr, indices: the lateral connections as a CSR adjacency (int64).
+        seeds: (s,) int64 elements to start from (the previous step's active elements).
+        k: number of elements wanted; ef: elements kept during the walk (>= k).
+        mark: (M,) int64 scratch, ``mark[i] == stamp`` when i was visited in this call.
+        stamp: this call's stamp (a value not yet in ``mark``).
+    Returns:
+        (idx (k,) int64, d2 (k,) squared distances, both ascending, visited count). The walk
+        stops when no kept element has an unexpanded neighbour closer than the ef-th kept
+        element; it is exact when the k nearest are connected to the seeds through elements
+        nearer than that (the lateral connections being the induced Delaunay graph).
+    """
+    N = z.shape[0]
+    res_i = np.empty(ef, np.int64)
+    res_d = np.empty(ef)
+    expanded = np.zeros(ef, np.bool_)
+    n = 0
+    visited = 0
+    for s in seeds:
+        if mark[s] == stamp:
+            continue
+        mark[s] = stamp
+        d = 0.0
+        for j in range(N):
+            t = scaled[s, j] - z[j]
+            d += t * t
+        visited += 1
+        n = _insert(res_i, res_d, expanded, n, ef, s, d)
+    while True:
+        a = 0
+        while a < n and expanded[a]:
+            a += 1
+        if a == n:
+            break
+        expanded[a] = True
+        c = res_i[a]
+        for p in range(indptr[c], indptr[c + 1]):
+            e = indices[p]
+            if mark[e] == stamp:
+                continue
+            mark[e] = stamp
+            d = 0.0
+            for j in range(N):
+                t = scaled[e, j] - z[j]
+                d += t * t
+            visited += 1
+            if n < ef or d < res_d[n - 1]:
+                n = _insert(res_i, res_d, expanded, n, ef, e, d)
+    m = min(k, n)
+    return res_i[:m].copy(), res_d[:m].copy(), visited
+
+
+@njit(cache=True)
+def population_code(idx, d2, motor, variance):
+    """Eq. 1 on the active elements: U (k,) from squared distances d2 (k,), and mu_bar (N,)."""
+    k = idx.shape[0]
+    N = motor.shape[1]
+    dmin = d2[0]
+    for j in range(1, k):
+        if d2[j] < dmin:
+            dmin = d2[j]
+    U = np.empty(k)
+    total = 0.0
+    half = 0.5 / variance
+    for j in range(k):
+        lg = (dmin - d2[j]) * half
+        if lg < LOGIT_FLOOR:
+            lg = LOGIT_FLOOR
+        U[j] = math.exp(lg)
+        total += U[j]
+    mbar = np.zeros(N)
+    for j in range(k):
+        U[j] /= total
+        row = idx[j]
+        for n in range(N):
+            mbar[n] += U[j] * motor[row, n]
+    return U, mbar
+
+
+@njit(cache=True)
+def forward_jacobian(mu, idx, U, mbar, motor, affine, sensory, first_order, gscale):
+    """The map's forward model beta_hat (S,) and its derivative (S, N) at mu (N,).
+
+    First order: each element's affine model A_i = [beta_i - J_i mu_i | J_i] ((S, N + 1) rows
+    of ``affine`` (M, S (N + 1))), so beta_hat = sum_i U_i A_i [1, mu] and d beta_hat / d mu =
+    sum_i U_i J_i + sum_i (A_i [1, mu]) (U_i w^2 (mu_i - mu_bar) / sigma^2)^T; zero order:
+    ``sensory`` (M, S) in place of the affine models. ``gscale`` (N,) = w^2 / sigma^2.
+    """
+    k = idx.shape[0]
+    N = mu.shape[0]
+    S = sensory.shape[1]
+    W = N + 1
+    beta = np.zeros(S)
+    J = np.zeros((S, N))
+    UA = np.zeros(S * W)
+    local = np.empty(S)
+    v = np.empty(N)
+    for j in range(k):
+        row = idx[j]
+        u = U[j]
+        for n in range(N):
+            v[n] = u * (motor[row, n] - mbar[n]) * gscale[n]
+        if first_order:
+            for s in range(S):
+                base = s * W
+                acc = affine[row, base]
+                for n in range(N):
+                    acc += affine[row, base + 1 + n] * mu[n]
+                local[s] = acc
+            for c in range(S * W):
+                UA[c] += u * affine[row, c]
+        else:
+            for s in range(S):
+                local[s] = sensory[row, s]
+        for s in range(S):
+            ls = local[s]
+            beta[s] += u * ls
+            for n in range(N):
+                J[s, n] += ls * v[n]
+    if first_order:
+        for s in range(S):
+            for n in range(N):
+                J[s, n] += UA[s * W + 1 + n]
+    return beta, J
+
+
+@njit(cache=True)
+def _barrier(s, margin):
+    """b(s) = 1/2 ((margin - s)/margin)^2 for s < margin else 0, and db/ds."""
+    if s >= margin:
+        return 0.0, 0.0
+    over = (margin - s) / margin
+    return 0.5 * over * over, -over / margin
+
+
+@njit(cache=True)
+def _sampled(e, U, idx, motor, center, gscale, value_grad):
+    """Add sum_i e_i U_i and its gradient gscale (sum_i e_i U_i mu_i - sum(eU) center) into
+    value_grad ((N + 1,): value first); e (k,) the samples at the active elements."""
+    N = center.shape[0]
+    total = 0.0
+    for j in range(U.shape[0]):
+        eu = e[j] * U[j]
+        total += eu
+        row = idx[j]
+        for n in range(N):
+            value_grad[1 + n] += gscale[n] * eu * motor[row, n]
+    value_grad[0] += total
+    for n in range(N):
+        value_grad[1 + n] -= gscale[n] * total * center[n]
+
+
+@njit(cache=True)
+def field_terms(mu, idx, U, center, motor, gscale, beta, J_dir, J_curv, curv_ok,
+                weights, target, rotation, start_rotation, lower_f, upper_f, margin, repulse,
+                posture, static_e, flags):
+    """Value, gradient (N,) and Gauss-Newton curvature (N, N) of the compiled fields.
+
+    Args:
+        mu: (N,) posture; idx, U: active elements and their activation; center: mu_bar
+            (eq. 7) or mu (eq. 6); motor: (M, N); gscale: (N,) w^2 / sigma^2.
+        beta: (S,) observables the target and parallelism fields use (sensed or the map's);
+        J_dir: (S, N) their derivative giving the direction of descent (the map's);
+        J_curv: (S, N) the derivative for the curvature (exact when sensed), used when
+            ``curv_ok``.
+        weights: (6,) target, orientation (relative), parallelism, joint limits, repulsion,
+            posture; 0 = absent.
+        target: (3,) virtual target [m]; rotation: (9,) target rotation (row-major), used
+            when flags[0]; start_rotation: (9,) initial hand rotation (3-D parallelism) or
+            (1,) the initial sum of joint angles (planar parallelism, flags[1] = 1).
+        lower_f, upper_f: (N,) the joint-limit field's limits; margin: its band [rad].
+        repulse: (N + 1,) the repulsion posture and its width (last entry).
+        posture: (N,) the virtual posture, used when flags[2].
+        static_e: (M,) weighted samples of the static sampled fields (summed), or (0,).
+        flags: (5,) int64: rotation target, planar parallelism, virtual posture, joint limits
+            evaluated on the posture (1) or sampled (0), curvature wanted.
+    Returns:
+        (value, grad (N,), H (N, N)).
+    """
+    N = mu.shape[0]
+    k = idx.shape[0]
+    vg = np.zeros(N + 1)
+    H = np.zeros((N, N))
+    w_t, w_o, w_p, w_l, w_r, w_q = (weights[0], weights[1], weights[2], weights[3],
+                                    weights[4], weights[5])
+    use_rot = flags[0] == 1 and w_o > 0
+    want_h = flags[4] == 1
+    # target: 1/2 |r|^2, r = [x - x_v, sqrt(w_o) (R - R_T)], gradient J_dir^T r
+    if w_t != 0.0:
+        nrow = 12 if use_rot else 3
+        sw = math.sqrt(w_o) if use_rot else 0.0
+        val = 0.0
+        for s in range(nrow):
+            if s < 3:
+                r = beta[s] - target[s]
+                sc = 1.0
+            else:
+                r = sw * (beta[s] - rotation[s - 3])
+                sc = sw
+            val += r * r
+            for n in range(N):
+                vg[1 + n] += w_t * sc * J_dir[s, n] * r
+            if want_h and curv_ok:
+                for a in range(N):
+                    ja = w_t * sc * sc * J_curv[s, a]
+                    for b in range(N):
+                        H[a, b] += ja * J_curv[s, b]
+        vg[0] += w_t * 0.5 * val
+    # parallelism
+    if w_p != 0.0:
+        if flags[1] == 1:
+            d = -start_rotation[0]
+            for n in range(N):
+                d += mu[n]
+            vg[0] += w_p * 0.5 * d * d
+            for n in range(N):
+                vg[1 + n] += w_p * d
+            if want_h:
+                for a in range(N):
+                    for b in range(N):
+                        H[a, b] += w_p
+        else:
+            val = 0.0
+            for s in range(3, 12):
+                r = beta[s] - start_rotation[s - 3]
+                val += r * r
+                for n in range(N):
+                    vg[1 + n] += w_p * J_dir[s, n] * r
+                if want_h and curv_ok:
+                    for a in range(N):
+                        ja = w_p * J_curv[s, a]
+                        for b in range(N):
+                            H[a, b] += ja * J_curv[s, b]
+            vg[0] += w_p * 0.5 * val
+    # joint limits: on the posture, or sampled on the active elements
+    if w_l != 0.0:
+        if flags[3] == 1:
+            for n in range(N):
+                bl, dl = _barrier(mu[n] - lower_f[n], margin)
+                bu, du = _barrier(upper_f[n] - mu[n], margin)
+                vg[0] += w_l * (bl + bu)
+                vg[1 + n] += w_l * (dl - du)
+        else:
+            e = np.empty(k)
+            for j in range(k):
+                row = idx[j]
+                acc = 0.0
+                for n in range(N):
+                    bl, _ = _barrier(motor[row, n] - lower_f[n], margin)
+                    bu, _ = _barrier(upper_f[n] - motor[row, n], margin)
+                    acc += bl + bu
+                e[j] = w_l * acc
+            _sampled(e, U, idx, motor, center, gscale, vg)
+        if want_h:
+            for n in range(N):
+                if mu[n] - lower_f[n] < margin or upper_f[n] - mu[n] < margin:
+                    H[n, n] += w_l / (margin * margin)
+    # repulsion from a configuration, sampled
+    if w_r != 0.0:
+        width2 = repulse[N] * repulse[N]
+        e = np.empty(k)
+        for j in range(k):
+            row = idx[j]
+            acc = 0.0
+            for n in range(N):
+                t = motor[row, n] - repulse[n]
+                acc += t * t
+            e[j] = w_r * math.exp(-acc / (2.0 * width2))
+        _sampled(e, U, idx, motor, center, gscale, vg)
+    # posture field, on the posture
+    if w_q != 0.0 and flags[2] == 1:
+        val = 0.0
+        for n in range(N):
+            d = mu[n] - posture[n]
+            val += d * d
+            vg[1 + n] += w_q * d
+            if want_h:
+                H[n, n] += w_q
+        vg[0] += w_q * 0.5 * val
+    # static sampled fields (obstacle clearance sampled once per scene)
+    if static_e.shape[0] > 0:
+        e = np.empty(k)
+        for j in range(k):
+            e[j] = static_e[idx[j]]
+        _sampled(e, U, idx, motor, center, gscale, vg)
+    return vg[0], vg[1:].copy(), H
+
+
+@njit(cache=True)
+def _solve(A, b):
+    """x with A x = b, Gaussian elimination with partial pivoting (A (N, N) is overwritten;
+    N is the number of joints, a few)."""
+    N = b.shape[0]
+    x = b.copy()
+    for c in range(N):
+        p = c
+        best = abs(A[c, c])
+        for r in range(c + 1, N):
+            if abs(A[r, c]) > best:
+                best = abs(A[r, c])
+                p = r
+        if p != c:
+            for m in range(N):
+                t = A[c, m]
+                A[c, m] = A[p, m]
+                A[p, m] = t
+            t = x[c]
+            x[c] = x[p]
+            x[p] = t
+        piv = A[c, c]
+        for r in range(c + 1, N):
+            f = A[r, c] / piv
+            if f != 0.0:
+                for m in range(c, N):
+                    A[r, m] -= f * A[c, m]
+                x[r] -= f * x[c]
+    for c in range(N - 1, -1, -1):
+        acc = x[c]
+        for m in range(c + 1, N):
+            acc -= A[c, m] * x[m]
+        x[c] = acc / A[c, c]
+    return x
+
+
+@njit(cache=True)
+def descent_step(mu, grad, H, gain_dt, max_step, lower, upper, smooth, previous,
+                 has_previous, damping):
+    """One step of eq. 5: dmu = -(I / (gain dt damping) + H)^-1 grad (semi-implicit; the
+    explicit -gain dt damping grad without H), capped at ``max_step`` [rad] per joint,
+    clipped to the box [lower, upper]. With ``smooth``, a step that turns back on the
+    previous one halves the damping (floor 1e-3), else it recovers by 10 % (cap 1).
+    Returns (new mu, applied step, new damping)."""
+    N = mu.shape[0]
+    kk = gain_dt * damping
+    has_h = False
+    for a in range(N):
+        for b in range(N):
+            if H[a, b] != 0.0:
+                has_h = True
+    if has_h:
+        A = H.copy()
+        for n in range(N):
+            A[n, n] += 1.0 / kk
+        dmu = -_solve(A, grad)
+    else:
+        dmu = -kk * grad
+    peak = 0.0
+    for n in range(N):
+        if abs(dmu[n]) > peak:
+            peak = abs(dmu[n])
+    if peak > max_step:
+        dmu *= max_step / peak
+    new = np.empty(N)
+    applied = np.empty(N)
+    dot = 0.0
+    for n in range(N):
+        v = mu[n] + dmu[n]
+        if v < lower[n]:
+            v = lower[n]
+        elif v > upper[n]:
+            v = upper[n]
+        new[n] = v
+        applied[n] = v - mu[n]
+        dot += applied[n] * previous[n]
+    if smooth:
+        if has_previous and dot < 0.0:
+            damping = max(damping * 0.5, 1e-3)
+        else:
+            damping = min(damping * 1.1, 1.0)
+    return new, applied, damping
+
+
+@njit(cache=True)
+def map_step(mu, z, scaled, motor, affine, sensory, first_order, gscale, variance, indptr,
+             indices, seeds, k, ef, mark, stamp):
+    """The map's part of one descent step: :func:`walk_nearest` from ``seeds``, then
+    :func:`population_code` and :func:`forward_jacobian`. Returns (idx, d2, U, mu_bar, beta_hat,
+    d beta_hat / d mu, visited)."""
+    idx, d2, visited = walk_nearest(z, scaled, indptr, indices, seeds, k, ef, mark, stamp)
+    U, mbar = population_code(idx, d2, motor, variance)
+    beta, J = forward_jacobian(mu, idx, U, mbar, motor, affine, sensory, first_order, gscale)
+    return idx, d2, U, mbar, beta, J, visited
+
+
+@njit(cache=True)
+def code_forward(mu, idx, d2, motor, affine, sensory, first_order, gscale, variance):
+    """:func:`population_code` and :func:`forward_jacobian` on given elements (the KD-tree's).
+    Returns (U, mu_bar, beta_hat, d beta_hat / d mu)."""
+    U, mbar = population_code(idx, d2, motor, variance)
+    beta, J = forward_jacobian(mu, idx, U, mbar, motor, affine, sensory, first_order, gscale)
+    return U, mbar, beta, J
+
+
+@njit(cache=True)
+def planner_step(mu, metric, scaled, motor, affine, sensory, first_order, gscale, variance,
+                 indptr, indices, walk, k, ef, mark, stamp, active, d2,
+                 sensed, beta_s, J_s, paper,
+                 weights, target, rotation, start_rotation, lower_f, upper_f, margin,
+                 repulse, posture, static_e, flags,
+                 extra_grad, extra_h, gain_dt, max_step, lower, upper, smooth, previous,
+                 has_previous, damping, out_mu, out_applied, out_code, out_map, out):
+    """One whole descent step on the map, in one call (the planner's compiled path).
+
+    The map part: with ``walk``, the k nearest elements by :func:`walk_nearest` from
+    ``active`` (k,) (overwritten with the new active elements and ``d2`` (k,) with their
+    squared distances); without, ``active`` and ``d2`` are given (a KD-tree query). Then eq. 1
+    (:func:`population_code`), the forward model and its derivative
+    (:func:`forward_jacobian`), the compiled fields (:func:`field_terms`) with the
+    observables and curvature Jacobian sensed (``sensed``: beta_s (S,), J_s (S, N)) or the
+    map's, plus the other fields' gradient ``extra_grad`` (N,) and curvature ``extra_h``
+    (N, N), and the step (:func:`descent_step`). ``start_rotation`` (9,): the initial hand
+    rotation, or for planar parallelism (flags[1]) the initial sum of joint angles first.
+
+    Outputs (written in place): out_mu, out_applied (N,); out_code (k + N,): U then mu_bar;
+    out_map (S + S N,): beta_hat then d beta_hat / d mu row-major; out (4,): value (without
+    the extra fields'), new damping, visited elements, 1.0 when the walk found k elements.
+    """
+    _step_one(mu, metric, scaled, motor, affine, sensory, first_order, gscale, variance,
+              indptr, indices, walk, k, ef, mark, stamp, active, d2, sensed, beta_s, J_s,
+              paper, weights, target, rotation, start_rotation, lower_f, upper_f, margin,
+              repulse, posture, static_e, flags, extra_grad, extra_h, gain_dt, max_step,
+              lower, upper, smooth, previous, has_previous, damping, out_mu, out_applied,
+              out_code, out_map, out)
+
+
+@njit(cache=True)
+def planner_step_many(metric, scaled, motor, affine, sensory, first_order, gscale, variance,
+                      indptr, indices, k, ef, mark, statics,
+                      mu, walk, stamp, active, d2, sensed, beta_s, J_s, paper, weights,
+                      target, rotation, start_rotation, lower_f, upper_f, margin, repulse,
+                      posture, static_index, flags, extra_grad, extra_h, gain_dt, max_step,
+                      lower, upper, smooth, previous, has_previous, damping,
+                      out_mu, out_applied, out_code, out_map, out):
+    """:func:`planner_step` for B descents on one map, in lockstep: every per-descent
+    argument gains a leading axis B (``static_index`` (B,) picks the row of ``statics``
+    (G, M), -1 for none). The same arithmetic as B calls of :func:`planner_step`."""
+    empty = np.zeros(0)
+    for b in range(mu.shape[0]):
+        st = statics[static_index[b]] if static_index[b] >= 0 else empty
+        _step_one(mu[b], metric, scaled, motor, affine, sensory, first_order, gscale, variance,
+                  indptr, indices, walk[b], k, ef, mark, stamp[b], active[b], d2[b],
+                  sensed[b], beta_s[b], J_s[b], paper[b], weights[b], target[b], rotation[b],
+                  start_rotation[b], lower_f[b], upper_f[b], margin[b], repulse[b],
+                  posture[b], st, flags[b], extra_grad[b], extra_h[b], gain_dt[b],
+                  max_step[b], lower[b], upper[b], smooth[b], previous[b], has_previous[b],
+                  damping[b], out_mu[b], out_applied[b], out_code[b], out_map[b], out[b])
+
+
+@njit(cache=True)
+def _step_one(mu, metric, scaled, motor, affine, sensory, first_order, gscale, variance,
+              indptr, indices, walk, k, ef, mark, stamp, active, d2, sensed, beta_s, J_s,
+              paper, weights, target, rotation, start_rotation, lower_f, upper_f, margin,
+              repulse, posture, static_e, flags, extra_grad, extra_h, gain_dt, max_step,
+              lower, upper, smooth, previous, has_previous, damping, out_mu, out_applied,
+              out_code, out_map, out):
+    N = mu.shape[0]
+    S = sensory.shape[1]
+    z = np.empty(N)
+    for n in range(N):
+        z[n] = mu[n] * metric[n]
+    visited = 0
+    if walk:
+        idx, dd, visited = walk_nearest(z, scaled, indptr, indices, active.copy(), k, ef,
+                                        mark, stamp)
+        if idx.shape[0] < k:
+            out[0] = 0.0
+            out[1] = damping
+            out[2] = visited
+            out[3] = 0.0
+            return
+        for j in range(k):
+            active[j] = idx[j]
+            d2[j] = dd[j]
+    U, mbar = population_code(active, d2, motor, variance)
+    beta, J = forward_jacobian(mu, active, U, mbar, motor, affine, sensory, first_order,
+                               gscale)
+    for j in range(k):
+        out_code[j] = U[j]
+    for n in range(N):
+        out_code[k + n] = mbar[n]
+    for s in range(S):
+        out_map[s] = beta[s]
+        for n in range(N):
+            out_map[S + s * N + n] = J[s, n]
+    obs = beta_s if sensed else beta
+    Jc = J_s if sensed else J
+    center = mu if paper else mbar
+    value, grad, H = field_terms(mu, active, U, center, motor, gscale, obs, J, Jc,
+                                 sensed or first_order, weights, target, rotation,
+                                 start_rotation, lower_f, upper_f, margin, repulse, posture,
+                                 static_e, flags)
+    for n in range(N):
+        grad[n] += extra_grad[n]
+        for m in range(N):
+            H[n, m] += extra_h[n, m]
+    new, applied, damping = descent_step(mu, grad, H, gain_dt, max_step, lower, upper,
+                                         smooth, previous, has_previous, damping)
+    for n in range(N):
+        out_mu[n] = new[n]
+        out_applied[n] = applied[n]
+    out[0] = value
+    out[1] = damping
+    out[2] = visited
+    out[3] = 1.0
+
+
+@njit(cache=True)
+def rotation_jacobian(W, R):
+    """d vec(R) / d mu (9, N), row-major vec, from the world angular Jacobian W (3, N) and the
+    rotation R (3, 3): dR/dmu_j = [w_j]x R."""
+    N = W.shape[1]
+    out = np.empty((9, N))
+    for j in range(N):
+        w0, w1, w2 = W[0, j], W[1, j], W[2, j]
+        for c in range(3):
+            r0, r1, r2 = R[0, c], R[1, c], R[2, c]
+            out[c, j] = w1 * r2 - w2 * r1
+            out[3 + c, j] = w2 * r0 - w0 * r2
+            out[6 + c, j] = w0 * r1 - w1 * r0
+    return out
+
+
+@njit(cache=True)
+def hand_observables(J6, R, t, with_rotation):
+    """The hand's observables beta = [x, vec(R)] ((3,) or (12,)) and their Jacobian (S, N)
+    from its world-aligned frame Jacobian J6 (6, N) (linear; angular), rotation R (3, 3) and
+    position t (3,): dx/dmu = J6[:3], dR/dmu_j = [w_j]x R (rows of vec(R), row-major)."""
+    N = J6.shape[1]
+    S = 12 if with_rotation else 3
+    beta = np.empty(S)
+    J = np.empty((S, N))
+    for a in range(3):
+        beta[a] = t[a]
+        for j in range(N):
+            J[a, j] = J6[a, j]
+    if with_rotation:
+        for a in range(3):
+            for c in range(3):
+                beta[3 + 3 * a + c] = R[a, c]
+        for j in range(N):
+            w0, w1, w2 = J6[3, j], J6[4, j], J6[5, j]
+            for c in range(3):
+                r0, r1, r2 = R[0, c], R[1, c], R[2, c]
+                J[3 + c, j] = w1 * r2 - w2 * r1
+                J[6 + c, j] = w2 * r0 - w0 * r2
+                J[9 + c, j] = w0 * r1 - w1 * r0
+    return beta, J
