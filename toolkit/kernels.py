@@ -36,80 +36,124 @@ LOGIT_FLOOR = -80.0
 
 
 @njit(cache=True)
-def _insert(res_i, res_d, expanded, n, ef, item, d):
-    """Insert (item, d) into the ascending arrays res_* of length n (capacity ef)."""
-    if n == ef:
-        if d >= res_d[n - 1]:
-            return n
-        n -= 1
+def _push(hd, hi, n, d, item, sign):
+    """Push (d, item) on the binary heap (hd, hi) of n entries: a min-heap of d with sign 1,
+    a max-heap with sign -1. Returns the new size."""
     a = n
-    while a > 0 and res_d[a - 1] > d:
-        res_i[a] = res_i[a - 1]
-        res_d[a] = res_d[a - 1]
-        expanded[a] = expanded[a - 1]
-        a -= 1
-    res_i[a] = item
-    res_d[a] = d
-    expanded[a] = False
+    key = sign * d
+    while a > 0:
+        parent = (a - 1) // 2
+        if sign * hd[parent] <= key:
+            break
+        hd[a] = hd[parent]
+        hi[a] = hi[parent]
+        a = parent
+    hd[a] = d
+    hi[a] = item
     return n + 1
+
+
+@njit(cache=True)
+def _pop(hd, hi, n, sign):
+    """Remove the top of the heap (hd, hi) of n entries; returns the new size."""
+    n -= 1
+    d, item = hd[n], hi[n]
+    key = sign * d
+    a = 0
+    while True:
+        c = 2 * a + 1
+        if c >= n:
+            break
+        if c + 1 < n and sign * hd[c + 1] < sign * hd[c]:
+            c += 1
+        if sign * hd[c] >= key:
+            break
+        hd[a] = hd[c]
+        hi[a] = hi[c]
+        a = c
+    if n > 0:
+        hd[a] = d
+        hi[a] = item
+    return n
+
+
+@njit(cache=True)
+def _dist2(z, scaled, e):
+    d = 0.0
+    for j in range(z.shape[0]):
+        t = scaled[e, j] - z[j]
+        d += t * t
+    return d
 
 
 @njit(cache=True)
 def walk_nearest(z, scaled, indptr, indices, seeds, k, ef, mark, stamp):
     """The k elements nearest to z found by walking the lateral connections from ``seeds``.
 
+    A best-first search over the graph (the search of a navigable small-world graph): a
+    min-heap of elements to expand and a max-heap of the ``ef`` nearest seen; the walk stops
+    when the nearest unexpanded element is farther than the ef-th nearest seen.
+
     Args:
         z: (N,) posture in the map's weighted coordinates (w * mu).
         scaled: (M, N) weighted motor prototypes.
         indptr, indices: the lateral connections as a CSR adjacency (int64).
         seeds: (s,) int64 elements to start from (the previous step's active elements).
-        k: number of elements wanted; ef: elements kept during the walk (>= k).
+        k: number of elements wanted (0: all the ef kept); ef: elements kept during the walk
+            (>= k).
         mark: (M,) int64 scratch, ``mark[i] == stamp`` when i was visited in this call.
         stamp: this call's stamp (a value not yet in ``mark``).
     Returns:
-        (idx (k,) int64, d2 (k,) squared distances, both ascending, visited count). The walk
-        stops when no kept element has an unexpanded neighbour closer than the ef-th kept
-        element; it is exact when the k nearest are connected to the seeds through elements
-        nearer than that (the lateral connections being the induced Delaunay graph).
+        (idx (k,) int64, d2 (k,) squared distances, both ascending, visited count). Exact when
+        the k nearest are connected to the seeds through elements nearer than the ef-th.
     """
-    N = z.shape[0]
-    res_i = np.empty(ef, np.int64)
-    res_d = np.empty(ef)
-    expanded = np.zeros(ef, np.bool_)
-    n = 0
+    cap = 4 * ef + seeds.shape[0] + 64
+    cd = np.empty(cap)
+    ci = np.empty(cap, np.int64)
+    rd = np.empty(ef + 1)
+    ri = np.empty(ef + 1, np.int64)
+    nc = 0
+    nr = 0
     visited = 0
     for s in seeds:
         if mark[s] == stamp:
             continue
         mark[s] = stamp
-        d = 0.0
-        for j in range(N):
-            t = scaled[s, j] - z[j]
-            d += t * t
+        d = _dist2(z, scaled, s)
         visited += 1
-        n = _insert(res_i, res_d, expanded, n, ef, s, d)
-    while True:
-        a = 0
-        while a < n and expanded[a]:
-            a += 1
-        if a == n:
+        if nc < cap:
+            nc = _push(cd, ci, nc, d, s, 1.0)
+        nr = _push(rd, ri, nr, d, s, -1.0)
+        if nr > ef:
+            nr = _pop(rd, ri, nr, -1.0)
+    while nc > 0:
+        dc, c = cd[0], ci[0]
+        nc = _pop(cd, ci, nc, 1.0)
+        if nr >= ef and dc > rd[0]:
             break
-        expanded[a] = True
-        c = res_i[a]
         for p in range(indptr[c], indptr[c + 1]):
             e = indices[p]
             if mark[e] == stamp:
                 continue
             mark[e] = stamp
-            d = 0.0
-            for j in range(N):
-                t = scaled[e, j] - z[j]
-                d += t * t
+            d = _dist2(z, scaled, e)
             visited += 1
-            if n < ef or d < res_d[n - 1]:
-                n = _insert(res_i, res_d, expanded, n, ef, e, d)
-    m = min(k, n)
-    return res_i[:m].copy(), res_d[:m].copy(), visited
+            if nr < ef or d < rd[0]:
+                if nc < cap:
+                    nc = _push(cd, ci, nc, d, e, 1.0)
+                nr = _push(rd, ri, nr, d, e, -1.0)
+                if nr > ef:
+                    nr = _pop(rd, ri, nr, -1.0)
+    # the kept elements ascending: pop the max-heap from the back
+    od = np.empty(nr)
+    oi = np.empty(nr, np.int64)
+    for a in range(nr - 1, -1, -1):
+        od[a], oi[a] = rd[0], ri[0]
+        nr = _pop(rd, ri, nr, -1.0)
+    if k <= 0:  # all the kept elements (the bubble of the local activation)
+        return oi, od, visited
+    m = min(k, od.shape[0])
+    return oi[:m].copy(), od[:m].copy(), visited
 
 
 @njit(cache=True)
@@ -433,15 +477,35 @@ def descent_step(mu, grad, H, gain_dt, max_step, lower, upper, smooth, previous,
 
 
 @njit(cache=True)
-def map_step(mu, z, scaled, motor, affine, sensory, first_order, gscale, variance, indptr,
-             indices, seeds, k, ef, mark, stamp):
-    """The map's part of one descent step: :func:`walk_nearest` from ``seeds``, then
-    :func:`population_code` and :func:`forward_jacobian`. Returns (idx, d2, U, mu_bar, beta_hat,
-    d beta_hat / d mu, visited)."""
-    idx, d2, visited = walk_nearest(z, scaled, indptr, indices, seeds, k, ef, mark, stamp)
-    U, mbar = population_code(idx, d2, motor, variance)
-    beta, J = forward_jacobian(mu, idx, U, mbar, motor, affine, sensory, first_order, gscale)
-    return idx, d2, U, mbar, beta, J, visited
+def map_step(mu, metric, walk_scaled, order, rank, motor, affine, sensory, first_order, gscale,
+             variance, indptr, indices, k, ef, mark, stamp, active, d2, bubble):
+    """The map's part of one descent step, as the planner's step runs it: the local
+    activation from the last step's ``active`` (k,) elements (the bubble of the last walk, or
+    a new walk over the walk-ordered graph, :attr:`cortical.map.CorticalMap.walk_graph`), then
+    :func:`population_code` and :func:`forward_jacobian`. ``active`` and ``d2`` are updated in
+    place. Returns (U, mu_bar, beta_hat, d beta_hat / d mu, visited, ok); ok is False when
+    the walk found fewer than k elements (then nothing is updated)."""
+    N = mu.shape[0]
+    z = np.empty(N)
+    for n in range(N):
+        z[n] = mu[n] * metric[n]
+    visited = 0
+    if not _warm_hit(z, bubble, k, active, d2):
+        seeds = np.empty(k, np.int64)
+        for j in range(k):
+            seeds[j] = rank[active[j]]
+        w, dd, visited = walk_nearest(z, walk_scaled, indptr, indices, seeds, 0, ef, mark,
+                                      stamp)
+        if w.shape[0] < k:
+            return np.zeros(k), np.zeros(N), np.zeros(0), np.zeros((0, N)), visited, False
+        for j in range(k):
+            active[j] = order[w[j]]
+            d2[j] = dd[j]
+        _keep_bubble(z, walk_scaled, order, w, dd, bubble)
+    U, mbar = population_code(active, d2, motor, variance)
+    beta, J = forward_jacobian(mu, active, U, mbar, motor, affine, sensory, first_order,
+                               gscale)
+    return U, mbar, beta, J, visited, True
 
 
 @njit(cache=True)
@@ -454,18 +518,22 @@ def code_forward(mu, idx, d2, motor, affine, sensory, first_order, gscale, varia
 
 
 @njit(cache=True)
-def planner_step(mu, metric, scaled, motor, affine, sensory, first_order, gscale, variance,
-                 indptr, indices, walk, k, ef, mark, stamp, active, d2,
-                 sensed, beta_s, J_s, paper,
+def planner_step(mu, metric, walk_scaled, order, rank, motor, affine, sensory, first_order,
+                 gscale, variance, indptr, indices, walk, k, ef, mark, stamp, active, d2,
+                 bubble, sensed, beta_s, J_s, paper,
                  weights, target, rotation, start_rotation, lower_f, upper_f, margin,
                  repulse, posture, static_e, flags,
                  extra_grad, extra_h, gain_dt, max_step, lower, upper, smooth, previous,
                  has_previous, damping, out_mu, out_applied, out_code, out_map, out):
     """One whole descent step on the map, in one call (the planner's compiled path).
 
-    The map part: with ``walk``, the k nearest elements by :func:`walk_nearest` from
-    ``active`` (k,) (overwritten with the new active elements and ``d2`` (k,) with their
-    squared distances); without, ``active`` and ``d2`` are given (a KD-tree query). Then eq. 1
+    The map part (the local activation): with ``walk``, the k nearest elements from the last
+    walk's ``bubble`` when it provably holds them (:func:`_warm_hit`), else by a new
+    :func:`walk_nearest` from ``active`` (k,), which refreshes the bubble; ``active`` is
+    overwritten with the new active elements and ``d2`` (k,) with their squared distances
+    (ascending). The walk runs over the walk-ordered graph (walk_scaled, order, rank, indptr,
+    indices: :attr:`cortical.map.CorticalMap.walk_graph`); without ``walk``, ``active`` and
+    ``d2`` are given (a KD-tree query). Then eq. 1
     (:func:`population_code`), the forward model and its derivative
     (:func:`forward_jacobian`), the compiled fields (:func:`field_terms`) with the
     observables and curvature Jacobian sensed (``sensed``: beta_s (S,), J_s (S, N)) or the
@@ -477,18 +545,18 @@ def planner_step(mu, metric, scaled, motor, affine, sensory, first_order, gscale
     out_map (S + S N,): beta_hat then d beta_hat / d mu row-major; out (4,): value (without
     the extra fields'), new damping, visited elements, 1.0 when the walk found k elements.
     """
-    _step_one(mu, metric, scaled, motor, affine, sensory, first_order, gscale, variance,
-              indptr, indices, walk, k, ef, mark, stamp, active, d2, sensed, beta_s, J_s,
-              paper, weights, target, rotation, start_rotation, lower_f, upper_f, margin,
-              repulse, posture, static_e, flags, extra_grad, extra_h, gain_dt, max_step,
+    _step_one(mu, metric, walk_scaled, order, rank, motor, affine, sensory, first_order, gscale,
+              variance, indptr, indices, walk, k, ef, mark, stamp, active, d2, bubble, sensed,
+              beta_s, J_s, paper, weights, target, rotation, start_rotation, lower_f, upper_f,
+              margin, repulse, posture, static_e, flags, extra_grad, extra_h, gain_dt, max_step,
               lower, upper, smooth, previous, has_previous, damping, out_mu, out_applied,
               out_code, out_map, out)
 
 
 @njit(cache=True)
-def planner_step_many(metric, scaled, motor, affine, sensory, first_order, gscale, variance,
-                      indptr, indices, k, ef, mark, statics,
-                      mu, walk, stamp, active, d2, sensed, beta_s, J_s, paper, weights,
+def planner_step_many(metric, walk_scaled, order, rank, motor, affine, sensory, first_order,
+                      gscale, variance, indptr, indices, k, ef, mark, statics,
+                      mu, walk, stamp, active, d2, bubble, sensed, beta_s, J_s, paper, weights,
                       target, rotation, start_rotation, lower_f, upper_f, margin, repulse,
                       posture, static_index, flags, extra_grad, extra_h, gain_dt, max_step,
                       lower, upper, smooth, previous, has_previous, damping,
@@ -499,20 +567,92 @@ def planner_step_many(metric, scaled, motor, affine, sensory, first_order, gscal
     empty = np.zeros(0)
     for b in range(mu.shape[0]):
         st = statics[static_index[b]] if static_index[b] >= 0 else empty
-        _step_one(mu[b], metric, scaled, motor, affine, sensory, first_order, gscale, variance,
-                  indptr, indices, walk[b], k, ef, mark, stamp[b], active[b], d2[b],
-                  sensed[b], beta_s[b], J_s[b], paper[b], weights[b], target[b], rotation[b],
-                  start_rotation[b], lower_f[b], upper_f[b], margin[b], repulse[b],
-                  posture[b], st, flags[b], extra_grad[b], extra_h[b], gain_dt[b],
-                  max_step[b], lower[b], upper[b], smooth[b], previous[b], has_previous[b],
-                  damping[b], out_mu[b], out_applied[b], out_code[b], out_map[b], out[b])
+        _step_one(mu[b], metric, walk_scaled, order, rank, motor, affine, sensory, first_order,
+                  gscale, variance, indptr, indices, walk[b], k, ef, mark, stamp[b], active[b],
+                  d2[b], bubble[b], sensed[b], beta_s[b], J_s[b], paper[b], weights[b],
+                  target[b], rotation[b], start_rotation[b], lower_f[b], upper_f[b],
+                  margin[b], repulse[b], posture[b], st, flags[b], extra_grad[b], extra_h[b],
+                  gain_dt[b], max_step[b], lower[b], upper[b], smooth[b], previous[b],
+                  has_previous[b], damping[b], out_mu[b], out_applied[b], out_code[b],
+                  out_map[b], out[b])
 
 
 @njit(cache=True)
-def _step_one(mu, metric, scaled, motor, affine, sensory, first_order, gscale, variance,
-              indptr, indices, walk, k, ef, mark, stamp, active, d2, sensed, beta_s, J_s,
-              paper, weights, target, rotation, start_rotation, lower_f, upper_f, margin,
-              repulse, posture, static_e, flags, extra_grad, extra_h, gain_dt, max_step,
+def _warm_hit(z, bubble, k, active, d2):
+    """The k nearest from the last walk's bubble, when provably the k nearest it holds.
+
+    ``bubble`` (2 + N + ef (N + 1),): valid flag, radius R, the point z0 of the walk, then per
+    kept element its index and weighted prototype. The walk kept the ef elements nearest to
+    z0 it found, all within R; at z (|z - z0| = delta) the k nearest of them are the k nearest
+    of the walk's view when their largest distance is at most R - delta. Fills active, d2
+    (ascending) and returns True then."""
+    if bubble[0] != 1.0:
+        return False
+    N = z.shape[0]
+    R = bubble[1]
+    delta = 0.0
+    for n in range(N):
+        t = z[n] - bubble[2 + n]
+        delta += t * t
+    delta = math.sqrt(delta)
+    ef = (bubble.shape[0] - 2 - N) // (N + 1)
+    bd = np.empty(k)
+    bi = np.empty(k, np.int64)
+    m = 0
+    for e in range(ef):
+        base = 2 + N + e * (N + 1)
+        item = int(bubble[base])
+        if item < 0:
+            break
+        d = 0.0
+        for n in range(N):
+            t = bubble[base + 1 + n] - z[n]
+            d += t * t
+        if m == k and d >= bd[k - 1]:
+            continue
+        a = m if m < k else k - 1
+        while a > 0 and bd[a - 1] > d:
+            bd[a] = bd[a - 1]
+            bi[a] = bi[a - 1]
+            a -= 1
+        bd[a] = d
+        bi[a] = item
+        if m < k:
+            m += 1
+    if m < k or math.sqrt(bd[k - 1]) + delta > R:
+        return False
+    for j in range(k):
+        active[j] = bi[j]
+        d2[j] = bd[j]
+    return True
+
+
+@njit(cache=True)
+def _keep_bubble(z, walk_scaled, order, w, dd, bubble):
+    """Store a walk's kept elements (walk positions w, ascending squared distances dd) as the
+    bubble of :func:`_warm_hit`."""
+    N = z.shape[0]
+    ef = (bubble.shape[0] - 2 - N) // (N + 1)
+    n_kept = w.shape[0]
+    bubble[0] = 1.0
+    bubble[1] = math.sqrt(dd[n_kept - 1])
+    for n in range(N):
+        bubble[2 + n] = z[n]
+    for e in range(ef):
+        base = 2 + N + e * (N + 1)
+        if e < n_kept:
+            bubble[base] = order[w[e]]
+            for n in range(N):
+                bubble[base + 1 + n] = walk_scaled[w[e], n]
+        else:
+            bubble[base] = -1.0
+
+
+@njit(cache=True)
+def _step_one(mu, metric, walk_scaled, order, rank, motor, affine, sensory, first_order, gscale,
+              variance, indptr, indices, walk, k, ef, mark, stamp, active, d2, bubble, sensed,
+              beta_s, J_s, paper, weights, target, rotation, start_rotation, lower_f, upper_f,
+              margin, repulse, posture, static_e, flags, extra_grad, extra_h, gain_dt, max_step,
               lower, upper, smooth, previous, has_previous, damping, out_mu, out_applied,
               out_code, out_map, out):
     N = mu.shape[0]
@@ -521,18 +661,22 @@ def _step_one(mu, metric, scaled, motor, affine, sensory, first_order, gscale, v
     for n in range(N):
         z[n] = mu[n] * metric[n]
     visited = 0
-    if walk:
-        idx, dd, visited = walk_nearest(z, scaled, indptr, indices, active.copy(), k, ef,
-                                        mark, stamp)
-        if idx.shape[0] < k:
+    if walk and not _warm_hit(z, bubble, k, active, d2):
+        seeds = np.empty(k, np.int64)
+        for j in range(k):
+            seeds[j] = rank[active[j]]
+        w, dd, visited = walk_nearest(z, walk_scaled, indptr, indices, seeds, 0, ef, mark,
+                                      stamp)
+        if w.shape[0] < k:
             out[0] = 0.0
             out[1] = damping
             out[2] = visited
             out[3] = 0.0
             return
         for j in range(k):
-            active[j] = idx[j]
+            active[j] = order[w[j]]
             d2[j] = dd[j]
+        _keep_bubble(z, walk_scaled, order, w, dd, bubble)
     U, mbar = population_code(active, d2, motor, variance)
     beta, J = forward_jacobian(mu, active, U, mbar, motor, affine, sensory, first_order,
                                gscale)

@@ -52,6 +52,7 @@ WARM_FACTOR = 4  # the K = 1 query keeps the WARM_FACTOR * k nearest elements as
 WALK_FACTOR = 3  # the walk keeps WALK_FACTOR * k elements while it searches (its "ef"):
 # on Panda maps of 20,000-50,000 elements it then finds the KD-tree's k nearest on 99.5 % of
 # the steps of real descents (2: 97.5-98.8 %, 1: 94 %; benchmarks/bench_speed.py)
+WALK_DEGREE = 4  # elements with fewer lateral connections also walk to their 4 nearest
 ACTIVATIONS = ("walk", "tree")
 _ONE = np.ones(1)
 _EMPTY2 = np.zeros((0, 0))
@@ -187,6 +188,7 @@ class CorticalMap:
         self._last = None
         self._gscale = None
         self._graph = None  # the lateral connections as CSR (indptr, indices), built on use
+        self._walk_graph = None  # the same in walk order (see walk_graph)
         self._walk = None  # (z, active elements, bubble radius) of the last single posture
         self._mark, self._stamp = None, 0
         self.activation = "walk" if "lateral" in self.extra else "tree"
@@ -349,6 +351,52 @@ class CorticalMap:
         with a KD-tree query): a plan then does not depend on what was planned before."""
         self._walk = self._warm = self._last = None
 
+    @property
+    def walk_graph(self) -> tuple[np.ndarray, ...] | None:
+        """The lateral connections laid out for the walk: (order (M,) walk position -> element,
+        rank (M,) element -> walk position, scaled (M, N) the weighted prototypes in walk
+        order, indptr, indices the CSR adjacency over walk positions), all contiguous; None
+        without lateral connections. Walk order is the KD-tree's leaf order, so elements near
+        on the field are near in memory (a walk step then reads a few cache lines, not a
+        scattered row per element)."""
+        if self._walk_graph is None and self.lateral_graph is not None:
+            order = np.asarray(self.tree.indices, np.int64)
+            rank = np.empty_like(order)
+            rank[order] = np.arange(len(order))
+            indptr, indices = self._walk_adjacency()
+            deg = np.diff(indptr)[order]
+            wptr = np.zeros(self.size + 1, np.int64)
+            np.cumsum(deg, out=wptr[1:])
+            rows = np.repeat(np.arange(self.size), deg)
+            src = np.concatenate([indices[indptr[e]:indptr[e + 1]] for e in order]) \
+                if len(indices) else np.zeros(0, np.int64)
+            windices = rank[src]
+            # each row's neighbours in walk order (the nearest in memory first)
+            windices = windices[np.lexsort((windices, rows))]
+            self._walk_graph = (order, rank, np.ascontiguousarray(self.scaled[order]), wptr,
+                                np.ascontiguousarray(windices))
+        return self._walk_graph
+
+    def _walk_adjacency(self) -> tuple[np.ndarray, np.ndarray]:
+        """The lateral connections, plus for each element with fewer than WALK_DEGREE of
+        them its WALK_DEGREE nearest prototypes (both ways): the competitive Hebbian rule
+        leaves some elements with none or one (an element no posture ever made first or
+        second winner beside another), which a walk could then never reach."""
+        indptr, indices = self.lateral_graph
+        deg = np.diff(indptr)
+        low = np.nonzero(deg < WALK_DEGREE)[0]
+        if len(low) == 0 or self.size <= WALK_DEGREE:
+            return indptr, indices
+        _, near = self.tree.query(self.scaled[low], k=WALK_DEGREE + 1)
+        a = np.repeat(low, WALK_DEGREE)
+        b = near[:, 1:].reshape(-1)
+        src = np.repeat(np.arange(self.size), deg)
+        pairs = np.concatenate([np.c_[src, indices], np.c_[a, b], np.c_[b, a]])
+        pairs = np.unique(pairs[pairs[:, 0] != pairs[:, 1]], axis=0)
+        ptr = np.zeros(self.size + 1, np.int64)
+        np.cumsum(np.bincount(pairs[:, 0], minlength=self.size), out=ptr[1:])
+        return ptr, np.ascontiguousarray(pairs[:, 1], np.int64)
+
     def walk_seeds(self, z: np.ndarray) -> np.ndarray | None:
         """The previous bubble's active elements (k,) when the walk may start from them at z
         (weighted coordinates): activation ``walk``, lateral connections present, and z within
@@ -388,11 +436,12 @@ class CorticalMap:
         if seeds is not None:
             from . import kernels
 
-            indptr, indices = self._graph
-            idx, d2, _ = kernels.walk_nearest(z, self.scaled, indptr, indices, seeds, k,
+            order, rank, scaled, indptr, indices = self.walk_graph
+            idx, d2, _ = kernels.walk_nearest(z, scaled, indptr, indices, rank[seeds], k,
                                               WALK_FACTOR * k, self.walk_marks(),
                                               self.next_stamp())
             if len(idx) == k:
+                idx = order[idx]
                 self.walked(z, idx, math.sqrt(d2[-1]))
                 return idx, d2
         self.activation_stats["tree"] += 1

@@ -88,10 +88,13 @@ class VirtualTarget:
     profile: str = "minimum_jerk"
     start_rotation: np.ndarray | None = None
     goal_rotation: np.ndarray | None = None
+    _log: np.ndarray | None = field(default=None, repr=False, compare=False)
 
     def progress(self, t: float) -> float:
         tau = min(max(t / self.duration, 0.0), 1.0)
-        return float(minimum_jerk(tau)) if self.profile == "minimum_jerk" else tau
+        if self.profile != "minimum_jerk":
+            return tau
+        return tau**3 * (10 - 15 * tau + 6 * tau**2)  # minimum_jerk(tau), on a float
 
     def position(self, t: float) -> np.ndarray:
         return self.start + (self.goal - self.start) * self.progress(t)
@@ -101,8 +104,9 @@ class VirtualTarget:
             return None
         if self.start_rotation is None:
             return self.goal_rotation
-        w = pin.log3(self.start_rotation.T @ self.goal_rotation)
-        return self.start_rotation @ pin.exp3(w * self.progress(t))
+        if self._log is None:
+            object.__setattr__(self, "_log", pin.log3(self.start_rotation.T @ self.goal_rotation))
+        return self.start_rotation @ pin.exp3(self._log * self.progress(t))
 
 
 @dataclass(frozen=True)
@@ -460,7 +464,8 @@ class Planner:
         a balance of fields instead of chattering there. Without stiff fields and ``smooth``
         off it is the explicit step dmu = -gain dt grad eps of eq. 5."""
         if self._compiled is not None:
-            self._compiled(mu, ctx, self.gain * self.settings.dt, self._damping, self._previous)
+            self.prepare_step(mu, ctx)
+            self._compiled.run()
             return self.stepped()
         value, grad, H = self._terms(mu, ctx)
         k = self.gain * self.settings.dt * self._damping

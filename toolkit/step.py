@@ -16,8 +16,6 @@ fields), whose terms are added to the kernel's. The result equals the numpy step
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from . import kernels
@@ -27,7 +25,7 @@ from .map import WALK_FACTOR, CorticalMap
 __all__ = ["CompiledStep", "compiles", "step_many"]
 
 # the per-descent arguments of cortical.kernels.planner_step, in its order
-_PER_DESCENT = ("mu", "walk", "stamp", "active", "d2", "sensed", "beta_s", "J_s", "paper",
+_PER_DESCENT = ("mu", "walk", "stamp", "active", "d2", "bubble", "sensed", "beta_s", "J_s", "paper",
                 "weights", "target", "rotation", "start_rotation", "lower_f", "upper_f",
                 "margin", "repulse", "posture", "static", "flags", "extra_grad", "extra_h",
                 "gain_dt", "max_step", "lower", "upper", "smooth", "previous", "has_previous",
@@ -51,8 +49,9 @@ class CompiledStep:
 
     Attributes:
         python_fields: the fields evaluated in Python (no compiled form).
-        stats: {"walk": steps whose k nearest came from the walk, "tree": from the KD-tree,
-            "visited": elements the walks looked at}.
+        stats: {"walk": steps whose k nearest came from the local activation (the last walk's
+            bubble or a new walk), "walks": new walks among them, "tree": steps that queried
+            the KD-tree, "visited": elements the walks looked at}.
     """
 
     def __init__(self, robot, cmap: CorticalMap, fields: list[Field], *, hand: str,
@@ -73,15 +72,19 @@ class CompiledStep:
         self.metric = np.ones(N) if cmap.metric is None else cmap.metric
         self.affine = cmap.affine if cmap.first_order else np.zeros((0, 0))
         self.gscale = cmap.metric_sq / cmap.variance
-        g = cmap.lateral_graph
-        self.graph = g if g is not None else (np.zeros(M + 1, np.int64), np.zeros(0, np.int64))
-        self.walks = cmap.activation == "walk" and g is not None
+        g = cmap.walk_graph
+        if g is None:
+            none = np.zeros(0, np.int64)
+            g = (none, none, np.zeros((0, N)), np.zeros(M + 1, np.int64), none)
+        self.graph = g  # (order, rank, walk-ordered prototypes, indptr, indices)
+        self.walks = cmap.activation == "walk" and cmap.walk_graph is not None
         flags = np.zeros(5, np.int64)
         flags[3], flags[4] = int(pack.limits_on_posture), int(smooth)
         # the per-descent arguments (cortical.kernels.planner_step), updated in place
         self.args = {
             "mu": np.zeros(N), "walk": False, "stamp": 0, "active": np.zeros(k, np.int64),
-            "d2": np.zeros(k), "sensed": hand == "sensed", "beta_s": np.zeros(S),
+            "d2": np.zeros(k), "bubble": np.zeros(2 + N + WALK_FACTOR * k * (N + 1)),
+            "sensed": hand == "sensed", "beta_s": np.zeros(S),
             "J_s": np.zeros((S, N)), "paper": gradient == "paper", "weights": pack.weights,
             "target": np.zeros(3), "rotation": np.zeros(9), "start_rotation": np.zeros(9),
             "lower_f": pack.lower, "upper_f": pack.upper, "margin": float(pack.margin),
@@ -93,15 +96,15 @@ class CompiledStep:
             "damping": 1.0}
         self.out_mu, self.out_applied = np.zeros(N), np.zeros(N)
         self.out_code, self.out_map, self.out = np.zeros(k + N), np.zeros(S + S * N), np.zeros(4)
-        self.stats = {"walk": 0, "tree": 0, "visited": 0}
+        self.stats = {"walk": 0, "walks": 0, "tree": 0, "visited": 0}
         self.reset()
 
     def reset(self) -> None:
         """Forget the active bubble (a new descent starts with a KD-tree query), so a plan does
         not depend on what was planned before it."""
-        self._bubble = None  # (z, radius) of the last step; its elements are args["active"]
+        self._started = False  # args["active"] holds the last step's k nearest
+        self.args["bubble"][0] = 0.0
         self._python_value = 0.0
-        self._z = None
 
     # ------------------------------------------------------------------ one step in 3 parts
     def prepare(self, mu: np.ndarray, ctx: Context, gain_dt: float, damping: float,
@@ -115,19 +118,16 @@ class CompiledStep:
         if self.hand == "sensed":
             ctx.sensed, ctx.sensed_jacobian = self.robot.observe_jacobian(mu)
             a["beta_s"][:], a["J_s"][:] = ctx.sensed, ctx.sensed_jacobian
-        z = mu * self.metric
-        self._z = z
         code = None
         walk = False
         if self._needs_code:
             code = cmap.population_code(mu)
             a["active"][:] = code.index[0]
-            a["d2"][:] = ((cmap.scaled[a["active"]] - z) ** 2).sum(-1)
-        elif self.walks and self._bubble is not None and \
-                math.dist(z, self._bubble[0]) <= self._bubble[1]:
+            a["d2"][:] = ((cmap.scaled[a["active"]] - mu * self.metric) ** 2).sum(-1)
+        elif self.walks and self._started:
             walk = True
         else:
-            self._tree(z)
+            self._tree()
         a["walk"] = walk
         a["stamp"] = cmap.next_stamp() if walk else 0
         value = 0.0
@@ -148,25 +148,30 @@ class CompiledStep:
         self._python_value = value
         a["target"][:] = ctx.virtual_target
         flags = a["flags"]
-        flags[0] = int(ctx.target_rotation is not None)
-        if ctx.target_rotation is not None:
-            a["rotation"][:] = np.asarray(ctx.target_rotation).reshape(-1)
-        flags[1] = int(ctx.start_rotation is None)
-        if ctx.start_rotation is None:
+        rot, start = ctx.target_rotation, ctx.start_rotation
+        flags[0] = rot is not None
+        if rot is not None:
+            a["rotation"][:] = rot.reshape(-1)
+        flags[1] = start is None
+        if start is None:
             a["start_rotation"][0] = float(np.sum(ctx.start))
         else:
-            a["start_rotation"][:] = np.asarray(ctx.start_rotation).reshape(-1)
-        flags[2] = int(ctx.virtual_posture is not None)
-        a["posture"][:] = mu if ctx.virtual_posture is None else ctx.virtual_posture
+            a["start_rotation"][:] = start.reshape(-1)
+        vp = ctx.virtual_posture
+        flags[2] = vp is not None
+        if vp is not None:
+            a["posture"][:] = vp
         a["gain_dt"], a["damping"] = float(gain_dt), float(damping)
         a["has_previous"] = previous is not None
-        a["previous"][:] = 0.0 if previous is None else previous
+        if previous is not None:
+            a["previous"][:] = previous
         return a
 
-    def _tree(self, z: np.ndarray) -> None:
-        idx, d2 = self.cmap.nearest_one(z, tree=True)
+    def _tree(self) -> None:
+        idx, d2 = self.cmap.nearest_one(self.args["mu"] * self.metric, tree=True)
         order = np.lexsort((idx, d2))  # canonical: by distance, ties by index
         self.args["active"][:], self.args["d2"][:] = idx[order], d2[order]
+        self.args["bubble"][0] = 0.0  # the next step walks from these
         self.stats["tree"] += 1
 
     def run(self) -> None:
@@ -175,23 +180,23 @@ class CompiledStep:
         a = self.args
         for _ in range(2):
             kernels.planner_step(
-                a["mu"], self.metric, self.cmap.scaled, self.cmap.motor, self.affine,
-                self.cmap.sensory, self.cmap.first_order, self.gscale, self.cmap.variance,
-                self.graph[0], self.graph[1], a["walk"], self.k, WALK_FACTOR * self.k,
-                self.cmap.walk_marks(), a["stamp"], a["active"], a["d2"], a["sensed"],
-                a["beta_s"], a["J_s"], a["paper"], a["weights"], a["target"], a["rotation"],
-                a["start_rotation"], a["lower_f"], a["upper_f"], a["margin"], a["repulse"],
-                a["posture"], a["static"], a["flags"], a["extra_grad"], a["extra_h"],
-                a["gain_dt"], a["max_step"], a["lower"], a["upper"], a["smooth"],
-                a["previous"], a["has_previous"], a["damping"], self.out_mu,
-                self.out_applied, self.out_code, self.out_map, self.out)
+                a["mu"], self.metric, self.graph[2], self.graph[0], self.graph[1],
+                self.cmap.motor, self.affine, self.cmap.sensory, self.cmap.first_order,
+                self.gscale, self.cmap.variance, self.graph[3], self.graph[4], a["walk"],
+                self.k, WALK_FACTOR * self.k, self.cmap.walk_marks(), a["stamp"], a["active"],
+                a["d2"], a["bubble"], a["sensed"], a["beta_s"], a["J_s"], a["paper"],
+                a["weights"], a["target"], a["rotation"], a["start_rotation"], a["lower_f"],
+                a["upper_f"], a["margin"], a["repulse"], a["posture"], a["static"], a["flags"],
+                a["extra_grad"], a["extra_h"], a["gain_dt"], a["max_step"], a["lower"],
+                a["upper"], a["smooth"], a["previous"], a["has_previous"], a["damping"],
+                self.out_mu, self.out_applied, self.out_code, self.out_map, self.out)
             if self.out[3] == 1.0:
                 return
             self.retry()
 
     def retry(self) -> None:
         """After a walk that found fewer than k elements: the KD-tree's k nearest instead."""
-        self._tree(self._z)
+        self._tree()
         self.args["walk"] = False
 
     def finish(self) -> tuple[np.ndarray, float, np.ndarray, float]:
@@ -199,8 +204,9 @@ class CompiledStep:
         a = self.args
         if a["walk"]:
             self.stats["walk"] += 1
+            self.stats["walks"] += self.out[2] > 0
             self.stats["visited"] += int(self.out[2])
-        self._bubble = (self._z, math.sqrt(a["d2"][-1]))
+        self._started = True
         return (self.out_mu.copy(), self._python_value + float(self.out[0]),
                 self.out_applied.copy(), float(self.out[1]))
 
@@ -240,13 +246,15 @@ def step_many(steps: list[CompiledStep]) -> None:
     outs = [np.zeros((len(steps),) + s.shape) for s in
             (first.out_mu, first.out_applied, first.out_code, first.out_map, first.out)]
     kernels.planner_step_many(
-        first.metric, cmap.scaled, cmap.motor, first.affine, cmap.sensory, cmap.first_order,
-        first.gscale, cmap.variance, first.graph[0], first.graph[1], first.k,
+        first.metric, first.graph[2], first.graph[0], first.graph[1], cmap.motor, first.affine,
+        cmap.sensory, cmap.first_order, first.gscale, cmap.variance, first.graph[3],
+        first.graph[4], first.k,
         WALK_FACTOR * first.k, cmap.walk_marks(), statics_arr,
         *[stacked[n] if n != "static" else np.array(index, np.int64) for n in _PER_DESCENT],
         *outs)
     for b, s in enumerate(steps):
         s.args["active"][:], s.args["d2"][:] = stacked["active"][b], stacked["d2"][b]
+        s.args["bubble"][:] = stacked["bubble"][b]
         s.out_mu[:], s.out_applied[:], s.out_code[:], s.out_map[:], s.out[:] = (
             o[b] for o in outs)
         if s.out[3] != 1.0:
