@@ -71,17 +71,19 @@ def run_lockstep(planners: Sequence[Planner], starts: Sequence[np.ndarray],
     return out
 
 
-def plan_many(tasks: Sequence, robot=None, cmap=None, progress=None,
+def plan_many(tasks: Sequence, robot=None, cmap=None, progress=None, robots: dict | None = None,
               **overrides) -> list[PlanResult]:
     """Plan many tasks (:class:`cortical.task.Task`) with their descents in lockstep.
 
     Robots and maps are loaded once per file (``robot`` and ``cmap``, when given, serve every
-    task). ``overrides`` replace PlannerSettings fields as in :func:`cortical.planner.plan_task`,
-    whose results these equal. Returns one result per task, in order."""
+    task; ``robots``, a dict robot file -> Robot, is filled with the robots loaded, for the
+    caller's checks). ``overrides`` replace PlannerSettings fields as in
+    :func:`cortical.planner.plan_task`, whose results these equal. Returns one result per
+    task, in order."""
     from .map import CorticalMap
     from .robot import Robot
 
-    robots: dict = {}
+    robots = {} if robots is None else robots
     maps: dict = {}
     planners, starts, metas = [], [], []
     for task in tasks:

@@ -445,11 +445,17 @@ class CorticalMap:
                 self.walked(z, idx, math.sqrt(d2[-1]))
                 return idx, d2
         self.activation_stats["tree"] += 1
-        idx, d2 = self._tree_nearest(z)
-        order = np.lexsort((idx, d2))  # canonical: by distance, ties by index
-        idx, d2 = np.asarray(idx[order], np.int64), d2[order]
+        idx, d2 = self.nearest_tree(z)
         self._walk = (z.copy(), idx, math.sqrt(d2[-1]))
         return idx, d2
+
+    def nearest_tree(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The k nearest elements of z from the warm-started KD-tree (exact): indices (k,)
+        int64 and squared distances (k,), ascending (ties by index), whatever was asked
+        before."""
+        idx, d2 = self._tree_nearest(z)
+        order = np.lexsort((idx, d2))  # canonical: by distance, ties by index
+        return np.asarray(idx[order], np.int64), d2[order]
 
     def nearest_exact(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """The k nearest elements of z (N,) (weighted coordinates) from a fresh KD-tree query:

@@ -168,9 +168,8 @@ class CompiledStep:
         return a
 
     def _tree(self) -> None:
-        idx, d2 = self.cmap.nearest_one(self.args["mu"] * self.metric, tree=True)
-        order = np.lexsort((idx, d2))  # canonical: by distance, ties by index
-        self.args["active"][:], self.args["d2"][:] = idx[order], d2[order]
+        idx, d2 = self.cmap.nearest_tree(self.args["mu"] * self.metric)
+        self.args["active"][:], self.args["d2"][:] = idx, d2
         self.args["bubble"][0] = 0.0  # the next step walks from these
         self.stats["tree"] += 1
 
