@@ -19,7 +19,8 @@ Prints, in one run, every figure as a ratio against a baseline timed in the same
     OMP_NUM_THREADS=1 python benchmarks/bench_speed.py --sizes 1000 20000 --tasks 100
 
 Maps are trained once into maps/speed_<M>.npz (full range, 'pose' metric, one epoch: the cost
-of a step depends on M and the graph, not on the last millimetre of accuracy); the 50,000-element
+of a step depends on M and the graph, not on the last millimetre of accuracy; lateral
+connections from 10 postures per element); the 50,000-element
 bench map maps/panda_bench.npz (``cortical bench``) is used for the planner parts when present.
 """
 
@@ -78,6 +79,14 @@ def speed_map(robot, M):
         "neighbours": 32, "order": 1, "init": "postures"})
     print(f"  training a {M}-element map for the step costs ...", flush=True)
     cmap = train(robot, s, metric="pose", self_clearance=False)
+    # the lateral connections from 10 postures per element (one epoch of 2 per element leaves
+    # the graph sparse; the robot files' maps present 5-15 per element)
+    from cortical.lateral import connect_map
+
+    lat = connect_map(cmap, robot, count=10 * M)
+    cmap = CorticalMap(cmap.motor, cmap.sensory, cmap.variance, jacobian=cmap.jacobian,
+                       meta=cmap.meta, metric=cmap.metric,
+                       extra={**cmap.extra, "lateral": lat.edges, "lateral_age": lat.age})
     MAPS.mkdir(exist_ok=True)
     cmap.save(path)
     return cmap

@@ -65,9 +65,7 @@ def run_lockstep(planners: Sequence[Planner], starts: Sequence[np.ndarray],
     for p, d, t in zip(planners, descents, targets, strict=True):
         d.seconds = d.cpu_seconds = shared
         p.refine_tail(d, t[-1])
-        res = p.record(d, t)
-        res.summary["batched"] = n
-        out.append(res)
+        out.append(p.record(d, t, batched=n))
     return out
 
 

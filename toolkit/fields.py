@@ -60,6 +60,11 @@ class Context:
             along a navigation route, else None.
         predicted: (S,) the map's forward model at mu (eq. 3), and predicted_jacobian (S, N)
             its derivative, when the planner computed them for this step; else None.
+        code: the population code at mu (:class:`cortical.map.PopulationCode`, eq. 1) when
+            the planner computed it for this step; else None.
+
+    The planner fills one Context per step (:meth:`cortical.planner.Planner.state`; the
+    compiled step keeps the same quantities in its kernel's arguments).
     """
 
     t: float
@@ -74,6 +79,7 @@ class Context:
     virtual_posture: np.ndarray | None = None
     predicted: np.ndarray | None = None
     predicted_jacobian: np.ndarray | None = None
+    code: PopulationCode | None = None
 
 
 def _predicted(cmap: CorticalMap, mu: np.ndarray, code: PopulationCode,

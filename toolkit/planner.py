@@ -27,8 +27,10 @@ sample's planned time. A trajectory over a limit is not reported reached.
 from __future__ import annotations
 
 import time
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import ClassVar
 
 import numpy as np
 import pinocchio as pin
@@ -53,6 +55,7 @@ from .trajectory import Trajectory
 __all__ = [
     "PlannerSettings",
     "PlanResult",
+    "PlanSummary",
     "Planner",
     "Descent",
     "VirtualTarget",
@@ -169,6 +172,89 @@ class PlannerSettings:
 
 
 @dataclass(frozen=True)
+class PlanSummary(Mapping):
+    """The summary of a plan (typed), measured with exact forward kinematics.
+
+    Also a read-only mapping of its fields (``summary["final_error"]``, ``"message" in
+    summary``): the optional fields that are None read as absent, as in the record's JSON
+    (:meth:`to_dict`, the trajectory meta's ``summary``).
+
+    Attributes:
+        reached: within the tolerance(s), the joint limits and the motion limits.
+        final_error: hand position error at the end [m]; orientation_error [rad] or None.
+        path_length [m], straight_length [m], path_ratio: the hand's path against the
+            straight segments through the targets; deviation: largest sideways distance [m];
+        orientation_drift [rad]; limit_margin [rad] (negative: outside); within_limits.
+        tolerance [m]; duration [s] of the executed trajectory; planned_duration [s].
+        steps, descent_seconds, plan_seconds (descent + refinement, wall), plan_cpu_seconds,
+        step_seconds (per descent step), gain, hand_mode, gradient, compiled,
+        virtual_target ("straight" or "navigation").
+        refine, timing, kinematics, planned_peaks: the records of the refinement, the
+        timing, the motion-limit check and the descent's own peaks (mappings); navigation:
+        the routes' records; message: why not reached; batched: plans in the lockstep batch.
+    """
+
+    reached: bool
+    final_error: float
+    path_length: float
+    straight_length: float
+    path_ratio: float
+    deviation: float
+    orientation_drift: float
+    limit_margin: float
+    within_limits: bool
+    tolerance: float
+    duration: float
+    steps: int = 0
+    descent_seconds: float = 0.0
+    plan_seconds: float = 0.0
+    plan_cpu_seconds: float = 0.0
+    step_seconds: float = 0.0
+    gain: float | None = None
+    hand_mode: str = ""
+    gradient: str = ""
+    compiled: bool = False
+    virtual_target: str = "straight"
+    planned_duration: float = 0.0
+    within_motion_limits: bool = True
+    orientation_error: float | None = None
+    refine: dict | None = None
+    timing: dict | None = None
+    kinematics: dict | None = None
+    planned_peaks: dict | None = None
+    navigation: list | None = None
+    message: str | None = None
+    batched: int | None = None
+
+    _OPTIONAL: ClassVar[tuple[str, ...]] = ("orientation_error", "navigation", "message",
+                                            "batched")
+
+    @classmethod
+    def from_dict(cls, d: Mapping) -> PlanSummary:
+        """From the record's mapping (:meth:`to_dict`); an unknown key is a TypeError."""
+        return cls(**d)
+
+    def to_dict(self) -> dict:
+        """The JSON-ready mapping (optional fields left out when None)."""
+        return {k: v for k, v in self.items()}
+
+    def __getitem__(self, key: str):
+        if key not in self.__dataclass_fields__ or key.startswith("_"):
+            raise KeyError(key)
+        value = getattr(self, key)
+        if value is None and key in self._OPTIONAL:
+            raise KeyError(key)
+        return value
+
+    def __iter__(self):
+        return (k for k in self.__dataclass_fields__ if not k.startswith("_") and
+                (k not in self._OPTIONAL or getattr(self, k) is not None))
+
+    def __len__(self) -> int:
+        return sum(1 for _ in self)
+
+
+@dataclass(frozen=True)
 class PlanResult:
     """What the planner returns: the trajectory, its summary and whether it succeeded.
 
@@ -176,7 +262,7 @@ class PlanResult:
     ``planned`` the descent's own samples at its own timing (``dt`` apart)."""
 
     trajectory: Trajectory
-    summary: dict
+    summary: PlanSummary
     reached: bool
     status: str  # "reached", "not_reached" or "no_path" ("colliding" is set by the checker)
     routes: tuple = ()  # the navigation's cortical.navigation.Route per target, if it ran
@@ -184,7 +270,7 @@ class PlanResult:
 
     @property
     def final_error(self) -> float:
-        return self.summary["final_error"]
+        return self.summary.final_error
 
 
 @dataclass
@@ -397,10 +483,10 @@ class Planner:
         ctx.mu = mu
         if s.hand in ("sensed", "exact"):
             ctx.sensed, ctx.sensed_jacobian = self.robot.observe_jacobian(mu)
-        ctx.predicted = ctx.predicted_jacobian = None
+        ctx.predicted = ctx.predicted_jacobian = ctx.code = None
         if self.cmap is None or s.hand == "exact":
             return None
-        code = self.cmap.population_code(mu)
+        code = ctx.code = self.cmap.population_code(mu)
         if self.cmap.first_order or s.hand == "sensed":
             ctx.predicted, ctx.predicted_jacobian = self.cmap.forward_jacobian(
                 mu, code, compiled=s.compiled)
@@ -683,7 +769,8 @@ class Planner:
         d.refine_cpu_seconds = time.process_time() - c1
         return info
 
-    def record(self, d: Descent, targets: list[TargetSpec] | tuple) -> PlanResult:
+    def record(self, d: Descent, targets: list[TargetSpec] | tuple,
+               batched: int | None = None) -> PlanResult:
         """The plan's record: the planned path (the descent's samples at its own timing),
         its summary measured with exact forward kinematics, and the executed trajectory
         timed to the robot's limits at the control rate (:meth:`timed`)."""
@@ -734,11 +821,15 @@ class Planner:
             status = "no_path"
         else:
             status = "not_reached" if kin.ok else "exceeds_limits"
-        traj = traj.with_meta(status=status, summary=summary, limits=robot.motion_limits)
+        if batched is not None:
+            summary["batched"] = batched
+        typed = PlanSummary.from_dict(summary)
+        record = typed.to_dict()
+        traj = traj.with_meta(status=status, summary=record, limits=robot.motion_limits)
         if d.routes:
             traj = traj.with_meta(navigation=d.routes)
-        planned = planned.with_meta(status=status, summary=summary)
-        return PlanResult(traj, summary, reached, status, tuple(d.route_objects), planned)
+        planned = planned.with_meta(status=status, summary=record)
+        return PlanResult(traj, typed, reached, status, tuple(d.route_objects), planned)
 
 
 def _blend_correction(postures: np.ndarray, goal: np.ndarray, lower: np.ndarray,
