@@ -52,7 +52,6 @@ WARM_FACTOR = 4  # the K = 1 query keeps the WARM_FACTOR * k nearest elements as
 WALK_FACTOR = 3  # the walk keeps WALK_FACTOR * k elements while it searches (its "ef"):
 # on Panda maps of 20,000-50,000 elements it then finds the KD-tree's k nearest on 99.5 % of
 # the steps of real descents (2: 97.5-98.8 %, 1: 94 %; benchmarks/bench_speed.py)
-WALK_DEGREE = 4  # elements with fewer lateral connections also walk to their 4 nearest
 ACTIVATIONS = ("walk", "tree")
 _ONE = np.ones(1)
 _EMPTY2 = np.zeros((0, 0))
@@ -363,39 +362,15 @@ class CorticalMap:
             order = np.asarray(self.tree.indices, np.int64)
             rank = np.empty_like(order)
             rank[order] = np.arange(len(order))
-            indptr, indices = self._walk_adjacency()
-            deg = np.diff(indptr)[order]
+            indptr, indices = self.lateral_graph
+            length = np.diff(indptr)[order]
             wptr = np.zeros(self.size + 1, np.int64)
-            np.cumsum(deg, out=wptr[1:])
-            rows = np.repeat(np.arange(self.size), deg)
-            src = np.concatenate([indices[indptr[e]:indptr[e + 1]] for e in order]) \
-                if len(indices) else np.zeros(0, np.int64)
-            windices = rank[src]
-            # each row's neighbours in walk order (the nearest in memory first)
-            windices = windices[np.lexsort((windices, rows))]
+            np.cumsum(length, out=wptr[1:])
+            # the neighbours of walk position p are indices[indptr[order[p]]:...] renamed
+            pos = np.repeat(indptr[:-1][order] - wptr[:-1], length) + np.arange(wptr[-1])
             self._walk_graph = (order, rank, np.ascontiguousarray(self.scaled[order]), wptr,
-                                np.ascontiguousarray(windices))
+                                np.ascontiguousarray(rank[indices[pos]]))
         return self._walk_graph
-
-    def _walk_adjacency(self) -> tuple[np.ndarray, np.ndarray]:
-        """The lateral connections, plus for each element with fewer than WALK_DEGREE of
-        them its WALK_DEGREE nearest prototypes (both ways): the competitive Hebbian rule
-        leaves some elements with none or one (an element no posture ever made first or
-        second winner beside another), which a walk could then never reach."""
-        indptr, indices = self.lateral_graph
-        deg = np.diff(indptr)
-        low = np.nonzero(deg < WALK_DEGREE)[0]
-        if len(low) == 0 or self.size <= WALK_DEGREE:
-            return indptr, indices
-        _, near = self.tree.query(self.scaled[low], k=WALK_DEGREE + 1)
-        a = np.repeat(low, WALK_DEGREE)
-        b = near[:, 1:].reshape(-1)
-        src = np.repeat(np.arange(self.size), deg)
-        pairs = np.concatenate([np.c_[src, indices], np.c_[a, b], np.c_[b, a]])
-        pairs = np.unique(pairs[pairs[:, 0] != pairs[:, 1]], axis=0)
-        ptr = np.zeros(self.size + 1, np.int64)
-        np.cumsum(np.bincount(pairs[:, 0], minlength=self.size), out=ptr[1:])
-        return ptr, np.ascontiguousarray(pairs[:, 1], np.int64)
 
     def walk_seeds(self, z: np.ndarray) -> np.ndarray | None:
         """The previous bubble's active elements (k,) when the walk may start from them at z
