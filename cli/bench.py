@@ -1,9 +1,11 @@
-"""``cortical bench [--map MAP.npz] [--count 500]``: the map planner against peer solvers.
+"""``cortical bench [--map MAP.npz] [--count 500] [--restarts 8]``: the map planner against
+peer solvers with the same restart budget.
 
 One seeded problem set (Panda from 'ready', targets = forward kinematics of random postures
 within the joint limits) through the map planner in each mode, the exact body, Pinocchio's
-damped least squares and pink, in one process; prints one Markdown table per target kind
-with the time ratios against the reference. Peer libraries: ``pip install .[bench]``.
+damped least squares (with the refinement's random restarts, and single-start) and pink (with
+the same restarts), in one process; prints one Markdown table per target kind with the time
+ratios against equal-budget DLS. Peer libraries: ``pip install .[bench]``.
 """
 
 from __future__ import annotations
@@ -19,14 +21,18 @@ MAP_OPTIONS = {"metric": "pose", "fit": "lstsq", "select_variance": True, "refin
 
 
 def add_parser(sub) -> None:
-    from ..bench import SOLVERS
+    from ..bench import RESTARTS, SOLVERS
 
     p = sub.add_parser("bench", help="run the planner and peer IK solvers on one problem set",
                        description="Run the same seeded reaching problems through the map "
-                       "planner (open loop, sensed hand, with refinement), the exact body, "
-                       "Pinocchio's damped-least-squares loop and pink; print one table of "
-                       "success within 1 mm / 1 cm, time per problem (CPU time of this "
-                       "process), joint and hand path lengths and limit violations.")
+                       "planner (open loop, the descent alone, with refinement from the map's "
+                       "candidates and random postures or from random postures only), the "
+                       "exact body, Pinocchio's damped-least-squares loop (with the "
+                       "refinement's random restarts, and from one start) and pink (with the "
+                       "same restarts); print one table of restart budget, success within "
+                       "1 mm / 1 cm, time per problem (CPU time of this process: the map "
+                       "planner's plan, descent and refinement, not the trajectory's timing; "
+                       "the peers' solves), joint and hand path lengths and limit violations.")
     p.add_argument("--robot", type=Path, default=None,
                    help="robot file (default: the Panda of robots/panda.yaml, embedded, so "
                    "no source tree is needed)")
@@ -36,6 +42,11 @@ def add_parser(sub) -> None:
     p.add_argument("--elements", type=int, help="override map.elements when training")
     p.add_argument("--count", type=int, default=500, help="problems per target kind")
     p.add_argument("--seed", type=int, default=0, help="seed of the problem set")
+    p.add_argument("--restarts", type=int, default=RESTARTS,
+                   help="restart budget when the first attempt does not converge: the "
+                   "refinement's map candidates and random postures (this many of each), the "
+                   "random-restarts-only row's and the peers' random postures (the same draws)"
+                   f" (default {RESTARTS})")
     p.add_argument("--kinds", nargs="+", choices=("position", "pose"),
                    default=["position", "pose"])
     p.add_argument("--solvers", nargs="+", choices=SOLVERS, default=list(SOLVERS),
@@ -85,13 +96,16 @@ def _map(args, robot):
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..bench import format_table, run_bench, summarize_results
+    from ..bench import REFERENCE, TIMED, format_table, run_bench, summarize_results
     from ..errors import SpecError
     from ..files import atomic_output, check_output_path
+    from ..planner import PlannerSettings
     from ..robot import Robot
 
     if args.count < 1:
         raise SpecError("expected a positive number", key="--count", got=args.count)
+    if args.restarts < 0:
+        raise SpecError("expected 0 or more", key="--restarts", got=args.restarts)
     for out in (args.json, args.markdown, args.map):
         if out is not None:
             check_output_path(out)
@@ -114,13 +128,18 @@ def run(args: argparse.Namespace) -> int:
         def progress(label, done, total):
             bars.setdefault(label, Progress(label))(done, total)
 
-    results = run_bench(robot, cmap, args.kinds, args.count, args.seed, args.solvers, progress)
+    restart_seed = PlannerSettings().seed
+    results = run_bench(robot, cmap, args.kinds, args.count, args.seed, args.solvers, progress,
+                        restarts=args.restarts, restart_seed=restart_seed)
     rows = summarize_results(results)
     threads = os.environ.get("OMP_NUM_THREADS", "unset")
     head = (f"cortical bench: {robot.name}, {args.count} problems per kind, seed {args.seed}, "
             f"map M={cmap.size} ({cmap.meta.get('variant', {}).get('fit', '?')} fit, metric "
-            f"{cmap.meta.get('variant', {}).get('metric', 'none')}); times are CPU time of "
-            f"one process (OMP_NUM_THREADS={threads})\n")
+            f"{cmap.meta.get('variant', {}).get('metric', 'none')}); restarts {args.restarts} "
+            f"(random postures: default_rng({restart_seed}) in the planner's joint box, the "
+            f"same for the refinement and the peers; only when the first attempt fails); "
+            f"time ratios against {REFERENCE} with restarts; times are CPU time of one "
+            f"process (OMP_NUM_THREADS={threads}), {TIMED}\n")
     table = format_table(rows)
     print(head)
     print(table)
@@ -129,8 +148,9 @@ def run(args: argparse.Namespace) -> int:
             f.write(head + "\n" + table)
     if args.json is not None:
         with atomic_output(args.json, "w") as f:
-            json.dump({"rows": rows, "results": [
-                {k: v for k, v in vars(r).items() if k != "extra"} | {
+            json.dump({"restarts": args.restarts, "restart_seed": restart_seed,
+                       "reference": REFERENCE, "timed": TIMED, "rows": rows, "results": [
+                {k: v for k, v in vars(r).items() if k != "extra"} | r.extra | {
                     "success_1mm": r.success_1mm, "success_1cm": r.success_1cm}
                 for r in results]}, f, indent=1, default=float)
     return 0

@@ -6,18 +6,29 @@ import json
 
 import numpy as np
 
+import cortical.bench as bench
 from cortical.bench import (
+    DESCENT,
+    MAP_MODES,
+    SOLVERS,
+    PeerRun,
     Problem,
     _result,
     dls_solve,
     format_table,
+    joint_line,
     map_solve,
     pink_solve,
     problems,
+    restart_budget,
+    restart_postures,
     run_bench,
     summarize_results,
+    with_restarts,
 )
 from cortical.cli.main import main
+
+RANDOM_ONLY = "map + refinement (random restarts only)"
 
 
 def test_problems_are_seeded_and_reachable(panda):
@@ -36,9 +47,9 @@ def test_problems_are_seeded_and_reachable(panda):
 
 def test_dls_reaches_a_position_target_within_limits(panda):
     p = problems(panda, 1, seed=1)[0]
-    path, sec = dls_solve(panda, p)
-    r = _result(panda, "dls", p, path, sec)
-    assert r.success_1mm and r.within_limits
+    run = dls_solve(panda, p)
+    r = _result(panda, "dls", p, run.path, run.seconds)
+    assert run.converged and r.success_1mm and r.within_limits
     assert r.hand_ratio >= 0.999  # a path is never shorter than the straight line
 
 
@@ -64,17 +75,17 @@ def test_pose_success_needs_orientation(panda):
 
 def test_pink_reaches_a_position_target(panda):
     p = problems(panda, 1, seed=1)[0]
-    path, sec = pink_solve(panda, p)
-    r = _result(panda, "pink", p, path, sec)
+    run = pink_solve(panda, p)
+    r = _result(panda, "pink", p, run.path, run.seconds)
     assert r.within_limits and r.position_error < 1e-2
 
 
 def test_map_planner_with_refinement(panda, panda_map):
     p = problems(panda, 1, seed=1)[0]
-    path, sec, hand, used = map_solve(panda, panda_map, p, "map + refinement")
-    r = _result(panda, "map + refinement", p, path, sec, used, hand)
-    assert r.success_1mm and sec > 0
-    assert np.allclose(hand[-1], panda.hand_position(path[-1]))
+    run = map_solve(panda, panda_map, p, "map + refinement")
+    r = _result(panda, "map + refinement", p, run.path, run.seconds, run.restarts_used, run.hand)
+    assert r.success_1mm and run.seconds > 0
+    assert np.allclose(run.hand[-1], panda.hand_position(run.path[-1]))
 
 
 def test_table_lists_every_solver_and_ratio(panda, panda_map):
@@ -91,15 +102,23 @@ def test_bench_verb(tmp_path, panda_map, capsys):
     out = tmp_path / "bench.json"
     md = tmp_path / "bench.md"
     code = main(["bench", "--map", str(m), "--count", "2", "--kinds", "position",
-                 "--solvers", "pinocchio DLS", "map + refinement", "--json", str(out),
-                 "--markdown", str(md), "--quiet"])
+                 "--solvers", "pinocchio DLS", "map + refinement", "--restarts", "3",
+                 "--json", str(out), "--markdown", str(md), "--quiet"])
     assert code == 0
     text = capsys.readouterr().out
     assert "**position targets** (2 problems)" in text
+    assert "restarts 3 " in text.splitlines()[0] and "plan_cpu_seconds" in text.splitlines()[0]
     data = json.loads(out.read_text())
+    assert data["restarts"] == 3 and data["restart_seed"] == 0
     assert len(data["results"]) == 4 and {r["solver"] for r in data["rows"]} == {
         "pinocchio DLS", "map + refinement"}
-    assert "map + refinement" in md.read_text()
+    assert {r["budget"] for r in data["rows"]} == {"3 random", "3 map + 3 random"}
+    assert "| map + refinement | 3 map + 3 random |" in md.read_text()
+
+
+def test_bench_verb_rejects_negative_restarts(capsys):
+    assert main(["bench", "--restarts", "-1", "--solvers", "pinocchio DLS"]) == 2
+    assert "--restarts" in capsys.readouterr().err
 
 
 def test_bench_verb_rejects_bad_count(capsys):
@@ -124,3 +143,142 @@ def test_bench_default_robot_needs_no_source_tree(panda):
     assert robot.map_settings == panda.map_settings
     q = panda.postures["ready"]
     assert np.allclose(robot.hand_position(q), panda.hand_position(q))
+
+
+# ---- equal budget: the peers restart from the refinement's own draws
+class _RecordingRng:
+    """numpy.random.default_rng that records every uniform draw (the refinement's restarts)."""
+
+    draws: list = []
+
+    def __init__(self, seed=None):
+        self._rng = _REAL_RNG(seed)
+
+    def uniform(self, *args, **kwargs):
+        out = self._rng.uniform(*args, **kwargs)
+        _RecordingRng.draws.append(np.array(out))
+        return out
+
+    def __getattr__(self, name):
+        return getattr(self._rng, name)
+
+
+_REAL_RNG = np.random.default_rng
+
+
+def test_peer_restarts_are_the_refinements_draws(panda, panda_map, monkeypatch):
+    """The random postures the refinement restarts from (recorded as it draws them, inside
+    the planner) are the ones the equal-budget DLS restarts from, in the same order."""
+    p = problems(panda, 1, seed=1, kind="pose")[0]
+    monkeypatch.setattr(np.random, "default_rng", _RecordingRng)
+    _RecordingRng.draws = []
+    map_solve(panda, panda_map, p, RANDOM_ONLY, restarts=5)
+    refine_draws = [d for d in _RecordingRng.draws if d.shape == (5, panda.nq)]
+    monkeypatch.setattr(np.random, "default_rng", _REAL_RNG)
+    assert len(refine_draws) == 1
+    assert np.array_equal(restart_postures(panda, panda_map, 5, 0), refine_draws[0])
+
+    starts = []
+
+    def never(robot, problem, start=None):  # a solver that never converges (nor moves)
+        q0 = problem.start if start is None else start
+        starts.append(q0)
+        return PeerRun(np.vstack([q0, q0]), 1e-3, False)
+
+    monkeypatch.setattr(bench, "dls_solve", never)
+    res = run_bench(panda, panda_map, ["pose"], 1, 1, ["pinocchio DLS"], restarts=5)
+    assert len(starts) == 6  # the first attempt and exactly the 5 restarts
+    assert np.array_equal(starts[0], p.start)
+    assert np.array_equal(np.array(starts[1:]), refine_draws[0])
+    assert res[0].restarts == 5 and res[0].budget == "5 random"
+    assert np.isclose(res[0].seconds, 6e-3)  # every attempt's time counts
+    # failing every restart keeps the first attempt (here: the start), as the refinement does
+    assert np.isclose(res[0].position_error,
+                      np.linalg.norm(panda.hand_position(p.start) - p.position))
+
+
+def test_restarts_stop_at_the_first_that_converges(panda, panda_map):
+    p = problems(panda, 1, seed=1)[0]
+    starts = restart_postures(panda, panda_map, 4, 0)
+    calls = []
+
+    def third(robot, problem, start=None):  # converges from the second restart on
+        calls.append(start)
+        ok = len(calls) >= 3
+        q = problem.posture if ok else start if start is not None else problem.start
+        return PeerRun(np.vstack([q, q]), 1e-3, ok)
+
+    path, sec, used = with_restarts(third, panda, p, starts)
+    assert used == 2 and len(calls) == 3 and np.isclose(sec, 3e-3)
+    assert np.array_equal(calls[2], starts[1])
+    # the restart's solution is reached from the problem's start, by a straight joint motion
+    assert np.array_equal(path[0], p.start) and np.allclose(path[-1], p.posture)
+    assert np.max(np.abs(np.diff(path, axis=0))) <= 0.05 + 1e-12
+    assert np.allclose(joint_line(p.start, p.posture), path)
+
+
+def test_dls_fails_single_start_and_solves_with_the_restart_budget(panda, panda_map):
+    """A pose problem single-start DLS misses (pressed against a joint limit): the fifth of
+    the refinement's random postures solves it, so a budget of 4 is not enough and 8 is."""
+    p = problems(panda, 16, seed=0, kind="pose")[15]
+    single = dls_solve(panda, p)
+    assert not single.converged
+    assert not _result(panda, "1", p, single.path, single.seconds).success_1mm
+    res = run_bench(panda, panda_map, ["pose"], 16, 0, ["pinocchio DLS (1 start)"],
+                    restarts=8)[15:]
+    assert not res[0].success_1mm and res[0].restarts == 0 and res[0].budget == "none"
+    for restarts, used, ok in ((4, 4, False), (8, 5, True)):
+        path, sec, n = with_restarts(dls_solve, panda, p,
+                                     restart_postures(panda, panda_map, restarts, 0))
+        r = _result(panda, "dls", p, path, sec, n)
+        assert (n, r.success_1mm) == (used, ok)
+
+
+def test_rows_and_budgets(panda, panda_map):
+    assert list(MAP_MODES) == ["map open loop", DESCENT, "map + refinement", RANDOM_ONLY,
+                               "exact body"]
+    assert "no refinement" in DESCENT and not MAP_MODES[DESCENT]["refine"]
+    assert [restart_budget(s, 8) for s in SOLVERS] == [
+        "none", "none", "8 map + 8 random", "8 random", "none", "8 random", "none", "8 random"]
+    assert restart_budget("map + refinement", 0) == "none"
+    solvers = [s for s in SOLVERS if s != "pink"]
+    res = run_bench(panda, panda_map, ["position"], 1, 1, solvers, restarts=2)
+    rows = summarize_results(res)
+    assert [r["solver"] for r in rows] == solvers
+    text = format_table(rows)
+    for line in (f"| {DESCENT} | none |", "| map + refinement | 2 map + 2 random |",
+                 f"| {RANDOM_ONLY} | 2 random |", "| pinocchio DLS | 2 random |",
+                 "| pinocchio DLS (1 start) | none |", "| exact body | none |"):
+        assert line in text
+    assert "time / pinocchio DLS |" in text
+    dls = next(r for r in rows if r["solver"] == "pinocchio DLS")
+    assert f"| {1e3 * dls['median_s']:.2f} |" in text
+
+
+def test_random_restarts_only_row_passes_candidates_false(panda, panda_map, monkeypatch):
+    """The random-restarts-only row is the planner setting candidates=False (the map's
+    candidate postures are never looked up); its time is the plan's CPU time."""
+    import cortical.inverse
+    import cortical.planner
+
+    seen = []
+
+    class Recording(cortical.planner.Planner):
+        def plan(self, *args, **kwargs):
+            res = super().plan(*args, **kwargs)
+            seen.append((self.settings, res.summary))
+            return res
+
+    looked_up = []
+    real = cortical.inverse.candidate_postures
+    monkeypatch.setattr(cortical.planner, "Planner", Recording)
+    monkeypatch.setattr(cortical.inverse, "candidate_postures",
+                        lambda *a, **k: looked_up.append(1) or real(*a, **k))
+    p = problems(panda, 1, seed=1)[0]
+    run = map_solve(panda, panda_map, p, RANDOM_ONLY, restarts=3, seed=0)
+    s, summary = seen[-1]
+    assert s.candidates is False and s.refine and s.restarts == 3 and s.seed == 0
+    assert looked_up == []
+    assert run.seconds == summary["plan_cpu_seconds"]
+    map_solve(panda, panda_map, p, "map + refinement", restarts=3)
+    assert seen[-1][0].candidates is True and looked_up == [1]

@@ -11,12 +11,15 @@ Two parts:
   problem set (Panda, fixed start, reachable targets: forward kinematics of random postures
   within the joint limits) through the map planner in each mode, the exact body, a Pinocchio
   damped-least-squares loop and pink, with one table of success, time and path metrics.
+  The peers get the refinement's restart budget (:func:`with_restarts`: the same random
+  postures, used the same way); single-start DLS is kept as a row of its own.
 
 Timings of the large-map part are wall-clock on one core (set ``OMP_NUM_THREADS=1`` before
 numpy is imported for a single-threaded BLAS), the best of a few repeats of short chunks,
 because a shared machine adds noise that only ever slows a run down. The solver bench
 measures each problem's CPU time of the process (``time.process_time``), which a loaded
-machine does not inflate.
+machine does not inflate: for the map planner the plan (descent and refinement), not the
+record (the trajectory's timing and statistics), which the peers do not compute (:data:`TIMED`).
 """
 
 from __future__ import annotations
@@ -26,6 +29,7 @@ import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 import pinocchio as pin
@@ -44,11 +48,22 @@ __all__ = [
     "Problem",
     "problems",
     "SolverResult",
+    "PeerRun",
+    "MapRun",
     "SOLVERS",
     "MAP_MODES",
+    "PEERS",
+    "DESCENT",
+    "REFERENCE",
+    "RESTARTS",
+    "TIMED",
     "CLOCK",
     "dls_solve",
     "pink_solve",
+    "restart_postures",
+    "joint_line",
+    "with_restarts",
+    "restart_budget",
     "map_solve",
     "run_bench",
     "summarize_results",
@@ -245,6 +260,14 @@ def plot_step_time(rows: Sequence[dict], path: str | Path) -> Path:
 # ---------------------------------------------------------------------------- the solver bench
 CLOCK = time.process_time  # CPU time of this process [s]: one thread with OMP_NUM_THREADS=1
 
+RESTARTS = 8  # the default restart budget: the planner setting ``restarts``
+DESCENT = "map descent alone (sensed hand, no refinement)"
+REFERENCE = "pinocchio DLS"  # the time ratios' reference: DLS with the refinement's restarts
+TIMED = ("map rows: CPU time of the plan (descent + refinement with its restarts, the summary's "
+         "plan_cpu_seconds), not of the record (TOPP-RA timing of the trajectory, summary "
+         "statistics); peers: CPU time of their solves, every restart included")
+
+
 @dataclass(frozen=True)
 class Problem:
     """One reaching problem: from ``start`` (N,) [rad] to the hand placement of ``posture``.
@@ -286,7 +309,11 @@ def problems(robot, count: int = 500, seed: int = 0, kind: str = "position",
 
 @dataclass
 class SolverResult:
-    """What one solver did on one problem (errors from exact forward kinematics)."""
+    """What one solver did on one problem (errors from exact forward kinematics).
+
+    seconds: CPU time [s] (:data:`TIMED` says of what); restarts: restarts used (0: the first
+    attempt converged, or the solver has none); budget: the solver's restart budget, e.g.
+    "8 map + 8 random", "8 random" or "none"."""
 
     solver: str
     problem: int
@@ -298,6 +325,7 @@ class SolverResult:
     joint_path: float
     hand_ratio: float
     restarts: int = 0
+    budget: str = "none"
     extra: dict = field(default_factory=dict)
 
     @property
@@ -312,7 +340,8 @@ class SolverResult:
 
 
 def _result(robot, solver: str, problem: Problem, path: np.ndarray, seconds: float,
-            restarts: int = 0, hand: np.ndarray | None = None) -> SolverResult:
+            restarts: int = 0, hand: np.ndarray | None = None,
+            budget: str = "none") -> SolverResult:
     path = np.atleast_2d(path)
     final = robot.hand_pose(path[-1])
     pos_err = float(np.linalg.norm(final.translation - problem.position))
@@ -328,25 +357,38 @@ def _result(robot, solver: str, problem: Problem, path: np.ndarray, seconds: flo
     hand_len = float(np.linalg.norm(np.diff(hand, axis=0), axis=1).sum())
     ratio = hand_len / straight if straight > 1e-9 else float("nan")
     return SolverResult(solver, problem.index, problem.kind, seconds, pos_err, rot_err, within,
-                        joint_path, ratio, restarts)
+                        joint_path, ratio, restarts, budget)
+
+
+class PeerRun(NamedTuple):
+    """One run of a peer solver from one start posture.
+
+    path: (P, N) its iterates [rad], the start first; seconds: CPU time [s]; converged: its
+    own stopping test was met (else it ran out of iterations)."""
+
+    path: np.ndarray
+    seconds: float
+    converged: bool
 
 
 # ---- Pinocchio's damped least squares (the classic closed-loop IK of its examples)
-def dls_solve(robot, problem: Problem, *, eps: float = 1e-5, iterations: int = 1000,
-              dt: float = 0.1, damp: float = 1e-12) -> tuple[np.ndarray, float]:
+def dls_solve(robot, problem: Problem, *, start: np.ndarray | None = None, eps: float = 1e-5,
+              iterations: int = 1000, dt: float = 0.1, damp: float = 1e-12) -> PeerRun:
     """Pinocchio's example loop: v = -J^T (J J^T + damp I)^-1 e, q <- integrate(q, v dt).
 
     Position targets: e = x(q) - x_T with the hand's position Jacobian (world-aligned);
     pose targets: e = log6(oMf^-1 oMdes) with J = -Jlog6(iMd^-1) J_local (the example's
     6-D error). Added to the example: q is clipped to the URDF limits after each step (the
-    example has no limits; a violation would count as a failure). Returns the path
-    (iterations, N) and the solve time [s].
+    example has no limits; a violation would count as a failure). Starts from ``start``
+    (N,) [rad] (default: the problem's); converged when |e| < ``eps`` within ``iterations``.
     """
     model, data, fid = robot.model, robot.data, robot.frame_id
     lo, hi = robot.limits_lower, robot.limits_upper
     qi, vi = robot._q_index, robot._v_index
-    q = robot.configuration(problem.start)
-    path = [problem.start.copy()]
+    q0 = problem.start if start is None else np.asarray(start, float)
+    q = robot.configuration(q0)
+    path = [q0.copy()]
+    converged = False
     t0 = CLOCK()
     oMdes = None if problem.rotation is None else pin.SE3(problem.rotation, problem.position)
     for _ in range(iterations):
@@ -362,31 +404,34 @@ def dls_solve(robot, problem: Problem, *, eps: float = 1e-5, iterations: int = 1
             J = -pin.Jlog6(iMd.inverse()) @ pin.getFrameJacobian(model, data, fid,
                                                                   pin.LOCAL)[:, vi]
         if np.linalg.norm(err) < eps:
+            converged = True
             break
         v = -J.T @ np.linalg.solve(J @ J.T + damp * np.eye(len(err)), err)
         mu = np.clip(q[qi] + dt * v, lo, hi)
         q[qi] = mu
         path.append(mu)
-    return np.asarray(path), CLOCK() - t0
+    return PeerRun(np.asarray(path), CLOCK() - t0, converged)
 
 
 # ---- pink: differential IK with a frame task and a posture task, configuration limits on
-def pink_solve(robot, problem: Problem, *, dt: float = 0.05, iterations: int = 400,
-               eps: float = 1e-5, solver: str = "daqp", posture_cost: float = 1e-5,
-               lm_damping: float = 1e-3) -> tuple[np.ndarray, float]:
+def pink_solve(robot, problem: Problem, *, start: np.ndarray | None = None, dt: float = 0.05,
+               iterations: int = 400, eps: float = 1e-5, solver: str = "daqp",
+               posture_cost: float = 1e-5, lm_damping: float = 1e-3) -> PeerRun:
     """pink.solve_ik with a FrameTask on the hand (orientation cost 0 for position targets)
-    and a PostureTask towards the start (cost 1e-5: at 1e-3 it holds the hand a few mm off
-    the target on a quarter of the problems), limits = pink's defaults (configuration and
-    velocity limits of the URDF). Integrates until the error is below ``eps`` [m] (and
-    [rad]) or ``iterations`` steps. Needs ``pip install .[bench]`` (pin-pink, qpsolvers
-    with daqp). Returns the path and the solve time [s]."""
+    and a PostureTask towards the problem's start (cost 1e-5: at 1e-3 it holds the hand a few
+    mm off the target on a quarter of the problems), limits = pink's defaults (configuration
+    and velocity limits of the URDF). Integrates from ``start`` (N,) [rad] (default: the
+    problem's) until the error is below ``eps`` [m] (and [rad]: converged) or ``iterations``
+    steps. Needs ``pip install .[bench]`` (pin-pink, qpsolvers with daqp)."""
     import pink
     from pink.tasks import FrameTask, PostureTask
 
     model, data = robot.model, robot.data
     qi = robot._q_index
+    q0 = problem.start if start is None else np.asarray(start, float)
+    converged = False
     t0 = CLOCK()
-    config = pink.Configuration(model, data, robot.configuration(problem.start))
+    config = pink.Configuration(model, data, robot.configuration(q0))
     frame = FrameTask(robot.end_effector, position_cost=1.0,
                       orientation_cost=0.0 if problem.rotation is None else 1.0,
                       lm_damping=lm_damping)
@@ -395,101 +440,198 @@ def pink_solve(robot, problem: Problem, *, dt: float = 0.05, iterations: int = 4
     posture = PostureTask(cost=posture_cost)
     posture.set_target(robot.configuration(problem.start))
     tasks = [frame, posture]
-    path = [problem.start.copy()]
+    path = [q0.copy()]
     for _ in range(iterations):
         M = config.get_transform_frame_to_world(robot.end_effector)
         e = np.linalg.norm(M.translation - problem.position)
         if problem.rotation is not None:
             e = max(e, np.linalg.norm(pin.log3(problem.rotation @ M.rotation.T)))
         if e < eps:
+            converged = True
             break
         v = pink.solve_ik(config, tasks, dt, solver=solver, safety_break=False)
         config.integrate_inplace(v, dt)
         path.append(config.q[qi].copy())
-    return np.asarray(path), CLOCK() - t0
+    return PeerRun(np.asarray(path), CLOCK() - t0, converged)
+
+
+# ---- the refinement's restart budget, given to the peers
+def restart_postures(robot, cmap, restarts: int, seed: int = 0) -> np.ndarray:
+    """The random restarts of the planner's refinement, (restarts, N) [rad]: exactly its draws,
+    ``default_rng(seed).uniform(lower, upper, size=(restarts, N))`` with (lower, upper) the
+    planner's joint box (``cortical.planner._box``: the map's range within the URDF limits;
+    see :func:`cortical.inverse.refine`). ``seed`` is the planner setting ``seed``, the same for
+    every plan, so every problem gets the same draws."""
+    from .planner import _box
+
+    lower, upper = _box(robot, cmap)
+    if not restarts:
+        return np.zeros((0, len(lower)))
+    return np.random.default_rng(seed).uniform(lower, upper, size=(restarts, len(lower)))
+
+
+def joint_line(start: np.ndarray, goal: np.ndarray, max_step: float = 0.05) -> np.ndarray:
+    """The straight joint-space motion (K, N) [rad] from ``start`` to ``goal`` (both (N,)),
+    each joint moving at most ``max_step`` [rad] between samples (the planner's step cap)."""
+    start, goal = np.asarray(start, float), np.asarray(goal, float)
+    n = max(1, math.ceil(float(np.max(np.abs(goal - start))) / max_step))
+    return start + np.linspace(0.0, 1.0, n + 1)[:, None] * (goal - start)
+
+
+def with_restarts(solve: Callable[..., PeerRun], robot, problem: Problem,
+                  starts: np.ndarray) -> tuple[np.ndarray, float, int]:
+    """A peer solver under the refinement's restart rule (:func:`cortical.inverse.refine`):
+    first from the problem's start; only when that does not converge, from each of ``starts``
+    ((K, N) [rad]) in order, keeping the first that converges; when none does, the first
+    attempt. A restart's solution is reached by the straight joint-space motion from the
+    start (:func:`joint_line`: the peer's iterates from a random posture are not a motion from
+    the start). Returns (path (P, N), CPU seconds of every attempt, restarts used)."""
+    run = solve(robot, problem)
+    path, seconds, used = run.path, run.seconds, 0
+    if not run.converged:
+        for r, q0 in enumerate(np.atleast_2d(starts)):
+            again = solve(robot, problem, start=q0)
+            seconds += again.seconds
+            used = r + 1
+            if again.converged:
+                path = joint_line(problem.start, again.path[-1])
+                break
+    return path, seconds, used
 
 
 # ---- the map planner
 MAP_MODES = {
     "map open loop": {"hand": "map", "refine": False},
-    "map sensed hand": {"hand": "sensed", "refine": False},
+    DESCENT: {"hand": "sensed", "refine": False},
     "map + refinement": {"hand": "sensed", "refine": True},
+    "map + refinement (random restarts only)": {"hand": "sensed", "refine": True,
+                                                "candidates": False},
     "exact body": {"hand": "exact", "refine": False},
 }
+PEERS = ("pinocchio DLS", "pinocchio DLS (1 start)", "pink")
+
+
+class MapRun(NamedTuple):
+    """One plan of :func:`map_solve`: path (P, N) [rad], the planned path (descent and
+    refinement, before the trajectory's timing: like the peers' iterates, untimed); seconds:
+    CPU time of the plan [s] (``plan_cpu_seconds``); hand (P, 3) [m] along the path;
+    restarts_used by the refinement; record_within_limits: whether the timed trajectory (the
+    record) also stays within the URDF limits."""
+
+    path: np.ndarray
+    seconds: float
+    hand: np.ndarray
+    restarts_used: int
+    record_within_limits: bool = True
 
 
 def map_solve(robot, cmap, problem: Problem, mode: str, *, orientation_weight: float = 0.05,
-              restarts: int = 8, **overrides):
+              restarts: int = RESTARTS, seed: int = 0, **overrides) -> MapRun:
     """The toolkit's planner (``cortical.planner.Planner``) in one of ``MAP_MODES``: target
-    field (with orientation for pose problems) on the map, joint box = the map's range.
-    Returns (trajectory postures, seconds, hand positions, restarts used)."""
+    field (with orientation for pose problems) on the map, joint box = the map's range;
+    ``restarts`` and ``seed`` are the planner settings of the refinement's restarts (unused
+    without refinement). The time is the plan's (``summary["plan_cpu_seconds"]``: descent and
+    refinement), not the record's (the trajectory's timing and statistics); the path is the
+    planned one (:class:`MapRun`)."""
     from .fields import TargetField
     from .planner import Planner, PlannerSettings
     from .task import TargetSpec
 
     opts = dict(MAP_MODES[mode])
     opts.update(overrides)
-    s = PlannerSettings(restarts=restarts if opts.get("refine") else 0, **opts)
+    s = PlannerSettings(restarts=restarts if opts.get("refine") else 0, seed=seed, **opts)
     ow = orientation_weight if problem.rotation is not None else 0.0
-    t0 = CLOCK()
     planner = Planner(robot, cmap, [TargetField(1.0, ow)], s)
     res = planner.plan(problem.start, [TargetSpec(problem.position, problem.rotation)])
-    sec = CLOCK() - t0
     ref = res.summary.get("refine") or {}
-    return res.trajectory.postures, sec, res.trajectory.hand, int(ref.get("restarts_used", 0))
+    record = res.trajectory.postures
+    tol = 1e-9
+    record_ok = bool(np.all(record >= robot.limits_lower - tol)
+                     and np.all(record <= robot.limits_upper + tol))
+    return MapRun(res.planned.postures, float(res.summary["plan_cpu_seconds"]),
+                  res.planned.hand, int(ref.get("restarts_used", 0)), record_ok)
 
 
-SOLVERS = (*MAP_MODES, "pinocchio DLS", "pink")
+SOLVERS = (*MAP_MODES, *PEERS)
+
+
+def restart_budget(solver: str, restarts: int) -> str:
+    """The restart budget of ``solver`` at ``restarts``: "R map + R random" (the map's candidate
+    postures, then random postures), "R random" or "none"."""
+    if not restarts or solver == "pinocchio DLS (1 start)":
+        return "none"
+    if solver in MAP_MODES:
+        opts = MAP_MODES[solver]
+        if not opts.get("refine"):
+            return "none"
+        if opts.get("candidates", True):
+            return f"{restarts} map + {restarts} random"
+    return f"{restarts} random"
 
 
 def run_bench(robot, cmap, kinds: Sequence[str] = ("position", "pose"), count: int = 500,
               seed: int = 0, solvers: Sequence[str] = SOLVERS,
-              progress: Callable[[str, int, int], None] | None = None) -> list[SolverResult]:
-    """Run every solver on the same seeded problems, in one process. Returns one
-    :class:`SolverResult` per (solver, problem)."""
+              progress: Callable[[str, int, int], None] | None = None, *,
+              restarts: int = RESTARTS, restart_seed: int = 0) -> list[SolverResult]:
+    """Run every solver on the same seeded problems (``seed``), in one process. ``restarts``:
+    the budget of the refinement and of the equal-budget peers ("pinocchio DLS", "pink"),
+    which restart from the refinement's own random draws (:func:`restart_postures` with
+    ``restart_seed``, the planner setting ``seed``). Returns one :class:`SolverResult` per
+    (solver, problem)."""
     out = []
+    starts = restart_postures(robot, cmap, restarts, restart_seed)
     for kind in kinds:
         probs = problems(robot, count, seed, kind)
         for name in solvers:
+            budget = restart_budget(name, restarts)
             for p in probs:
-                if name == "pinocchio DLS":
-                    path, sec = dls_solve(robot, p)
-                    out.append(_result(robot, name, p, path, sec))
-                elif name == "pink":
-                    path, sec = pink_solve(robot, p)
-                    out.append(_result(robot, name, p, path, sec))
+                if name == "pinocchio DLS (1 start)":
+                    run = dls_solve(robot, p)
+                    out.append(_result(robot, name, p, run.path, run.seconds, budget=budget))
+                elif name in ("pinocchio DLS", "pink"):
+                    solve = dls_solve if name == "pinocchio DLS" else pink_solve
+                    path, sec, used = with_restarts(solve, robot, p, starts)
+                    out.append(_result(robot, name, p, path, sec, used, budget=budget))
                 else:
-                    path, sec, hand, used = map_solve(robot, cmap, p, name)
-                    out.append(_result(robot, name, p, path, sec, used, hand))
+                    run = map_solve(robot, cmap, p, name, restarts=restarts, seed=restart_seed)
+                    r = _result(robot, name, p, run.path, run.seconds, run.restarts_used,
+                                run.hand, budget)
+                    r.extra["record_within_limits"] = run.record_within_limits
+                    out.append(r)
                 if progress is not None:
                     progress(f"{kind} {name}", p.index + 1, len(probs))
     return out
 
 
 def summarize_results(results: Sequence[SolverResult]) -> list[dict]:
-    """One row per (kind, solver): successes within 1 mm (pose: and 0.01 rad) and 1 cm
-    (pose: and 0.1 rad), median and p95 time per problem [s], median joint path [rad],
-    median hand path / straight line, limit violations."""
+    """One row per (kind, solver): its restart budget, successes within 1 mm (pose: and 0.01
+    rad) and 1 cm (pose: and 0.1 rad), median and p95 time per problem [s], problems that
+    used restarts and the restarts used in all, median joint path [rad], median hand path /
+    straight line, limit violations (of the map planner's planned path), and of the map
+    planner's timed trajectories (``record_violations``)."""
     rows = []
     keys = list(dict.fromkeys((r.kind, r.solver) for r in results))
     for kind, solver in keys:
         rs = [r for r in results if r.kind == kind and r.solver == solver]
         t = np.array([r.seconds for r in rs])
         rows.append({
-            "kind": kind, "solver": solver, "count": len(rs),
+            "kind": kind, "solver": solver, "budget": rs[0].budget, "count": len(rs),
             "ok_1mm": sum(r.success_1mm for r in rs), "ok_1cm": sum(r.success_1cm for r in rs),
             "median_s": float(np.median(t)), "p95_s": float(np.percentile(t, 95)),
             "joint_path": float(np.median([r.joint_path for r in rs])),
             "hand_ratio": float(np.nanmedian([r.hand_ratio for r in rs])),
             "violations": sum(not r.within_limits for r in rs),
+            "record_violations": sum(r.extra.get("record_within_limits") is False for r in rs),
+            "restarted": sum(r.restarts > 0 for r in rs),
             "restarts": sum(r.restarts for r in rs),
         })
     return rows
 
 
-def format_table(rows: Sequence[dict], reference: str = "pinocchio DLS") -> str:
-    """A Markdown table of :func:`summarize_results` rows, with time ratios against
-    ``reference`` (same kind) and success counts."""
+def format_table(rows: Sequence[dict], reference: str = REFERENCE) -> str:
+    """A Markdown table of :func:`summarize_results` rows per kind: restart budget, success
+    counts, times with their ratio to ``reference`` (same kind; by default the equal-budget
+    DLS), problems restarted, path metrics."""
     lines = []
     for kind in dict.fromkeys(r["kind"] for r in rows):
         rk = [r for r in rows if r["kind"] == kind]
@@ -497,14 +639,16 @@ def format_table(rows: Sequence[dict], reference: str = "pinocchio DLS") -> str:
         what = "within 1 mm" if kind == "position" else "within 1 mm and 0.01 rad"
         what_cm = "within 1 cm" if kind == "position" else "within 1 cm and 0.1 rad"
         lines += [f"**{kind} targets** ({rk[0]['count']} problems)", "",
-                  f"| solver | {what} | {what_cm} | median ms | p95 ms | time / {reference} "
-                  "| joint path rad | hand path / line | limit violations |",
-                  "|---|---|---|---|---|---|---|---|---|"]
+                  f"| solver | restart budget | {what} | {what_cm} | median ms | p95 ms | "
+                  f"time / {reference} | restarted | joint path rad | hand path / line "
+                  "| limit violations |",
+                  "|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in rk:
             ratio = r["median_s"] / ref["median_s"] if ref else float("nan")
             lines.append(
-                f"| {r['solver']} | {r['ok_1mm']}/{r['count']} | {r['ok_1cm']}/{r['count']} | "
-                f"{1e3 * r['median_s']:.2f} | {1e3 * r['p95_s']:.2f} | {ratio:.1f} | "
+                f"| {r['solver']} | {r['budget']} | {r['ok_1mm']}/{r['count']} | "
+                f"{r['ok_1cm']}/{r['count']} | {1e3 * r['median_s']:.2f} | "
+                f"{1e3 * r['p95_s']:.2f} | {ratio:.1f} | {r['restarted']}/{r['count']} | "
                 f"{r['joint_path']:.2f} | {r['hand_ratio']:.2f} | {r['violations']} |")
         lines.append("")
     return "\n".join(lines)
