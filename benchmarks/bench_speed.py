@@ -217,9 +217,9 @@ def walk_agreement(robot, cmap, probs):
             while True:
                 res = pl.step(mu, ctx)
                 steps += 1
-                if cs.args["walk"]:
+                if cs.walked:
                     walked += 1
-                    ref, _ = cmap.nearest_exact(cs.args["mu"] * cs.metric)
+                    ref, _ = cmap.nearest_exact(cs.mu * cs.metric)
                     same += set(cs.args["active"].tolist()) == set(ref.tolist())
                 mu, ctx = run.send(res)
         except StopIteration:

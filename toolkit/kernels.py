@@ -519,12 +519,10 @@ def code_forward(mu, idx, d2, motor, affine, sensory, first_order, gscale, varia
 
 @njit(cache=True)
 def planner_step(mu, metric, walk_scaled, order, rank, motor, affine, sensory, first_order,
-                 gscale, variance, indptr, indices, walk, k, ef, mark, stamp, active, d2,
-                 bubble, sensed, beta_s, J_s, paper,
-                 weights, target, rotation, start_rotation, lower_f, upper_f, margin,
-                 repulse, posture, static_e, flags,
-                 extra_grad, extra_h, gain_dt, max_step, lower, upper, smooth, previous,
-                 has_previous, damping, out_mu, out_applied, out_code, out_map, out):
+                 gscale, variance, indptr, indices, k, ef, mark, state, config, active, d2,
+                 bubble, beta_s, J_s, weights, target, rotation, start_rotation, lower_f,
+                 upper_f, repulse, posture, static_e, flags, extra_grad, extra_h, lower, upper,
+                 previous, out_mu, out_applied, out_code, out_map, out):
     """One whole descent step on the map, in one call (the planner's compiled path).
 
     The map part (the local activation): with ``walk``, the k nearest elements from the last
@@ -533,48 +531,52 @@ def planner_step(mu, metric, walk_scaled, order, rank, motor, affine, sensory, f
     overwritten with the new active elements and ``d2`` (k,) with their squared distances
     (ascending). The walk runs over the walk-ordered graph (walk_scaled, order, rank, indptr,
     indices: :attr:`cortical.map.CorticalMap.walk_graph`); without ``walk``, ``active`` and
-    ``d2`` are given (a KD-tree query). Then eq. 1
-    (:func:`population_code`), the forward model and its derivative
-    (:func:`forward_jacobian`), the compiled fields (:func:`field_terms`) with the
-    observables and curvature Jacobian sensed (``sensed``: beta_s (S,), J_s (S, N)) or the
-    map's, plus the other fields' gradient ``extra_grad`` (N,) and curvature ``extra_h``
-    (N, N), and the step (:func:`descent_step`). ``start_rotation`` (9,): the initial hand
-    rotation, or for planar parallelism (flags[1]) the initial sum of joint angles first.
+    ``d2`` are given (a KD-tree query). Then eq. 1 (:func:`population_code`), the forward
+    model and its derivative (:func:`forward_jacobian`), the compiled fields
+    (:func:`field_terms`) with the observables and curvature Jacobian sensed (``sensed``:
+    beta_s (S,), J_s (S, N)) or the map's, plus the other fields' gradient ``extra_grad``
+    (N,) and curvature ``extra_h`` (N, N), and the step (:func:`descent_step`).
+    ``start_rotation`` (9,): the initial hand rotation, or for planar parallelism (flags[1])
+    the initial sum of joint angles first.
+
+    The scalars are in two small arrays, so a descent calls the kernel with the same
+    argument objects at every step: ``state`` (5,) = walk (0/1), the walk's stamp, gain dt,
+    damping, has_previous (0/1), per step; ``config`` (5,) = sensed (0/1), paper (0/1), the
+    joint-limit field's margin [rad], max_step [rad], smooth (0/1), per plan.
 
     Outputs (written in place): out_mu, out_applied (N,); out_code (k + N,): U then mu_bar;
     out_map (S + S N,): beta_hat then d beta_hat / d mu row-major; out (4,): value (without
     the extra fields'), new damping, visited elements, 1.0 when the walk found k elements.
     """
     _step_one(mu, metric, walk_scaled, order, rank, motor, affine, sensory, first_order, gscale,
-              variance, indptr, indices, walk, k, ef, mark, stamp, active, d2, bubble, sensed,
-              beta_s, J_s, paper, weights, target, rotation, start_rotation, lower_f, upper_f,
-              margin, repulse, posture, static_e, flags, extra_grad, extra_h, gain_dt, max_step,
-              lower, upper, smooth, previous, has_previous, damping, out_mu, out_applied,
+              variance, indptr, indices, state[0] != 0.0, k, ef, mark, np.int64(state[1]),
+              active, d2, bubble, config[0] != 0.0, beta_s, J_s, config[1] != 0.0, weights,
+              target, rotation, start_rotation, lower_f, upper_f, config[2], repulse, posture,
+              static_e, flags, extra_grad, extra_h, state[2], config[3], lower, upper,
+              config[4] != 0.0, previous, state[4] != 0.0, state[3], out_mu, out_applied,
               out_code, out_map, out)
 
 
 @njit(cache=True)
 def planner_step_many(metric, walk_scaled, order, rank, motor, affine, sensory, first_order,
-                      gscale, variance, indptr, indices, k, ef, mark, statics,
-                      mu, walk, stamp, active, d2, bubble, sensed, beta_s, J_s, paper, weights,
-                      target, rotation, start_rotation, lower_f, upper_f, margin, repulse,
-                      posture, static_index, flags, extra_grad, extra_h, gain_dt, max_step,
-                      lower, upper, smooth, previous, has_previous, damping,
-                      out_mu, out_applied, out_code, out_map, out):
+                      gscale, variance, indptr, indices, k, ef, mark, statics, static_index,
+                      mu, state, config, active, d2, bubble, beta_s, J_s, weights, target,
+                      rotation, start_rotation, lower_f, upper_f, repulse, posture, flags,
+                      extra_grad, extra_h, lower, upper, previous, out_mu, out_applied,
+                      out_code, out_map, out):
     """:func:`planner_step` for B descents on one map, in lockstep: every per-descent
     argument gains a leading axis B (``static_index`` (B,) picks the row of ``statics``
     (G, M), -1 for none). The same arithmetic as B calls of :func:`planner_step`."""
     empty = np.zeros(0)
     for b in range(mu.shape[0]):
         st = statics[static_index[b]] if static_index[b] >= 0 else empty
-        _step_one(mu[b], metric, walk_scaled, order, rank, motor, affine, sensory, first_order,
-                  gscale, variance, indptr, indices, walk[b], k, ef, mark, stamp[b], active[b],
-                  d2[b], bubble[b], sensed[b], beta_s[b], J_s[b], paper[b], weights[b],
-                  target[b], rotation[b], start_rotation[b], lower_f[b], upper_f[b],
-                  margin[b], repulse[b], posture[b], st, flags[b], extra_grad[b], extra_h[b],
-                  gain_dt[b], max_step[b], lower[b], upper[b], smooth[b], previous[b],
-                  has_previous[b], damping[b], out_mu[b], out_applied[b], out_code[b],
-                  out_map[b], out[b])
+        planner_step(mu[b], metric, walk_scaled, order, rank, motor, affine, sensory,
+                     first_order, gscale, variance, indptr, indices, k, ef, mark, state[b],
+                     config[b], active[b], d2[b], bubble[b], beta_s[b], J_s[b], weights[b],
+                     target[b], rotation[b], start_rotation[b], lower_f[b], upper_f[b],
+                     repulse[b], posture[b], st, flags[b], extra_grad[b], extra_h[b],
+                     lower[b], upper[b], previous[b], out_mu[b], out_applied[b], out_code[b],
+                     out_map[b], out[b])
 
 
 @njit(cache=True)

@@ -714,8 +714,8 @@ class Planner:
                 t += s.dt
                 d.steps += 1
                 d.times.append(t)
-                d.postures.append(mu.copy())
-                d.virtual_targets.append(np.array(ctx.virtual_target, float))
+                d.postures.append(mu)  # a new array each step (never written to)
+                d.virtual_targets.append(np.asarray(ctx.virtual_target, float))
                 d.potentials.append(value)
                 if k > n_move and np.max(np.abs(dmu)) < s.settle:
                     break

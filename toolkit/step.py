@@ -24,12 +24,15 @@ from .map import WALK_FACTOR, CorticalMap
 
 __all__ = ["CompiledStep", "compiles", "step_many"]
 
-# the per-descent arguments of cortical.kernels.planner_step, in its order
-_PER_DESCENT = ("mu", "walk", "stamp", "active", "d2", "bubble", "sensed", "beta_s", "J_s", "paper",
-                "weights", "target", "rotation", "start_rotation", "lower_f", "upper_f",
-                "margin", "repulse", "posture", "static", "flags", "extra_grad", "extra_h",
-                "gain_dt", "max_step", "lower", "upper", "smooth", "previous", "has_previous",
-                "damping")
+# the per-descent arguments of cortical.kernels.planner_step (after the map's), in its order
+_PER_DESCENT = ("state", "config", "active", "d2", "bubble", "beta_s", "J_s", "weights",
+                "target", "rotation", "start_rotation", "lower_f", "upper_f", "repulse",
+                "posture", "static", "flags", "extra_grad", "extra_h", "lower", "upper",
+                "previous")
+_OUTPUTS = ("out_mu", "out_applied", "out_code", "out_map", "out")
+# state: walk, stamp, gain dt, damping, has_previous; config: sensed, paper, margin, max_step,
+# smooth
+WALK, STAMP, GAIN_DT, DAMPING, HAS_PREVIOUS = range(5)
 
 
 def compiles(cmap: CorticalMap | None, hand: str) -> bool:
@@ -80,22 +83,33 @@ class CompiledStep:
         self.walks = cmap.activation == "walk" and cmap.walk_graph is not None
         flags = np.zeros(5, np.int64)
         flags[3], flags[4] = int(pack.limits_on_posture), int(smooth)
+        self.mu = np.zeros(N)
+        self.paper = gradient == "paper"
         # the per-descent arguments (cortical.kernels.planner_step), updated in place
         self.args = {
-            "mu": np.zeros(N), "walk": False, "stamp": 0, "active": np.zeros(k, np.int64),
-            "d2": np.zeros(k), "bubble": np.zeros(2 + N + WALK_FACTOR * k * (N + 1)),
-            "sensed": hand == "sensed", "beta_s": np.zeros(S),
-            "J_s": np.zeros((S, N)), "paper": gradient == "paper", "weights": pack.weights,
+            "state": np.zeros(5),
+            "config": np.array([hand == "sensed", self.paper, pack.margin, max_step, smooth],
+                               float),
+            "active": np.zeros(k, np.int64), "d2": np.zeros(k),
+            "bubble": np.zeros(2 + N + WALK_FACTOR * k * (N + 1)),
+            "beta_s": np.zeros(S), "J_s": np.zeros((S, N)), "weights": pack.weights,
             "target": np.zeros(3), "rotation": np.zeros(9), "start_rotation": np.zeros(9),
-            "lower_f": pack.lower, "upper_f": pack.upper, "margin": float(pack.margin),
-            "repulse": pack.repulse, "posture": np.zeros(N), "static": pack.static,
-            "flags": flags, "extra_grad": np.zeros(N), "extra_h": np.zeros((N, N)),
-            "gain_dt": 0.0, "max_step": float(max_step),
+            "lower_f": pack.lower, "upper_f": pack.upper, "repulse": pack.repulse,
+            "posture": np.zeros(N), "static": pack.static, "flags": flags,
+            "extra_grad": np.zeros(N), "extra_h": np.zeros((N, N)),
             "lower": np.asarray(lower, float), "upper": np.asarray(upper, float),
-            "smooth": bool(smooth), "previous": np.zeros(N), "has_previous": False,
-            "damping": 1.0}
-        self.out_mu, self.out_applied = np.zeros(N), np.zeros(N)
-        self.out_code, self.out_map, self.out = np.zeros(k + N), np.zeros(S + S * N), np.zeros(4)
+            "previous": np.zeros(N)}
+        self.outputs = {"out_mu": np.zeros(N), "out_applied": np.zeros(N),
+                        "out_code": np.zeros(k + N), "out_map": np.zeros(S + S * N),
+                        "out": np.zeros(4)}
+        self.out = self.outputs["out"]
+        self.state = self.args["state"]
+        # the kernel's whole argument list: the same objects at every step
+        self._call = (self.mu, self.metric, g[2], g[0], g[1], cmap.motor, self.affine,
+                      cmap.sensory, cmap.first_order, self.gscale, cmap.variance, g[3], g[4],
+                      k, WALK_FACTOR * k, cmap.walk_marks(),
+                      *(self.args[n] for n in _PER_DESCENT),
+                      *(self.outputs[n] for n in _OUTPUTS))
         self.stats = {"walk": 0, "walks": 0, "tree": 0, "visited": 0}
         self.reset()
 
@@ -108,28 +122,62 @@ class CompiledStep:
 
     # ------------------------------------------------------------------ one step in 3 parts
     def prepare(self, mu: np.ndarray, ctx: Context, gain_dt: float, damping: float,
-                previous: np.ndarray | None) -> dict:
+                previous: np.ndarray | None) -> None:
         """Fill the kernel's per-descent arguments for a step at mu (N,); ``ctx`` is the step
         state (its sensed observables are filled here with the hand sensed)."""
         a = self.args
-        cmap = self.cmap
-        mu = np.asarray(mu, float)
-        a["mu"][:] = mu
+        state = self.state
+        self.mu[:] = mu
         if self.hand == "sensed":
-            ctx.sensed, ctx.sensed_jacobian = self.robot.observe_jacobian(mu)
-            a["beta_s"][:], a["J_s"][:] = ctx.sensed, ctx.sensed_jacobian
+            beta, J = self.robot.observe_jacobian(mu)
+            ctx.sensed, ctx.sensed_jacobian = beta, J
+            a["beta_s"][:] = beta
+            a["J_s"][:] = J
         code = None
-        walk = False
         if self._needs_code:
-            code = cmap.population_code(mu)
+            code = self.cmap.population_code(mu)
             a["active"][:] = code.index[0]
-            a["d2"][:] = ((cmap.scaled[a["active"]] - mu * self.metric) ** 2).sum(-1)
+            a["d2"][:] = ((self.cmap.scaled[a["active"]] - mu * self.metric) ** 2).sum(-1)
+            state[WALK] = 0.0
         elif self.walks and self._started:
-            walk = True
+            state[WALK] = 1.0
+            state[STAMP] = self.cmap.next_stamp()
         else:
             self._tree()
-        a["walk"] = walk
-        a["stamp"] = cmap.next_stamp() if walk else 0
+        if self.python_fields:
+            self._python_terms(mu, ctx, code)
+        a["target"][:] = ctx.virtual_target
+        flags = a["flags"]
+        rot, start = ctx.target_rotation, ctx.start_rotation
+        if rot is not None:
+            flags[0] = 1
+            a["rotation"][:] = rot.reshape(-1)
+        else:
+            flags[0] = 0
+        if start is None:
+            flags[1] = 1
+            a["start_rotation"][0] = float(np.sum(ctx.start))
+        else:
+            flags[1] = 0
+            a["start_rotation"][:] = start.reshape(-1)
+        vp = ctx.virtual_posture
+        if vp is not None:
+            flags[2] = 1
+            a["posture"][:] = vp
+        else:
+            flags[2] = 0
+        state[GAIN_DT] = gain_dt
+        state[DAMPING] = damping
+        if previous is not None:
+            state[HAS_PREVIOUS] = 1.0
+            a["previous"][:] = previous
+        else:
+            state[HAS_PREVIOUS] = 0.0
+
+    def _python_terms(self, mu: np.ndarray, ctx: Context, code) -> None:
+        """The terms of the fields without a compiled form, into the kernel's extra_grad and
+        extra_h (their value is added to the kernel's in :meth:`finish`)."""
+        a = self.args
         value = 0.0
         grad, H = a["extra_grad"], a["extra_h"]
         grad[:] = 0.0
@@ -141,73 +189,48 @@ class CompiledStep:
             elif f.on_posture(self.hand, self.smooth):
                 v, g = f.exact(self.robot, mu, ctx)
             else:
-                v, g = f.map_value_and_gradient(cmap, mu, code, ctx,
-                                                "paper" if a["paper"] else "exact")
+                v, g = f.map_value_and_gradient(self.cmap, mu, code, ctx,
+                                                "paper" if self.paper else "exact")
             value += f.weight * v
             grad += f.weight * g
         self._python_value = value
-        a["target"][:] = ctx.virtual_target
-        flags = a["flags"]
-        rot, start = ctx.target_rotation, ctx.start_rotation
-        flags[0] = rot is not None
-        if rot is not None:
-            a["rotation"][:] = rot.reshape(-1)
-        flags[1] = start is None
-        if start is None:
-            a["start_rotation"][0] = float(np.sum(ctx.start))
-        else:
-            a["start_rotation"][:] = start.reshape(-1)
-        vp = ctx.virtual_posture
-        flags[2] = vp is not None
-        if vp is not None:
-            a["posture"][:] = vp
-        a["gain_dt"], a["damping"] = float(gain_dt), float(damping)
-        a["has_previous"] = previous is not None
-        if previous is not None:
-            a["previous"][:] = previous
-        return a
 
     def _tree(self) -> None:
-        idx, d2 = self.cmap.nearest_tree(self.args["mu"] * self.metric)
+        idx, d2 = self.cmap.nearest_tree(self.mu * self.metric)
         self.args["active"][:], self.args["d2"][:] = idx, d2
         self.args["bubble"][0] = 0.0  # the next step walks from these
+        self.state[WALK] = 0.0
         self.stats["tree"] += 1
 
     def run(self) -> None:
         """The kernel call on the prepared arguments (falls back to the KD-tree when the walk
         finds fewer than k elements)."""
-        a = self.args
-        for _ in range(2):
-            kernels.planner_step(
-                a["mu"], self.metric, self.graph[2], self.graph[0], self.graph[1],
-                self.cmap.motor, self.affine, self.cmap.sensory, self.cmap.first_order,
-                self.gscale, self.cmap.variance, self.graph[3], self.graph[4], a["walk"],
-                self.k, WALK_FACTOR * self.k, self.cmap.walk_marks(), a["stamp"], a["active"],
-                a["d2"], a["bubble"], a["sensed"], a["beta_s"], a["J_s"], a["paper"],
-                a["weights"], a["target"], a["rotation"], a["start_rotation"], a["lower_f"],
-                a["upper_f"], a["margin"], a["repulse"], a["posture"], a["static"], a["flags"],
-                a["extra_grad"], a["extra_h"], a["gain_dt"], a["max_step"], a["lower"],
-                a["upper"], a["smooth"], a["previous"], a["has_previous"], a["damping"],
-                self.out_mu, self.out_applied, self.out_code, self.out_map, self.out)
-            if self.out[3] == 1.0:
-                return
+        kernels.planner_step(*self._call)
+        if self.out[3] != 1.0:
             self.retry()
+            kernels.planner_step(*self._call)
 
     def retry(self) -> None:
         """After a walk that found fewer than k elements: the KD-tree's k nearest instead."""
         self._tree()
-        self.args["walk"] = False
 
     def finish(self) -> tuple[np.ndarray, float, np.ndarray, float]:
         """(new mu, potential, applied step, new damping) of the step just run."""
-        a = self.args
-        if a["walk"]:
+        out = self.out
+        if self.state[WALK]:
             self.stats["walk"] += 1
-            self.stats["walks"] += self.out[2] > 0
-            self.stats["visited"] += int(self.out[2])
+            if out[2] > 0:
+                self.stats["walks"] += 1
+                self.stats["visited"] += int(out[2])
         self._started = True
-        return (self.out_mu.copy(), self._python_value + float(self.out[0]),
-                self.out_applied.copy(), float(self.out[1]))
+        return (self.outputs["out_mu"].copy(), self._python_value + float(out[0]),
+                self.outputs["out_applied"].copy(), float(out[1]))
+
+    @property
+    def walked(self) -> bool:
+        """Whether the last step's k nearest came from the local activation (not the
+        KD-tree)."""
+        return bool(self.state[WALK])
 
     def __call__(self, mu: np.ndarray, ctx: Context, gain_dt: float, damping: float,
                  previous: np.ndarray | None) -> tuple[np.ndarray, float, np.ndarray, float]:
@@ -224,10 +247,9 @@ def step_many(steps: list[CompiledStep]) -> None:
     rerun with the KD-tree's elements)."""
     first = steps[0]
     cmap = first.cmap
-    args = [s.args for s in steps]
     statics, index, seen = [], [], {}
-    for a in args:
-        st = a["static"]
+    for s in steps:
+        st = s.args["static"]
         if st.size == 0:
             index.append(-1)
             continue
@@ -236,26 +258,21 @@ def step_many(steps: list[CompiledStep]) -> None:
             seen[key] = len(statics)
             statics.append(st)
         index.append(seen[key])
-    stacked = {}
-    for name in _PER_DESCENT:
-        if name == "static":
-            continue
-        stacked[name] = np.array([a[name] for a in args])
+    per = {n: np.array([s.args[n] for s in steps]) for n in _PER_DESCENT if n != "static"}
+    mus = np.array([s.mu for s in steps])
+    outs = {n: np.zeros((len(steps),) + first.outputs[n].shape) for n in _OUTPUTS}
     statics_arr = np.array(statics) if statics else np.zeros((1, cmap.size))
-    outs = [np.zeros((len(steps),) + s.shape) for s in
-            (first.out_mu, first.out_applied, first.out_code, first.out_map, first.out)]
+    g = first._call
     kernels.planner_step_many(
-        first.metric, first.graph[2], first.graph[0], first.graph[1], cmap.motor, first.affine,
-        cmap.sensory, cmap.first_order, first.gscale, cmap.variance, first.graph[3],
-        first.graph[4], first.k,
-        WALK_FACTOR * first.k, cmap.walk_marks(), statics_arr,
-        *[stacked[n] if n != "static" else np.array(index, np.int64) for n in _PER_DESCENT],
-        *outs)
+        first.metric, g[2], g[3], g[4], cmap.motor, first.affine, cmap.sensory,
+        cmap.first_order, first.gscale, cmap.variance, g[11], g[12], first.k,
+        WALK_FACTOR * first.k, cmap.walk_marks(), statics_arr, np.array(index, np.int64), mus,
+        *(per[n] for n in _PER_DESCENT if n != "static"), *(outs[n] for n in _OUTPUTS))
     for b, s in enumerate(steps):
-        s.args["active"][:], s.args["d2"][:] = stacked["active"][b], stacked["d2"][b]
-        s.args["bubble"][:] = stacked["bubble"][b]
-        s.out_mu[:], s.out_applied[:], s.out_code[:], s.out_map[:], s.out[:] = (
-            o[b] for o in outs)
+        for n in ("active", "d2", "bubble"):
+            s.args[n][:] = per[n][b]
+        for n in _OUTPUTS:
+            s.outputs[n][:] = outs[n][b]
         if s.out[3] != 1.0:
             s.retry()
             s.run()
