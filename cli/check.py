@@ -7,6 +7,8 @@ import argparse
 import json
 from pathlib import Path
 
+from .common import use_geometry_cache
+
 
 def add_parser(sub) -> None:
     p = sub.add_parser("check", help="check a trajectory for collisions (obstacles, self) "
@@ -33,12 +35,16 @@ def add_parser(sub) -> None:
 
 
 def load_task_scene(path: Path):
-    """(robot, obstacles) of a task file, through the task loader."""
+    """(robot, obstacles) of a task file, through the task loader; the robot's collision
+    geometry comes from the cache beside the task's map when it has one."""
     from ..robot import Robot
     from ..task import load_task
 
     task = load_task(path)
-    return Robot.from_file(task.robot_file), task.obstacles
+    robot = Robot.from_file(task.robot_file)
+    if task.map_file is not None and task.map_file.is_file():
+        use_geometry_cache(robot, task.map_file)
+    return robot, task.obstacles
 
 
 def run(args: argparse.Namespace) -> int:

@@ -1,4 +1,5 @@
-"""Helpers shared by the verbs: progress lines on stderr, summary printing."""
+"""Helpers shared by the verbs: progress lines on stderr, summary printing, the geometry
+cache beside a map."""
 
 from __future__ import annotations
 
@@ -35,3 +36,26 @@ class Progress:
 
 def fmt_mm(metres: float) -> str:
     return f"{metres * 1000:.2f} mm"
+
+
+def use_geometry_cache(robot, map_file) -> None:
+    """Let ``robot.collision_geometry`` come from (and go to) the cache file beside the map
+    (:func:`cortical.geometry.geometry_cache_file`), when there is a map folder."""
+    from pathlib import Path
+
+    from ..geometry import geometry_cache_file
+
+    if map_file is not None and Path(map_file).parent.is_dir():
+        robot.geometry_cache = geometry_cache_file(map_file)
+
+
+def write_geometry_cache(robot, map_file) -> None:
+    """Write the geometry cache beside a map just written (nothing for a robot without
+    collision geometry, or when the folder cannot be written)."""
+    from ..errors import RobotError
+    from ..geometry import RobotGeometry, geometry_cache_file
+
+    try:
+        RobotGeometry(robot, cache=geometry_cache_file(map_file))
+    except RobotError:
+        pass

@@ -9,7 +9,7 @@ from pathlib import Path
 from ..errors import MapError, TrajectoryError
 from ..files import check_output_path
 from ..trajectory import FORMATS
-from .common import Progress
+from .common import Progress, use_geometry_cache, write_geometry_cache
 
 
 def add_parser(sub) -> None:
@@ -51,6 +51,7 @@ def load_or_train_map(task, robot, train_missing: bool):
     ev = evaluate(cmap, robot, seed=robot.map_settings.seed + 1)
     cmap.meta["accuracy"] = accuracy_summary(ev)
     cmap.save(task.map_file)
+    write_geometry_cache(robot, task.map_file)
     print(f"wrote {task.map_file}: median hand error {ev['median'] * 1000:.1f} mm "
           f"({ev['median_pct']:.2f} % of reach)")
     return cmap
@@ -153,6 +154,8 @@ def run(args: argparse.Namespace) -> int:
     if args.plots is not None:
         args.plots.mkdir(parents=True, exist_ok=True)
     robot = Robot.from_file(task.robot_file)
+    if task.map_file is not None and task.map_file.is_file():
+        use_geometry_cache(robot, task.map_file)
     overrides = {k: getattr(args, k) for k in ("hand", "gradient", "refine")
                  if getattr(args, k) is not None}
     no_map = task.map_file is not None and not task.map_file.is_file()

@@ -3,20 +3,34 @@
 Shows a trajectory in meshcat: with ``--html`` one self-contained page (no server, no
 network), else a live meshcat server on localhost whose URL is printed; it serves until
 Ctrl-C. The helpers that ``cortical plan --replay`` and ``--plots DIR`` call live in
-:mod:`cortical.replay` and :mod:`cortical.figures` and are re-exported here.
+:mod:`cortical.replay` and :mod:`cortical.figures` and are re-exported here, imported on first
+use (so that registering the verb does not import meshcat or matplotlib).
 """
 
 from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from ..errors import OutputError
-from ..figures import write_plan_plots  # re-exported for cli/plan.py
-from ..replay import replay_after_plan  # re-exported for cli/plan.py
-from ..trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from ..figures import write_plan_plots
+    from ..replay import replay_after_plan
 
 __all__ = ["add_parser", "run", "replay_after_plan", "write_plan_plots"]
+
+_REEXPORTED = {"write_plan_plots": "cortical.figures", "replay_after_plan": "cortical.replay"}
+
+
+def __getattr__(name: str):
+    """The re-exported helpers, imported on first access (PEP 562)."""
+    if name in _REEXPORTED:
+        import importlib
+
+        return getattr(importlib.import_module(_REEXPORTED[name]), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
 def add_parser(subparsers) -> argparse.ArgumentParser:
@@ -42,6 +56,7 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 def run(args) -> int:
     from ..replay import export_html, robot_for, serve
     from ..scene import obstacles_of
+    from ..trajectory import Trajectory
 
     trajectory = Trajectory.load(args.trajectory)
     robot = robot_for(trajectory, robot_file=args.robot)

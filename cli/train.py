@@ -4,13 +4,14 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 from ..errors import OutputError, SpecError
 from ..files import check_output_path
-from ..spec import MapSettings
-from .common import Progress
+from .common import Progress, write_geometry_cache
+
+if TYPE_CHECKING:
+    from ..spec import MapSettings
 
 
 def add_parser(sub) -> None:
@@ -41,6 +42,8 @@ def add_parser(sub) -> None:
 
 def resolve(args) -> tuple[object, Path, dict]:
     """Robot, output path and region options (for ``train``) from a robot or task file."""
+    import numpy as np
+
     from ..files import load_yaml
     from ..robot import Robot
 
@@ -100,7 +103,7 @@ def _make_folder(folder: Path, what: str) -> None:
 def settings_from_args(robot, args) -> MapSettings:
     """The robot file's map settings with the command line's overrides, validated; an error
     names the option (``--elements: expected a number greater than or equal to 1; got 0``)."""
-    from ..spec import validate
+    from ..spec import MapSettings, validate
 
     overrides = {k: getattr(args, k) for k in ("elements", "postures", "epochs", "seed")
                  if getattr(args, k) is not None}
@@ -115,6 +118,8 @@ def settings_from_args(robot, args) -> MapSettings:
 
 
 def run(args: argparse.Namespace) -> int:
+    import numpy as np
+
     from ..accuracy import accuracy_summary, evaluate
     from ..training import train
 
@@ -141,6 +146,7 @@ def run(args: argparse.Namespace) -> int:
     ev = evaluate(cmap, robot, count=args.holdout, seed=settings.seed + 1)
     cmap.meta["accuracy"] = accuracy_summary(ev)
     cmap.save(out)
+    write_geometry_cache(robot, out)  # after the map: the first plan starts warm
     print(f"trained in {cmap.meta['train_seconds']:.1f} s; wrote {out}")
     print(f"held-out hand error over {ev['count']} postures (vs exact forward kinematics), "
           f"reach {ev['reach']:.3f} m:")

@@ -12,7 +12,7 @@ The cover (:func:`sphere_cover`), per collision object K, in the object's frame:
       at the middles of n equal pieces of the axis, of radius sqrt(r^2 + (h/n)^2); or, when it
       is tighter, one ball B(0, r + h).
     * box, cylinder and mesh: a convex polytope K = conv(V) with edges E -- the mesh's convex
-      hull (exactly the ``fcl.Convex`` geometry.py builds, from the same ``_hull``), the box's 8
+      hull (exactly the ``fcl.Convex`` geometry.py builds, from its ``hulls``), the box's 8
       corners, or for a cylinder the prism over the regular 48-gon *circumscribed* about its
       circle (which contains the cylinder) -- cut into n slabs s_i <= u.x <= s_i+1 along an
       axis u (one of the principal axes of V). Each slab gets the minimal enclosing ball
@@ -258,8 +258,9 @@ def _hull_edges(faces: np.ndarray) -> np.ndarray:
 def _object_shapes(geometry: RobotGeometry) -> list[_Shape]:
     """The shapes of every collision object of ``geometry`` (same order), in object frames.
 
-    The Pinocchio geometry model is rebuilt as RobotGeometry builds it (meshes read by the same
-    memoized ``_hull``); names and placements are checked against the geometry's.
+    The Pinocchio geometry model is rebuilt as RobotGeometry builds it (the meshes' hulls are
+    the geometry's own, ``geometry.hulls``, read from its cache or by the same memoized
+    ``_hull``); names and placements are checked against the geometry's.
     """
     robot = geometry.robot
     file = robot.source or robot.urdf_path
@@ -300,7 +301,8 @@ def _object_shapes(geometry: RobotGeometry) -> list[_Shape]:
             v, e = _prism_polytope(r, h)
             shapes.append(_Shape("polytope", vertices=v, edges=e, truth=("cylinder", r, h)))
         elif obj.meshPath and Path(obj.meshPath).is_file():
-            v, faces = _hull(obj.meshPath, tuple(float(x) for x in obj.meshScale), str(file))
+            v, faces = geometry.hulls[g] if g in geometry.hulls else _hull(
+                obj.meshPath, tuple(float(x) for x in obj.meshScale), str(file))
             shapes.append(_Shape("polytope", vertices=v, edges=_hull_edges(faces),
                                  truth=("hull", v)))
         else:

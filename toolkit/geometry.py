@@ -31,11 +31,24 @@ Self-collision:
     pairs on the same link, on links joined by one URDF joint (adjacent), on links whose
     relative placement is fixed in the reduced model (same parent joint: they cannot come
     into contact by moving), and the SRDF's ``disable_collisions`` pairs are ignored.
+
+The cache (``RobotGeometry(robot, cache=PATH)``, :func:`geometry_cache_file` beside a map):
+    reading the meshes and taking their hulls (trimesh, most of the set-up time) is done once
+    per robot; the hulls' arrays, and the resting distance of every self pair
+    (:meth:`RobotGeometry.resting_distance`), are kept in an ``.npz`` written atomically. It
+    is used only when its key matches: the robot's fingerprint, its joint box, every collision
+    object's name, type, mesh file, scale and the SHA-256 of the mesh file's bytes, and the
+    versions of Pinocchio, python-fcl and trimesh. Anything else (another key, a damaged or
+    unreadable file, arrays of the wrong shape) rebuilds the geometry from the meshes and
+    rewrites the file. The python-fcl objects are always built anew from the arrays, so a
+    cached geometry measures the same distances as a fresh one, bit for bit.
 """
 
 from __future__ import annotations
 
 import functools
+import hashlib
+import json
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
@@ -45,11 +58,14 @@ import fcl
 import numpy as np
 import pinocchio as pin
 
-from .errors import RobotError
+from .errors import OutputError, RobotError
 from .scene import Scene, load_mesh
 
-__all__ = ["DistanceResult", "RobotGeometry", "pair_distance", "read_srdf_disabled",
-           "urdf_adjacent_links"]
+__all__ = ["DistanceResult", "GEOMETRY_CACHE_VERSION", "RESTING_SAMPLES", "RobotGeometry",
+           "geometry_cache_file", "pair_distance", "read_srdf_disabled", "urdf_adjacent_links"]
+
+GEOMETRY_CACHE_VERSION = 1
+RESTING_SAMPLES = 64  # seeded postures per pair for a resting distance (the self field's)
 
 _UNSIGNED = fcl.DistanceRequest(enable_nearest_points=True)
 _SIGNED = fcl.DistanceRequest(enable_nearest_points=True, enable_signed_distance=True)
@@ -140,8 +156,21 @@ def _hull(path: str, scale: tuple, file: str) -> tuple[np.ndarray, np.ndarray]:
     return np.asarray(hull.vertices, float), np.asarray(hull.faces, np.int64)
 
 
-def _coal_to_fcl(obj, file):
-    """Pinocchio (coal) collision geometry -> (fcl geometry, sphere centre (3,), radius) [m]."""
+_PRIMITIVES = ("Box", "Sphere", "Cylinder", "Capsule")
+
+
+def _mesh_file(obj) -> str | None:
+    """The mesh file of a collision object whose geometry becomes a hull, else None."""
+    if type(obj.geometry).__name__ in _PRIMITIVES:
+        return None
+    return obj.meshPath if obj.meshPath and Path(obj.meshPath).is_file() else None
+
+
+def _coal_to_fcl(obj, file, hull: tuple[np.ndarray, np.ndarray] | None = None):
+    """Pinocchio (coal) collision geometry -> (fcl geometry, sphere centre (3,), radius) [m].
+
+    ``hull``: a mesh's convex hull (vertices (V, 3), faces (F, 3)) when already known (the
+    cache), else it is read from the mesh file."""
     g = obj.geometry
     kind = type(g).__name__
     if kind == "Box":
@@ -155,13 +184,110 @@ def _coal_to_fcl(obj, file):
     if kind == "Capsule":
         r, h = float(g.radius), float(g.halfLength)
         return fcl.Capsule(r, 2 * h), np.zeros(3), r + h
-    if obj.meshPath and Path(obj.meshPath).is_file():
-        v, faces = _hull(obj.meshPath, tuple(float(x) for x in obj.meshScale), str(file))
+    if _mesh_file(obj) is not None:
+        v, faces = hull if hull is not None else _hull(
+            obj.meshPath, tuple(float(x) for x in obj.meshScale), str(file))
         c = 0.5 * (v.min(0) + v.max(0))
         geom = fcl.Convex(v, len(faces), np.hstack([np.full((len(faces), 1), 3), faces]).ravel())
         return geom, c, float(np.max(np.linalg.norm(v - c, axis=1)))
     raise RobotError(f"collision geometry '{obj.name}' of type {kind} is not supported "
                      "(box, sphere, cylinder, capsule, mesh)", file=file)
+
+
+def geometry_cache_file(map_file: str | Path) -> Path:
+    """The collision-geometry cache beside a map file: ``maps/panda.npz`` ->
+    ``maps/panda.geometry.npz``."""
+    map_file = Path(map_file)
+    return map_file.with_name(f"{map_file.stem}.geometry.npz")
+
+
+def _file_sha256(path: str) -> str:
+    with open(path, "rb") as f:
+        return hashlib.file_digest(f, "sha256").hexdigest()
+
+
+def _package_version(name: str) -> str:
+    import importlib.metadata
+
+    try:
+        return importlib.metadata.version(name)
+    except importlib.metadata.PackageNotFoundError:
+        return "none"
+
+
+def _cache_key(robot, objects: list) -> str:
+    """Hex SHA-256 of everything a cached geometry depends on (see the module docstring)."""
+    parts = []
+    for obj in objects:
+        mesh = _mesh_file(obj)
+        parts.append([obj.name, type(obj.geometry).__name__, mesh,
+                      [float(x).hex() for x in obj.meshScale] if mesh else None,
+                      _file_sha256(mesh) if mesh else None])
+    doc = {"version": GEOMETRY_CACHE_VERSION, "robot": robot.fingerprint,
+           "box": [[float(x).hex() for x in robot.lower], [float(x).hex() for x in robot.upper]],
+           "objects": parts,
+           "packages": {"pinocchio": pin.__version__, "python-fcl": fcl.__version__,
+                        "trimesh": _package_version("trimesh")}}
+    return hashlib.sha256(json.dumps(doc, sort_keys=True).encode()).hexdigest()
+
+
+def _read_cache(path: Path, key: str, meshes: list[int], G: int) -> dict | None:
+    """The cached hulls {object: (vertices, faces)} and resting distances {(g, h, samples): m}
+    of a cache file, or None when it is missing, damaged, or made for something else."""
+    try:
+        with np.load(path, allow_pickle=False) as z:
+            meta = json.loads(str(z["meta"][()]))
+            if meta.get("key") != key or meta.get("version") != GEOMETRY_CACHE_VERSION:
+                return None
+            objs = np.asarray(z["hull_objects"])
+            nv, nf = np.asarray(z["hull_vertex_counts"]), np.asarray(z["hull_face_counts"])
+            verts = np.asarray(z["hull_vertices"], float)
+            faces = np.asarray(z["hull_faces"])
+            pairs = np.asarray(z["resting_pairs"])
+            dist = np.asarray(z["resting"], float)
+            samples = int(z["resting_samples"][()])
+    except Exception:  # a damaged cache is rebuilt, never trusted
+        return None
+    if (objs.tolist() != list(meshes) or nv.shape != objs.shape or nf.shape != objs.shape
+            or verts.shape != (int(nv.sum()), 3) or faces.shape != (int(nf.sum()), 3)
+            or np.any(nv < 1) or np.any(nf < 1) or not np.all(np.isfinite(verts))
+            or faces.dtype.kind not in "iu" or pairs.dtype.kind not in "iu"
+            or pairs.shape != (len(dist), 2) or dist.ndim != 1 or not np.all(np.isfinite(dist))
+            or (pairs.size and (pairs.min() < 0 or pairs.max() >= G)) or samples < 1):
+        return None
+    hulls = {}
+    v0 = f0 = 0
+    for g, a, b in zip(objs.tolist(), nv.tolist(), nf.tolist(), strict=True):
+        f = faces[f0: f0 + b].astype(np.int64)
+        if f.min() < 0 or f.max() >= a:
+            return None
+        hulls[g] = (verts[v0: v0 + a].copy(), f)
+        v0, f0 = v0 + a, f0 + b
+    resting = {(int(g), int(h), samples): float(d)
+               for (g, h), d in zip(pairs.tolist(), dist.tolist(), strict=True)}
+    return {"hulls": hulls, "resting": resting}
+
+
+def _write_cache(path: Path, key: str, robot, hulls: dict, resting: dict, samples: int) -> None:
+    """Write the cache file atomically (``cortical.files.atomic_output``)."""
+    from .files import atomic_output
+
+    objs = sorted(hulls)
+    keys = sorted(k for k in resting if k[2] == samples)
+    meta = {"version": GEOMETRY_CACHE_VERSION, "key": key, "robot": robot.name,
+            "fingerprint": robot.fingerprint}
+    empty3 = np.zeros((0, 3))
+    with atomic_output(path) as f:
+        np.savez(f, meta=np.array(json.dumps(meta)),
+                 hull_objects=np.array(objs, np.int64),
+                 hull_vertex_counts=np.array([len(hulls[g][0]) for g in objs], np.int64),
+                 hull_face_counts=np.array([len(hulls[g][1]) for g in objs], np.int64),
+                 hull_vertices=np.concatenate([hulls[g][0] for g in objs]) if objs else empty3,
+                 hull_faces=(np.concatenate([hulls[g][1] for g in objs]).astype(np.int64)
+                             if objs else empty3.astype(np.int64)),
+                 resting_pairs=np.array([k[:2] for k in keys], np.int64).reshape(-1, 2),
+                 resting=np.array([resting[k] for k in keys], float),
+                 resting_samples=np.array(samples))
 
 
 class RobotGeometry:
@@ -179,9 +305,18 @@ class RobotGeometry:
         reach: (G, N) for each object and motor joint, a bound on the distance from the
             joint's axis to any point of the object [m] (1 for prismatic joints): a motion
             dmu moves no point of object g by more than sum_j reach[g, j] |dmu_j|.
+        hulls: {object index: (vertices (V, 3) [m], faces (F, 3))}, the convex hull of each
+            mesh object, in its object frame.
+        cache_file: the cache file (None: no cache); cache_status: what happened to it,
+            "loaded", "written", "not written: <why>", or None without a cache.
     """
 
-    def __init__(self, robot) -> None:
+    def __init__(self, robot, cache: str | Path | None = None) -> None:
+        """Args:
+            robot: the :class:`cortical.robot.Robot`.
+            cache: a cache file (:func:`geometry_cache_file`); read when it matches this
+                robot, else (re)written. None: build from the meshes, write nothing.
+        """
         self.robot = robot
         file = robot.source or robot.urdf_path
         try:
@@ -201,10 +336,24 @@ class RobotGeometry:
             raise RobotError("collision model and robot model disagree", file=file)
         self.model = model
         self.data = model.createData()
+        objects = list(geom.geometryObjects)
+        meshes = [g for g, obj in enumerate(objects) if _mesh_file(obj) is not None]
+        self.cache_file = None if cache is None else Path(cache)
+        self.cache_status: str | None = None
+        cached, key = None, None
+        if self.cache_file is not None:
+            key = _cache_key(robot, objects)
+            cached = _read_cache(self.cache_file, key, meshes, len(objects))
+        self.hulls: dict[int, tuple[np.ndarray, np.ndarray]] = {}
+        self._resting: dict[tuple[int, int, int], float] = dict(cached["resting"]) if cached \
+            else {}
         self.names, self.links, self.objects, joints, placements = [], [], [], [], []
         centers, centers_obj, radii = [], [], []
-        for obj in geom.geometryObjects:
-            g, c, r = _coal_to_fcl(obj, file)
+        for index, obj in enumerate(objects):
+            if index in meshes:
+                self.hulls[index] = cached["hulls"][index] if cached else _hull(
+                    obj.meshPath, tuple(float(x) for x in obj.meshScale), str(file))
+            g, c, r = _coal_to_fcl(obj, file, self.hulls.get(index))
             self.names.append(obj.name)
             self.links.append(model.frames[obj.parentFrame].name)
             self.objects.append(fcl.CollisionObject(g, fcl.Transform()))
@@ -228,6 +377,19 @@ class RobotGeometry:
         self.self_pairs = self._self_pairs(robot)
         self.reach = self._reach()
         self._mu = None
+        if cached is not None:
+            self.cache_status = "loaded"
+        elif self.cache_file is not None:
+            self._resting.update(self._resting_distances(self.self_pairs, RESTING_SAMPLES))
+            for obj in self.objects:  # back where a fresh geometry starts
+                obj.setTransform(fcl.Transform())
+            self._mu = None
+            try:
+                _write_cache(self.cache_file, key, robot, self.hulls, self._resting,
+                             RESTING_SAMPLES)
+                self.cache_status = "written"
+            except (OutputError, OSError) as exc:  # a read-only folder: just no cache
+                self.cache_status = f"not written: {exc}"
         self.R = np.zeros((len(self.objects), 3, 3))
         self.t = np.zeros((len(self.objects), 3))
 
@@ -267,6 +429,28 @@ class RobotGeometry:
                 arm = sum(float(np.linalg.norm(m.jointPlacements[k].translation)) for k in below)
                 out[g, n] = arm + float(np.linalg.norm(self.centers[g])) + self.radii[g]
         return out
+
+    def resting_distance(self, g: int, h: int, samples: int = RESTING_SAMPLES) -> float:
+        """The median python-fcl distance [m] of objects g and h over ``samples`` postures
+        drawn uniformly in the joint box (numpy default_rng(0)): how close the two parts sit
+        at a typical posture. Memoized per geometry; with a cache file, every self pair's at
+        ``RESTING_SAMPLES`` comes from it. Places the geometry (as any query does)."""
+        key = (int(g), int(h), int(samples))
+        if key not in self._resting:
+            self._resting.update(self._resting_distances([key[:2]], key[2]))
+        return self._resting[key]
+
+    def _resting_distances(self, pairs, samples: int) -> dict:
+        """{(g, h, samples): resting distance [m]} of object pairs, one placement per posture."""
+        robot = self.robot
+        mu = np.random.default_rng(0).uniform(robot.lower, robot.upper, (samples, robot.nq))
+        d = np.empty((len(pairs), samples))
+        for k, m in enumerate(mu):
+            self.place(m)
+            for p, (g, h) in enumerate(pairs):
+                d[p, k] = pair_distance(self.objects[g], self.objects[h], True)[0]
+        return {(int(g), int(h), int(samples)): float(np.median(d[p]))
+                for p, (g, h) in enumerate(pairs)}
 
     # ------------------------------------------------------------------ placement
     def placements(self, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

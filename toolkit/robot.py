@@ -21,7 +21,7 @@ import os
 import tempfile
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -47,11 +47,13 @@ SENSOR_KINDS = ("position", "orientation", "position:<frame>")
 ERD_PREFIX = "example-robot-data:"
 
 
+@lru_cache(maxsize=1)
 def example_robot_data_root() -> Path:
     """Folder ``.../share/example-robot-data/robots`` of the installed example-robot-data.
 
     example-robot-data 6 ships data only (no Python loader); its files are found through the
-    installed distribution's file list.
+    installed distribution's file list (read once per process: a robot file with an SRDF
+    asks twice).
     """
     try:
         dist = importlib.metadata.distribution("example-robot-data")
@@ -283,6 +285,8 @@ class Robot:
         end_effector: name of the hand frame.
         postures: named postures, each (N,) [rad].
         map_settings: training settings of the robot file.
+        geometry_cache: the file that caches :attr:`collision_geometry` (set it before first
+            use, e.g. to ``cortical.geometry.geometry_cache_file(map_file)``); None: no cache.
     """
 
     def __init__(
@@ -446,6 +450,7 @@ class Robot:
         self.map_settings = map_settings or MapSettings()
         self.velocity_limit, self.acceleration_limit, self.jerk_limit, self.limits_source = (
             self._motion_limits(motion_limits or MotionLimits(), src))
+        self.geometry_cache: Path | None = None
 
     # ------------------------------------------------------------------ construction
     def _parse_xml(self) -> ET.Element:
@@ -660,10 +665,11 @@ class Robot:
     @cached_property
     def collision_geometry(self):
         """The robot's collision geometry (:class:`cortical.geometry.RobotGeometry`), built
-        on first use and shared by the obstacle field, the planner and the checks."""
+        on first use (from :attr:`geometry_cache` when it matches) and shared by the obstacle
+        field, the planner and the checks."""
         from .geometry import RobotGeometry
 
-        return RobotGeometry(self)
+        return RobotGeometry(self, cache=self.geometry_cache)
 
     @cached_property
     def fingerprint(self) -> dict:

@@ -32,6 +32,8 @@ from __future__ import annotations
 
 import logging
 import math
+import sys
+import types
 from dataclasses import dataclass
 
 import numpy as np
@@ -175,10 +177,52 @@ def _thin(postures: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndarray]
     return postures[keep], s[keep]
 
 
+class _Deferred(types.ModuleType):
+    """A stand-in for a module while another package imports it only to keep a name for it:
+    every attribute raises AttributeError while the stand-in is in ``sys.modules`` (so the
+    import statement binds the stand-in itself), and afterwards imports the real module and
+    returns its attribute."""
+
+    def __getattr__(self, name: str):
+        if sys.modules.get(self.__name__) is self:
+            raise AttributeError(name)
+        import importlib
+
+        return getattr(importlib.import_module(self.__name__), name)
+
+
+def _import_toppra() -> types.ModuleType:
+    """The ``toppra`` package, imported without matplotlib.
+
+    toppra's ``algorithm`` and ``parametrizer`` modules import ``matplotlib.pyplot`` at load
+    time for their plotting helpers (half a second, most of a plan's start-up), which the
+    timing never calls. While toppra loads, ``matplotlib`` and ``matplotlib.pyplot`` (when
+    not imported yet) are :class:`_Deferred` stand-ins; they leave ``sys.modules`` right
+    after, so any later ``import matplotlib.pyplot`` gets the real module, and toppra's own
+    plotting helpers import it on their first use.
+    """
+    if "toppra" in sys.modules:
+        return sys.modules["toppra"]
+    stand_ins = {}
+    if "matplotlib.pyplot" not in sys.modules:
+        for name in ("matplotlib", "matplotlib.pyplot"):
+            if name not in sys.modules:
+                stand_ins[name] = sys.modules[name] = _Deferred(name)
+    try:
+        import toppra
+        import toppra.algorithm  # noqa: F401  (the modules that import pyplot)
+        import toppra.parametrizer  # noqa: F401
+    finally:
+        for name, stand_in in stand_ins.items():
+            if sys.modules.get(name) is stand_in:
+                del sys.modules[name]
+    return toppra
+
+
 def _toppra(path, length: float, limits: Limits):
     """TOPP-RA on ``path`` (s in [0, length]); returns (grid (G,), sd (G,), sdd (G-1,))."""
-    import toppra.algorithm as algo
-    import toppra.constraint as constraint
+    toppra = _import_toppra()
+    algo, constraint = toppra.algorithm, toppra.constraint
 
     logging.getLogger("toppra").setLevel(logging.ERROR)
     vlim = np.c_[-limits.velocity, limits.velocity]
@@ -261,8 +305,7 @@ def parameterize(postures: np.ndarray, limits: Limits, settings: TimingSettings 
     Returns:
         :class:`Timed`, its ``s`` the arc length along ``postures`` (:func:`path_length`).
     """
-    import toppra
-
+    toppra = _import_toppra()
     settings = settings or TimingSettings()
     q = np.asarray(postures, float)
     if q.ndim != 2 or q.shape[1] != len(limits.joint_names):

@@ -181,8 +181,8 @@ class Trajectory:
                 header.append("planned_t")
                 cols.append(self.planned_times[:, None])
             w.writerow(header)
-            for row in np.hstack(cols):
-                w.writerow([repr(float(v)) for v in row])
+            for row in np.hstack(cols).astype(float).tolist():  # Python floats: repr as is
+                w.writerow([repr(v) for v in row])
             with atomic_output(meta_path(path), "w") as f:
                 f.write(meta_text + "\n")
             with atomic_output(path, "w") as f:
