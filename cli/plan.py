@@ -1,4 +1,8 @@
-"""``cortical plan TASK.yaml [-o OUT]``: plan a task by gradient descent on the map."""
+"""``cortical plan TASK.yaml [-o OUT]``: plan a task by gradient descent on the map.
+
+``cortical plan TASK.yaml TASK2.yaml ... | FOLDER [-o DIR]``: plan several tasks (the YAML files
+of a folder, sorted) with their descents in lockstep (:func:`cortical.batch.plan_many`, the same
+plans as one at a time); one trajectory per task, ``DIR/<task name>.<format>``."""
 
 from __future__ import annotations
 
@@ -17,9 +21,14 @@ def add_parser(sub) -> None:
                        description="Plan a task file: gradient descent in the weighted fields "
                        "sampled on the map, following a virtual target; writes the trajectory "
                        "(.csv, .json or .npz), checks it for collisions and prints a summary.")
-    p.add_argument("task", type=Path, help="task file (tasks/<name>.yaml)")
+    p.add_argument("task", type=Path, nargs="+",
+                   help="task file (tasks/<name>.yaml); several, or a folder of task files, "
+                   "are planned together")
     p.add_argument("-o", "--output", type=Path,
-                   help="trajectory file, format from the suffix (default out/<task>.npz)")
+                   help="trajectory file, format from the suffix (default out/<task>.npz); "
+                   "with several tasks a folder (default out/)")
+    p.add_argument("--format", choices=sorted(f.lstrip(".") for f in FORMATS), default="npz",
+                   help="trajectory format with several tasks (default npz)")
     p.add_argument("--train", action="store_true",
                    help="train the task's map first when its file does not exist")
     p.add_argument("--hand", choices=("map", "sensed", "exact"), help="override the task's hand")
@@ -138,7 +147,82 @@ def collision_check(task, robot, traj):
     return traj, report.ok
 
 
+def task_files(paths: list[Path]) -> list[Path]:
+    """The task files named, a folder standing for its *.yaml files (sorted); a missing path
+    or an empty folder is an error naming it."""
+    from ..errors import SpecError
+
+    files = []
+    for p in paths:
+        if p.is_dir():
+            found = sorted([*p.glob("*.yaml"), *p.glob("*.yml")])
+            if not found:
+                raise SpecError("the folder holds no task files (*.yaml)", file=p)
+            files += found
+        elif p.is_file():
+            files.append(p)
+        else:
+            raise SpecError("task file not found", file=p)
+    stems = [f.stem for f in files]
+    twice = sorted({s for s in stems if stems.count(s) > 1})
+    if twice and len(files) > 1:
+        raise SpecError(f"two task files are named {twice[0]}: their trajectories would "
+                        "overwrite each other; rename one", file=files[stems.index(twice[0])])
+    return files
+
+
 def run(args: argparse.Namespace) -> int:
+    files = task_files(list(args.task))
+    if len(files) == 1 and not args.task[0].is_dir():
+        args.task = files[0]
+        return run_one(args)
+    return run_many(args, files)
+
+
+def run_many(args: argparse.Namespace, files: list[Path]) -> int:
+    """Several tasks: all loaded and checked first (a bad file stops the batch before any
+    planning), then planned in lockstep; one trajectory and one summary line per task."""
+    from ..batch import plan_many
+    from ..errors import SpecError
+    from ..task import load_task
+
+    for flag in ("plots", "replay", "train"):
+        if getattr(args, flag):
+            raise SpecError(f"--{flag} plans one task; name a single task file", key=f"--{flag}")
+    tasks = [load_task(f) for f in files]
+    out_dir = args.output or Path("out")
+    if out_dir.suffix.lower() in FORMATS:
+        raise SpecError("with several tasks, -o names a folder (each task's trajectory is "
+                        f"<folder>/<task name>.{args.format})", key="-o", got=str(out_dir))
+    out_dir.mkdir(parents=True, exist_ok=True)
+    outs = [out_dir / f"{f.stem}.{args.format}" for f in files]
+    for o in outs:
+        check_output_path(o)
+    for task in tasks:
+        if task.map_file is not None and not task.map_file.is_file() and args.hand != "exact":
+            raise MapError(f"map file not found; make it with 'cortical train {task.robot_file}"
+                           f" -o {task.map_file}'", file=task.map_file)
+    overrides = {k: getattr(args, k) for k in ("hand", "gradient", "refine")
+                 if getattr(args, k) is not None}
+    robots: dict = {}
+    results = plan_many(tasks, progress=Progress("plan"), robots=robots, **overrides)
+    ok_all = True
+    for task, res, out in zip(tasks, results, outs, strict=True):
+        robot = robots[str(task.robot_file)]
+        traj, clean = collision_check(task, robot, res.trajectory)
+        traj.save(out)
+        reached = res.reached and clean
+        ok_all &= reached
+        s = res.summary
+        print(f"{task.file.name}: {traj.meta['status']}, final hand error "
+              f"{s['final_error'] * 1000:.3f} mm, {s['steps']} steps, duration "
+              f"{s['duration']:.2f} s; wrote {out}")
+    n_ok = sum(r.reached for r in results)
+    print(f"{n_ok}/{len(results)} reached ({len(results)} plans in lockstep)")
+    return 0 if ok_all else 1
+
+
+def run_one(args: argparse.Namespace) -> int:
     from ..planner import plan_task
     from ..robot import Robot
     from ..task import load_task

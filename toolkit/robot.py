@@ -237,9 +237,17 @@ class _MotorLayout:
                    np.array([jm.nq == 2 for jm in jms], bool), np.array(mq, int),
                    np.array(mc, int), np.array(mm, float), np.array(mo, float), v_map)
 
+    @property
+    def simple(self) -> bool:
+        """No continuous joint and no follower: q holds mu at q_index, v at v_index."""
+        return not self.continuous.any() and not len(self.mimic_q)
+
     def configuration(self, q: np.ndarray, mu: np.ndarray) -> np.ndarray:
         """q with the motor joints at mu (N,) and the followers at their masters' values."""
         mu = np.asarray(mu, float)
+        if self.simple:
+            q[self.q_index] = mu
+            return q
         c = self.continuous
         q[self.q_index[~c]] = mu[~c]
         if c.any():
@@ -412,6 +420,13 @@ class Robot:
         self._full_layout = _MotorLayout.of(full, joints, self.mimic)
         self._q_index = self._layout.q_index
         self._v_index = self._layout.v_index
+        self._neutral = pin.neutral(self.model)
+        self._simple = self._layout.simple
+        n = len(joints)
+        self._q_is_mu = bool(self._simple and self.model.nq == n
+                             and np.array_equal(self._q_index, np.arange(n)))
+        self._v_is_mu = bool(self._simple and self.model.nv == n
+                             and np.array_equal(self._v_index, np.arange(n)))
         frames = [f.name for f in self.model.frames]
         if not self.model.existFrame(end_effector):
             raise UnknownNameError("frame", end_effector, _unique(frames), file=src,
@@ -420,6 +435,11 @@ class Robot:
         self.frame_id = frame_id(self.model, end_effector)
         self._sensors = self._sensor_layout(list(sensors or ["position"]), frames, src)
         self.sensors = tuple(sensors or ["position"])
+        kinds = self._sensors.kinds
+        # the common sensors, the hand's position (and then its rotation) on one frame
+        self._hand_sensors = (self._sensors.frames[0]
+                              if kinds in (("position",), ("position", "orientation"))
+                              and len(set(self._sensors.frames)) == 1 else None)
         self.limits_lower = self.model.lowerPositionLimit[self._q_index].copy()
         self.limits_upper = self.model.upperPositionLimit[self._q_index].copy()
         circle = self._layout.continuous
@@ -728,7 +748,7 @@ class Robot:
     def configuration(self, mu: np.ndarray) -> np.ndarray:
         """Reduced-model configuration q (model.nq,) from a motor vector mu (N,): angles of
         continuous joints as (cos, sin), mimic joints at multiplier * master + offset."""
-        return self._layout.configuration(pin.neutral(self.model), mu)
+        return self._layout.configuration(self._neutral.copy(), mu)
 
     def full_configuration(self, mu: np.ndarray) -> np.ndarray:
         """Full-model configuration (locked joints at their values) from mu (N,)."""
@@ -737,6 +757,8 @@ class Robot:
     def motor_columns(self, J: np.ndarray) -> np.ndarray:
         """A Jacobian over the model's velocity (..., model.nv) -> over mu (..., N): a motor
         joint's column, plus multiplier times the columns of the joints that mimic it."""
+        if self._simple:
+            return J[..., self._v_index]
         return J @ self._layout.v_map
 
     def _fk(self, mu: np.ndarray) -> None:
@@ -784,6 +806,18 @@ class Robot:
             beta: (S,); jac: (S, N), d beta / d mu.
         """
         mu = np.asarray(mu, float)
+        fast = self._hand_sensors
+        if fast is not None:  # the hand's position (and rotation): one frame, one kernel call
+            from .kernels import hand_observables
+
+            q = np.ascontiguousarray(mu) if self._q_is_mu else self.configuration(mu)
+            pin.computeJointJacobians(self.model, self.data, q)
+            pin.updateFramePlacements(self.model, self.data)
+            M = self.data.oMf[fast]
+            J = pin.getFrameJacobian(self.model, self.data, fast, pin.LOCAL_WORLD_ALIGNED)
+            if not self._v_is_mu:
+                J = self.motor_columns(J)
+            return hand_observables(J, M.rotation, M.translation, self.ns == 12)
         q = self.configuration(mu)
         pin.computeJointJacobians(self.model, self.data, q)
         pin.updateFramePlacements(self.model, self.data)
@@ -793,10 +827,11 @@ class Robot:
             J = pin.getFrameJacobian(self.model, self.data, fid, pin.LOCAL_WORLD_ALIGNED)
             J = self.motor_columns(J)
             if kind == "orientation":
-                R = self.data.oMf[fid].rotation
+                from .kernels import rotation_jacobian
+
                 # dR/dmu_j = [w_j]x R, w_j the world angular velocity column
-                dR = np.einsum("abk,kj,bc->acj", _SKEW, J[3:], R)  # (3, 3, N)
-                rows.append(dR.reshape(9, -1))
+                rows.append(rotation_jacobian(np.ascontiguousarray(J[3:]),
+                                              self.data.oMf[fid].rotation))
             else:
                 rows.append(J[:3])
         return beta, np.vstack(rows)
