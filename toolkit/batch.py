@@ -88,7 +88,13 @@ def plan_many(tasks: Sequence, robot=None, cmap=None, progress=None, robots: dic
         r = robot
         if r is None:
             key = str(task.robot_file)
-            r = robots.get(key) or robots.setdefault(key, Robot.from_file(task.robot_file))
+            if key not in robots:
+                robots[key] = Robot.from_file(task.robot_file)
+                if task.map_file is not None and task.map_file.is_file():
+                    from .geometry import geometry_cache_file
+
+                    robots[key].geometry_cache = geometry_cache_file(task.map_file)
+            r = robots[key]
         m = cmap
         hand = overrides.get("hand", task.hand)
         if m is None and task.map_file is not None and (hand != "exact"

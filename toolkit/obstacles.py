@@ -62,7 +62,6 @@ from __future__ import annotations
 import json
 import math
 import time
-import weakref
 from collections.abc import Callable
 from pathlib import Path
 
@@ -527,26 +526,12 @@ class SphereObstacleField(_SphereField):
         return d[p, o], np.einsum("nk,nkj->nj", grad_c, J[p]), pair
 
 
-_RESTING: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()  # geometry -> {pair: m}
-
-
 def resting_distance(geometry: RobotGeometry, g: int, h: int, samples: int = 64) -> float:
     """The median python-fcl distance [m] of the robot's objects g and h over ``samples``
-    postures drawn uniformly in the joint box (numpy default_rng(0)); computed once per
-    geometry and pair (memoized, the memo dies with the geometry)."""
-    memo = _RESTING.setdefault(geometry, {})
-    key = (g, h, samples)
-    if key not in memo:
-        from .geometry import pair_distance
-
-        robot = geometry.robot
-        mu = np.random.default_rng(0).uniform(robot.lower, robot.upper, (samples, robot.nq))
-        d = []
-        for m in mu:
-            placed = geometry.place(m)
-            d.append(pair_distance(placed.objects[g], placed.objects[h], True)[0])
-        memo[key] = float(np.median(d))
-    return memo[key]
+    postures drawn uniformly in the joint box (numpy default_rng(0)):
+    :meth:`cortical.geometry.RobotGeometry.resting_distance` (memoized per geometry, and read
+    from the geometry cache beside the map when there is one)."""
+    return geometry.resting_distance(g, h, samples)
 
 
 class SelfCollisionField(_SphereField):

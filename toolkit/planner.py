@@ -981,7 +981,12 @@ def task_planner(task: Task, robot=None, cmap: CorticalMap | None = None,
 
     from .robot import Robot
 
-    robot = robot or Robot.from_file(task.robot_file)
+    if robot is None:
+        robot = Robot.from_file(task.robot_file)
+        if task.map_file is not None and task.map_file.is_file():
+            from .geometry import geometry_cache_file
+
+            robot.geometry_cache = geometry_cache_file(task.map_file)
     hand = overrides.get("hand", task.hand)
     if cmap is None and task.map_file is not None:
         if hand != "exact" or task.map_file.is_file():
