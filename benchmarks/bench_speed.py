@@ -249,7 +249,7 @@ def part_planner_step(robot, out, count):
     scene = Scene(parse_obstacles([{"type": "box", "size": [0.3, 0.3, 0.3],
                                     "position": [0.5, 0.3, 0.3]}]))
     field = ObstacleField(robot.collision_geometry, scene, weight=1.0, margin=0.05,
-                          lazy=False, order=0, evaluate="map")
+                          lazy=False, order=0, variance=None, evaluate="map")
     t0 = time.perf_counter()
     field.prepare(cmap)
     prep = time.perf_counter() - t0

@@ -491,9 +491,7 @@ def map_step(mu, metric, walk_scaled, order, rank, motor, affine, sensory, first
         z[n] = mu[n] * metric[n]
     visited = 0
     if not _warm_hit(z, bubble, k, active, d2):
-        seeds = np.empty(k, np.int64)
-        for j in range(k):
-            seeds[j] = rank[active[j]]
+        seeds = _seeds(bubble, active, rank, N)
         w, dd, visited = walk_nearest(z, walk_scaled, indptr, indices, seeds, 0, ef, mark,
                                       stamp)
         if w.shape[0] < k:
@@ -501,7 +499,7 @@ def map_step(mu, metric, walk_scaled, order, rank, motor, affine, sensory, first
         for j in range(k):
             active[j] = order[w[j]]
             d2[j] = dd[j]
-        _keep_bubble(z, walk_scaled, order, w, dd, bubble)
+        _keep_bubble(z, walk_scaled, order, w, dd, bubble, k)
     U, mbar = population_code(active, d2, motor, variance)
     beta, J = forward_jacobian(mu, active, U, mbar, motor, affine, sensory, first_order,
                                gscale)
@@ -630,14 +628,38 @@ def _warm_hit(z, bubble, k, active, d2):
 
 
 @njit(cache=True)
-def _keep_bubble(z, walk_scaled, order, w, dd, bubble):
+def _seeds(bubble, active, rank, N):
+    """Walk positions to start a walk from: every element the last walk kept (its bubble,
+    when valid: the ef nearest it found, a wider front than the k active), else the k active
+    elements."""
+    if bubble[0] == 1.0:
+        ef = (bubble.shape[0] - 2 - N) // (N + 1)
+        n = 0
+        for e in range(ef):
+            if bubble[2 + N + e * (N + 1)] < 0:
+                break
+            n += 1
+        seeds = np.empty(n, np.int64)
+        for e in range(n):
+            seeds[e] = rank[np.int64(bubble[2 + N + e * (N + 1)])]
+        return seeds
+    seeds = np.empty(active.shape[0], np.int64)
+    for j in range(active.shape[0]):
+        seeds[j] = rank[active[j]]
+    return seeds
+
+
+@njit(cache=True)
+def _keep_bubble(z, walk_scaled, order, w, dd, bubble, k):
     """Store a walk's kept elements (walk positions w, ascending squared distances dd) as the
-    bubble of :func:`_warm_hit`."""
+    bubble of :func:`_warm_hit`. Its radius R is the distance of the 2k-th kept element, not
+    the last: a walk finds the elements near its point reliably and the far edge of what it
+    kept less so, and a warm hit trusts every element within R to be in the bubble."""
     N = z.shape[0]
     ef = (bubble.shape[0] - 2 - N) // (N + 1)
     n_kept = w.shape[0]
     bubble[0] = 1.0
-    bubble[1] = math.sqrt(dd[n_kept - 1])
+    bubble[1] = math.sqrt(dd[min(n_kept, 2 * k) - 1])
     for n in range(N):
         bubble[2 + n] = z[n]
     for e in range(ef):
@@ -664,9 +686,7 @@ def _step_one(mu, metric, walk_scaled, order, rank, motor, affine, sensory, firs
         z[n] = mu[n] * metric[n]
     visited = 0
     if walk and not _warm_hit(z, bubble, k, active, d2):
-        seeds = np.empty(k, np.int64)
-        for j in range(k):
-            seeds[j] = rank[active[j]]
+        seeds = _seeds(bubble, active, rank, z.shape[0])
         w, dd, visited = walk_nearest(z, walk_scaled, indptr, indices, seeds, 0, ef, mark,
                                       stamp)
         if w.shape[0] < k:
@@ -678,7 +698,7 @@ def _step_one(mu, metric, walk_scaled, order, rank, motor, affine, sensory, firs
         for j in range(k):
             active[j] = order[w[j]]
             d2[j] = dd[j]
-        _keep_bubble(z, walk_scaled, order, w, dd, bubble)
+        _keep_bubble(z, walk_scaled, order, w, dd, bubble, k)
     U, mbar = population_code(active, d2, motor, variance)
     beta, J = forward_jacobian(mu, active, U, mbar, motor, affine, sensory, first_order,
                                gscale)

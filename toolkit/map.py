@@ -49,9 +49,10 @@ __all__ = [
 
 LOGIT_FLOOR = -80.0  # exp(-80) ~ 1.8e-35: far above the denormal range of float64 and float32
 WARM_FACTOR = 4  # the K = 1 query keeps the WARM_FACTOR * k nearest elements as candidates
-WALK_FACTOR = 3  # the walk keeps WALK_FACTOR * k elements while it searches (its "ef"):
-# on Panda maps of 20,000-50,000 elements it then finds the KD-tree's k nearest on 99.5 % of
-# the steps of real descents (2: 97.5-98.8 %, 1: 94 %; benchmarks/bench_speed.py)
+WALK_FACTOR = 5  # a walk keeps the WALK_FACTOR * k nearest elements it finds (its "ef"), and
+# the next steps trust the inner 2k of them (cortical.kernels._keep_bubble): on the 50,000-element
+# Panda map the k nearest are then the KD-tree's on 99.9 % of the steps of position descents and
+# 99.1 % of pose descents (benchmarks/bench_speed.py)
 ACTIVATIONS = ("walk", "tree")
 _ONE = np.ones(1)
 _EMPTY2 = np.zeros((0, 0))
