@@ -185,6 +185,7 @@ class ObstacleField(Field):
         self.gradients: np.ndarray | None = None
         self.stats: dict = {}
         self._cmap_id: int | None = None
+        self._prepared_for = None
 
     # ------------------------------------------------------------------ building
     def cache_key(self, cmap: CorticalMap) -> str:
@@ -209,6 +210,9 @@ class ObstacleField(Field):
         if cmap.motor.shape[1] != self.geometry.robot.nq:
             raise MapError(f"map has {cmap.motor.shape[1]} joints, robot "
                            f"{self.geometry.robot.nq}")
+        if self.values is not None and self._cmap_id == id(cmap) and self._prepared_for is cmap:
+            return self  # prepared for this map already (every planner calls prepare)
+        self._prepared_for = cmap
         t0 = time.perf_counter()
         M = cmap.size
         self._cmap_id = id(cmap)
