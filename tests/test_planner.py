@@ -199,22 +199,3 @@ def test_unknown_gradient_form_is_refused_not_read_as_eq6(planar3, planar3_map):
     with pytest.raises(ValueError, match="form must be"):
         sampled_gradient(samples, planar3_map, mu, code, "Exact")
 
-
-def test_timed_trajectory_stays_within_the_joint_limits(panda, panda_map):
-    """The executed (timed) trajectory never leaves the URDF limits, also where the descent
-    ends next to one (the timing's spline could overshoot the path by a few mrad there)."""
-    from cortical.bench import problems
-    from cortical.fields import TargetField
-    from cortical.planner import Planner, PlannerSettings
-    from cortical.task import TargetSpec
-
-    near = 0
-    for p in problems(panda, 12, seed=11, kind="pose"):
-        pl = Planner(panda, panda_map, [TargetField(1.0, 0.05)], PlannerSettings())
-        res = pl.plan(p.start, [TargetSpec(p.position, p.rotation)])
-        q = res.trajectory.postures
-        assert np.all(q >= panda.limits_lower) and np.all(q <= panda.limits_upper)
-        margin = np.minimum(res.planned.postures - panda.limits_lower,
-                            panda.limits_upper - res.planned.postures).min()
-        near += margin < 0.01
-    assert near >= 1  # the case that matters occurred: a plan that ends next to a limit

@@ -605,9 +605,6 @@ class Planner:
         else:
             timed = parameterize(planned.postures, Limits.of(robot), ts)
             times, q, v, a = timed.times, timed.positions, timed.velocities, timed.accelerations
-            # the timing's spline through the thinned path can overshoot it by a few mrad
-            # between its points; next to a joint limit that is outside the URDF limits
-            q = np.clip(q, robot.limits_lower, robot.limits_upper)
             s_plan, first = np.unique(path_length(planned.postures), return_index=True)
             planned_t = np.interp(timed.s, s_plan, planned.times[first])
         vt = None
