@@ -28,7 +28,7 @@ import math
 import numpy as np
 from numba import njit
 
-__all__ = ["walk_nearest", "population_code", "forward_jacobian", "field_terms",
+__all__ = ["walk_nearest", "local_activation", "population_code", "forward_jacobian", "field_terms",
            "descent_step", "planner_step", "planner_step_many", "map_step", "code_forward",
            "rotation_jacobian", "hand_observables", "LOGIT_FLOOR"]
 
@@ -477,6 +477,27 @@ def descent_step(mu, grad, H, gain_dt, max_step, lower, upper, smooth, previous,
 
 
 @njit(cache=True)
+def local_activation(z, walk_scaled, order, rank, indptr, indices, k, ef, mark, stamp, active,
+                     d2, bubble):
+    """The local activation: the k nearest elements of z (weighted coordinates) from the last
+    walk's ``bubble`` when it provably holds them (:func:`_warm_hit`), else by a new
+    :func:`walk_nearest` from the bubble (or the last step's ``active``), which refreshes the
+    bubble. Writes ``active`` (k,) and ``d2`` (k,) (ascending). Returns (visited, ok); ok is
+    False when the walk found fewer than k elements (then nothing is written)."""
+    if _warm_hit(z, bubble, k, active, d2):
+        return 0, True
+    seeds = _seeds(bubble, active, rank, z.shape[0])
+    w, dd, visited = walk_nearest(z, walk_scaled, indptr, indices, seeds, 0, ef, mark, stamp)
+    if w.shape[0] < k:
+        return visited, False
+    for j in range(k):
+        active[j] = order[w[j]]
+        d2[j] = dd[j]
+    _keep_bubble(z, walk_scaled, order, w, dd, bubble, k)
+    return visited, True
+
+
+@njit(cache=True)
 def map_step(mu, metric, walk_scaled, order, rank, motor, affine, sensory, first_order, gscale,
              variance, indptr, indices, k, ef, mark, stamp, active, d2, bubble):
     """The map's part of one descent step, as the planner's step runs it: the local
@@ -489,17 +510,10 @@ def map_step(mu, metric, walk_scaled, order, rank, motor, affine, sensory, first
     z = np.empty(N)
     for n in range(N):
         z[n] = mu[n] * metric[n]
-    visited = 0
-    if not _warm_hit(z, bubble, k, active, d2):
-        seeds = _seeds(bubble, active, rank, N)
-        w, dd, visited = walk_nearest(z, walk_scaled, indptr, indices, seeds, 0, ef, mark,
-                                      stamp)
-        if w.shape[0] < k:
-            return np.zeros(k), np.zeros(N), np.zeros(0), np.zeros((0, N)), visited, False
-        for j in range(k):
-            active[j] = order[w[j]]
-            d2[j] = dd[j]
-        _keep_bubble(z, walk_scaled, order, w, dd, bubble, k)
+    visited, ok = local_activation(z, walk_scaled, order, rank, indptr, indices, k, ef, mark,
+                                   stamp, active, d2, bubble)
+    if not ok:
+        return np.zeros(k), np.zeros(N), np.zeros(0), np.zeros((0, N)), visited, False
     U, mbar = population_code(active, d2, motor, variance)
     beta, J = forward_jacobian(mu, active, U, mbar, motor, affine, sensory, first_order,
                                gscale)
@@ -685,20 +699,15 @@ def _step_one(mu, metric, walk_scaled, order, rank, motor, affine, sensory, firs
     for n in range(N):
         z[n] = mu[n] * metric[n]
     visited = 0
-    if walk and not _warm_hit(z, bubble, k, active, d2):
-        seeds = _seeds(bubble, active, rank, z.shape[0])
-        w, dd, visited = walk_nearest(z, walk_scaled, indptr, indices, seeds, 0, ef, mark,
-                                      stamp)
-        if w.shape[0] < k:
+    if walk:
+        visited, ok = local_activation(z, walk_scaled, order, rank, indptr, indices, k, ef,
+                                       mark, stamp, active, d2, bubble)
+        if not ok:
             out[0] = 0.0
             out[1] = damping
             out[2] = visited
             out[3] = 0.0
             return
-        for j in range(k):
-            active[j] = order[w[j]]
-            d2[j] = dd[j]
-        _keep_bubble(z, walk_scaled, order, w, dd, bubble, k)
     U, mbar = population_code(active, d2, motor, variance)
     beta, J = forward_jacobian(mu, active, U, mbar, motor, affine, sensory, first_order,
                                gscale)
