@@ -124,9 +124,7 @@ class MapStep:
                 self.d2, self.bubble)
             self.walks += visited > 0
         if not ok:
-            idx, d2 = c.nearest_one(mu * self.metric, tree=True)
-            o = np.lexsort((idx, d2))
-            self.active[:], self.d2[:] = idx[o], d2[o]
+            self.active[:], self.d2[:] = c.nearest_tree(mu * self.metric)
             self.bubble[0] = 0.0
             kernels.code_forward(mu, self.active, self.d2, c.motor, c.affine, c.sensory, True,
                                  self.gscale, c.variance)

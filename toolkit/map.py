@@ -403,12 +403,12 @@ class CorticalMap:
         self.activation_stats["walk"] += 1
         self._walk = (np.array(z, float), np.array(active, np.int64), float(radius))
 
-    def nearest_one(self, z: np.ndarray, tree: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    def nearest_one(self, z: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Indices (k,) and squared distances (k,) of the k elements nearest to z (weighted
         coordinates): the walk from the last bubble when it may start (:meth:`walk_seeds`),
-        else (or with ``tree``) the warm-started KD-tree."""
+        else the warm-started KD-tree."""
         k = self.neighbours
-        seeds = None if tree else self.walk_seeds(z)
+        seeds = self.walk_seeds(z)
         if seeds is not None:
             from . import kernels
 

@@ -232,13 +232,6 @@ class CompiledStep:
         KD-tree)."""
         return bool(self.state[WALK])
 
-    def __call__(self, mu: np.ndarray, ctx: Context, gain_dt: float, damping: float,
-                 previous: np.ndarray | None) -> tuple[np.ndarray, float, np.ndarray, float]:
-        """One step at mu (N,): returns (new mu, potential, applied step, new damping)."""
-        self.prepare(mu, ctx, gain_dt, damping, previous)
-        self.run()
-        return self.finish()
-
 
 def step_many(steps: list[CompiledStep]) -> None:
     """Run the prepared steps of many descents on one map in one kernel call
