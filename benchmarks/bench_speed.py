@@ -108,6 +108,18 @@ class MapStep:
         N = cmap.motor.shape[1]
         self.active, self.d2 = np.zeros(k, np.int64), np.zeros(k)
         self.bubble = np.zeros(2 + N + WALK_FACTOR * k * (N + 1))
+        S = cmap.sensory.shape[1]
+        self.code, self.map = np.zeros(k + N), np.zeros(S + S * N)
+        self.mu = np.zeros(N)
+        self.stamp = np.int64(0)
+        order, rank, ws, indptr, indices = self.graph
+        # the kernel's arguments: the same objects at every step (the stamp excepted), so the
+        # kernel is called without numba's per-call type dispatch (cortical.kernels.entry)
+        self.head = (self.mu, self.metric, ws, order, rank, cmap.motor, cmap.affine,
+                     cmap.sensory, True, self.gscale, cmap.variance, indptr, indices,
+                     cmap.neighbours, WALK_FACTOR * cmap.neighbours, cmap.walk_marks())
+        self.tail = (self.active, self.d2, self.bubble, self.code, self.map)
+        self.kernel = kernels.entry(kernels.map_step, self.head + (self.stamp,) + self.tail)
         self.started = False
         self.steps = self.trees = self.same = self.walks = 0
         self.check = check
@@ -115,13 +127,9 @@ class MapStep:
     def __call__(self, mu):
         c = self.cmap
         ok = False
+        self.mu[:] = mu
         if self.started:
-            order, rank, ws, indptr, indices = self.graph
-            *_, visited, ok = kernels.map_step(
-                mu, self.metric, ws, order, rank, c.motor, c.affine, c.sensory, True,
-                self.gscale, c.variance, indptr, indices, c.neighbours,
-                WALK_FACTOR * c.neighbours, c.walk_marks(), c.next_stamp(), self.active,
-                self.d2, self.bubble)
+            visited, ok = self.kernel(*self.head, c.next_stamp(), *self.tail)
             self.walks += visited > 0
         if not ok:
             self.active[:], self.d2[:] = c.nearest_tree(mu * self.metric)

@@ -146,6 +146,26 @@ def test_hand_observables_kernel_is_the_rotation_derivative(panda, rng):
     assert np.allclose(beta, panda.observe(mu), atol=1e-14)
 
 
+def test_hand_frame_is_the_hand_jacobian_and_leaves_data_alone(panda, rng):
+    """Robot.hand_frame (one computeFrameJacobian on its own data) gives the placement and
+    world-aligned Jacobian of hand_jacobian, and the kernel's observables from it are
+    observe_jacobian's; the robot's ``data`` is not touched."""
+    mu0, mu = panda.sample(2, rng)
+    panda.hand_pose(mu0)
+    before = panda.data.oMf[panda.frame_id].homogeneous.copy()
+    J6, H = panda.hand_frame(mu)
+    M, J = panda.hand_jacobian(mu)
+    assert np.allclose(H, M.homogeneous, atol=1e-14)
+    assert np.allclose(J6, J, atol=1e-14)
+    panda.hand_pose(mu0)
+    panda.hand_frame(mu)
+    assert np.array_equal(panda.data.oMf[panda.frame_id].homogeneous, before)
+    beta, Jb = np.zeros(panda.ns), np.zeros((panda.ns, panda.nq))
+    kernels.hand_into(J6, H, beta, Jb)
+    ref_beta, ref_J = panda.observe_jacobian(mu)
+    assert np.array_equal(beta, ref_beta) and np.array_equal(Jb, ref_J)
+
+
 class _Static(Field):
     """A static sampled field with given samples per element (like the obstacle clearance
     sampled once per scene)."""
@@ -190,6 +210,8 @@ def test_compiled_step_equals_numpy_step(panda, hand, gradient, smooth):
                             gain=20.0)
         plans[compiled] = Planner(panda, cmap, fields, s)
     assert plans[True]._compiled is not None and not plans[True]._compiled.python_fields
+    # the sensed hand's observables are made in the kernel from the hand frame
+    assert plans[True]._compiled._frame == (hand == "sensed")
     assert plans[False]._compiled is None
     start = panda.posture("ready")
     R0 = panda.hand_pose(start).rotation

@@ -30,7 +30,7 @@ from numba import njit
 
 __all__ = ["walk_nearest", "local_activation", "population_code", "forward_jacobian", "field_terms",
            "descent_step", "planner_step", "planner_step_many", "map_step", "code_forward",
-           "rotation_jacobian", "hand_observables", "LOGIT_FLOOR"]
+           "rotation_jacobian", "hand_into", "hand_observables", "entry", "LOGIT_FLOOR"]
 
 LOGIT_FLOOR = -80.0
 
@@ -499,13 +499,15 @@ def local_activation(z, walk_scaled, order, rank, indptr, indices, k, ef, mark, 
 
 @njit(cache=True)
 def map_step(mu, metric, walk_scaled, order, rank, motor, affine, sensory, first_order, gscale,
-             variance, indptr, indices, k, ef, mark, stamp, active, d2, bubble):
+             variance, indptr, indices, k, ef, mark, stamp, active, d2, bubble, out_code,
+             out_map):
     """The map's part of one descent step, as the planner's step runs it: the local
     activation from the last step's ``active`` (k,) elements (the bubble of the last walk, or
     a new walk over the walk-ordered graph, :attr:`cortical.map.CorticalMap.walk_graph`), then
     :func:`population_code` and :func:`forward_jacobian`. ``active`` and ``d2`` are updated in
-    place. Returns (U, mu_bar, beta_hat, d beta_hat / d mu, visited, ok); ok is False when
-    the walk found fewer than k elements (then nothing is updated)."""
+    place, and the outputs as :func:`planner_step` writes them: out_code (k + N,) U then
+    mu_bar, out_map (S + S N,) beta_hat then d beta_hat / d mu row-major. Returns (visited,
+    ok); ok is False when the walk found fewer than k elements (then nothing is updated)."""
     N = mu.shape[0]
     z = np.empty(N)
     for n in range(N):
@@ -513,11 +515,25 @@ def map_step(mu, metric, walk_scaled, order, rank, motor, affine, sensory, first
     visited, ok = local_activation(z, walk_scaled, order, rank, indptr, indices, k, ef, mark,
                                    stamp, active, d2, bubble)
     if not ok:
-        return np.zeros(k), np.zeros(N), np.zeros(0), np.zeros((0, N)), visited, False
+        return visited, False
     U, mbar = population_code(active, d2, motor, variance)
     beta, J = forward_jacobian(mu, active, U, mbar, motor, affine, sensory, first_order,
                                gscale)
-    return U, mbar, beta, J, visited, True
+    _write_code_map(U, mbar, beta, J, out_code, out_map)
+    return visited, True
+
+
+@njit(cache=True)
+def _write_code_map(U, mbar, beta, J, out_code, out_map):
+    k, N, S = U.shape[0], mbar.shape[0], beta.shape[0]
+    for j in range(k):
+        out_code[j] = U[j]
+    for n in range(N):
+        out_code[k + n] = mbar[n]
+    for s in range(S):
+        out_map[s] = beta[s]
+        for n in range(N):
+            out_map[S + s * N + n] = J[s, n]
 
 
 @njit(cache=True)
@@ -532,7 +548,8 @@ def code_forward(mu, idx, d2, motor, affine, sensory, first_order, gscale, varia
 @njit(cache=True)
 def planner_step(mu, metric, walk_scaled, order, rank, motor, affine, sensory, first_order,
                  gscale, variance, indptr, indices, k, ef, mark, state, config, active, d2,
-                 bubble, beta_s, J_s, weights, target, rotation, start_rotation, lower_f,
+                 bubble, beta_s, J_s, J6, placement, weights, target, rotation, start_rotation,
+                 lower_f,
                  upper_f, repulse, posture, static_e, flags, extra_grad, extra_h, lower, upper,
                  previous, out_mu, out_applied, out_code, out_map, out):
     """One whole descent step on the map, in one call (the planner's compiled path).
@@ -546,15 +563,18 @@ def planner_step(mu, metric, walk_scaled, order, rank, motor, affine, sensory, f
     ``d2`` are given (a KD-tree query). Then eq. 1 (:func:`population_code`), the forward
     model and its derivative (:func:`forward_jacobian`), the compiled fields
     (:func:`field_terms`) with the observables and curvature Jacobian sensed (``sensed``:
-    beta_s (S,), J_s (S, N)) or the map's, plus the other fields' gradient ``extra_grad``
-    (N,) and curvature ``extra_h`` (N, N), and the step (:func:`descent_step`).
+    beta_s (S,), J_s (S, N), or computed here from the hand frame's Jacobian J6 (6, N) and
+    placement (4, 4), :func:`hand_into`, when ``config[5]``) or the map's, plus the other
+    fields' gradient ``extra_grad`` (N,) and curvature ``extra_h`` (N, N), and the step
+    (:func:`descent_step`).
     ``start_rotation`` (9,): the initial hand rotation, or for planar parallelism (flags[1])
     the initial sum of joint angles first.
 
     The scalars are in two small arrays, so a descent calls the kernel with the same
     argument objects at every step: ``state`` (5,) = walk (0/1), the walk's stamp, gain dt,
-    damping, has_previous (0/1), per step; ``config`` (5,) = sensed (0/1), paper (0/1), the
-    joint-limit field's margin [rad], max_step [rad], smooth (0/1), per plan.
+    damping, has_previous (0/1), per step; ``config`` (6,) = sensed (0/1), paper (0/1), the
+    joint-limit field's margin [rad], max_step [rad], smooth (0/1), hand frame (0/1), per
+    plan.
 
     Outputs (written in place): out_mu, out_applied (N,); out_code (k + N,): U then mu_bar;
     out_map (S + S N,): beta_hat then d beta_hat / d mu row-major; out (4,): value (without
@@ -562,18 +582,18 @@ def planner_step(mu, metric, walk_scaled, order, rank, motor, affine, sensory, f
     """
     _step_one(mu, metric, walk_scaled, order, rank, motor, affine, sensory, first_order, gscale,
               variance, indptr, indices, state[0] != 0.0, k, ef, mark, np.int64(state[1]),
-              active, d2, bubble, config[0] != 0.0, beta_s, J_s, config[1] != 0.0, weights,
-              target, rotation, start_rotation, lower_f, upper_f, config[2], repulse, posture,
-              static_e, flags, extra_grad, extra_h, state[2], config[3], lower, upper,
-              config[4] != 0.0, previous, state[4] != 0.0, state[3], out_mu, out_applied,
-              out_code, out_map, out)
+              active, d2, bubble, config[0] != 0.0, beta_s, J_s, config[5] != 0.0, J6, placement,
+              config[1] != 0.0, weights, target, rotation, start_rotation, lower_f, upper_f,
+              config[2], repulse, posture, static_e, flags, extra_grad, extra_h, state[2],
+              config[3], lower, upper, config[4] != 0.0, previous, state[4] != 0.0, state[3],
+              out_mu, out_applied, out_code, out_map, out)
 
 
 @njit(cache=True)
 def planner_step_many(metric, walk_scaled, order, rank, motor, affine, sensory, first_order,
                       gscale, variance, indptr, indices, k, ef, mark, statics, static_index,
-                      mu, state, config, active, d2, bubble, beta_s, J_s, weights, target,
-                      rotation, start_rotation, lower_f, upper_f, repulse, posture, flags,
+                      mu, state, config, active, d2, bubble, beta_s, J_s, J6, placement, weights,
+                      target, rotation, start_rotation, lower_f, upper_f, repulse, posture, flags,
                       extra_grad, extra_h, lower, upper, previous, out_mu, out_applied,
                       out_code, out_map, out):
     """:func:`planner_step` for B descents on one map, in lockstep: every per-descent
@@ -584,7 +604,8 @@ def planner_step_many(metric, walk_scaled, order, rank, motor, affine, sensory, 
         st = statics[static_index[b]] if static_index[b] >= 0 else empty
         planner_step(mu[b], metric, walk_scaled, order, rank, motor, affine, sensory,
                      first_order, gscale, variance, indptr, indices, k, ef, mark, state[b],
-                     config[b], active[b], d2[b], bubble[b], beta_s[b], J_s[b], weights[b],
+                     config[b], active[b], d2[b], bubble[b], beta_s[b], J_s[b], J6[b], placement[b],
+                     weights[b],
                      target[b], rotation[b], start_rotation[b], lower_f[b], upper_f[b],
                      repulse[b], posture[b], st, flags[b], extra_grad[b], extra_h[b],
                      lower[b], upper[b], previous[b], out_mu[b], out_applied[b], out_code[b],
@@ -689,12 +710,13 @@ def _keep_bubble(z, walk_scaled, order, w, dd, bubble, k):
 @njit(cache=True)
 def _step_one(mu, metric, walk_scaled, order, rank, motor, affine, sensory, first_order, gscale,
               variance, indptr, indices, walk, k, ef, mark, stamp, active, d2, bubble, sensed,
-              beta_s, J_s, paper, weights, target, rotation, start_rotation, lower_f, upper_f,
-              margin, repulse, posture, static_e, flags, extra_grad, extra_h, gain_dt, max_step,
-              lower, upper, smooth, previous, has_previous, damping, out_mu, out_applied,
-              out_code, out_map, out):
+              beta_s, J_s, frame, J6, placement, paper, weights, target, rotation, start_rotation,
+              lower_f, upper_f, margin, repulse, posture, static_e, flags, extra_grad, extra_h,
+              gain_dt, max_step, lower, upper, smooth, previous, has_previous, damping, out_mu,
+              out_applied, out_code, out_map, out):
     N = mu.shape[0]
-    S = sensory.shape[1]
+    if sensed and frame:
+        hand_into(J6, placement, beta_s, J_s)
     z = np.empty(N)
     for n in range(N):
         z[n] = mu[n] * metric[n]
@@ -711,14 +733,7 @@ def _step_one(mu, metric, walk_scaled, order, rank, motor, affine, sensory, firs
     U, mbar = population_code(active, d2, motor, variance)
     beta, J = forward_jacobian(mu, active, U, mbar, motor, affine, sensory, first_order,
                                gscale)
-    for j in range(k):
-        out_code[j] = U[j]
-    for n in range(N):
-        out_code[k + n] = mbar[n]
-    for s in range(S):
-        out_map[s] = beta[s]
-        for n in range(N):
-            out_map[S + s * N + n] = J[s, n]
+    _write_code_map(U, mbar, beta, J, out_code, out_map)
     obs = beta_s if sensed else beta
     Jc = J_s if sensed else J
     center = mu if paper else mbar
@@ -758,27 +773,48 @@ def rotation_jacobian(W, R):
 
 
 @njit(cache=True)
-def hand_observables(J6, R, t, with_rotation):
-    """The hand's observables beta = [x, vec(R)] ((3,) or (12,)) and their Jacobian (S, N)
-    from its world-aligned frame Jacobian J6 (6, N) (linear; angular), rotation R (3, 3) and
-    position t (3,): dx/dmu = J6[:3], dR/dmu_j = [w_j]x R (rows of vec(R), row-major)."""
+def hand_into(J6, H, beta, J):
+    """The hand's observables beta = [x, vec(R)] ((3,) or (12,), by beta's size) and their
+    Jacobian J (S, N), written in place, from its world-aligned frame Jacobian J6 (6, N)
+    (linear; angular) and placement H (4, 4) (rotation R = H[:3, :3], position x = H[:3, 3]):
+    dx/dmu = J6[:3], dR/dmu_j = [w_j]x R (rows of vec(R), row-major)."""
     N = J6.shape[1]
-    S = 12 if with_rotation else 3
-    beta = np.empty(S)
-    J = np.empty((S, N))
     for a in range(3):
-        beta[a] = t[a]
+        beta[a] = H[a, 3]
         for j in range(N):
             J[a, j] = J6[a, j]
-    if with_rotation:
+    if beta.shape[0] == 12:
         for a in range(3):
             for c in range(3):
-                beta[3 + 3 * a + c] = R[a, c]
+                beta[3 + 3 * a + c] = H[a, c]
         for j in range(N):
             w0, w1, w2 = J6[3, j], J6[4, j], J6[5, j]
             for c in range(3):
-                r0, r1, r2 = R[0, c], R[1, c], R[2, c]
+                r0, r1, r2 = H[0, c], H[1, c], H[2, c]
                 J[3 + c, j] = w1 * r2 - w2 * r1
                 J[6 + c, j] = w2 * r0 - w0 * r2
                 J[9 + c, j] = w0 * r1 - w1 * r0
+
+
+@njit(cache=True)
+def hand_observables(J6, H, with_rotation):
+    """:func:`hand_into` into new arrays: (beta (3,) or (12,), J (S, N))."""
+    S = 12 if with_rotation else 3
+    beta = np.empty(S)
+    J = np.empty((S, J6.shape[1]))
+    hand_into(J6, H, beta, J)
     return beta, J
+
+
+def entry(kernel, args: tuple):
+    """``kernel``'s compiled form for the types of ``args``, to call without numba's per-call
+    type dispatch (which costs about 0.1 us per argument: a third of a 40-argument step).
+
+    Only for calls with arguments of exactly these types (dtype, dimensions, layout), such as
+    the same buffers at every step. Loads the compiled form from the cache (or compiles it)
+    now; without numba's dispatcher (``NUMBA_DISABLE_JIT``) returns ``kernel`` itself."""
+    try:
+        types = tuple(kernel.typeof_pyval(a) for a in args)
+        return kernel.compile(types)
+    except AttributeError:
+        return kernel

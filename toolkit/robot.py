@@ -416,6 +416,7 @@ class Robot:
         self.model = (pin.buildReducedModel(self.reducible_model, lock_ids, q_ref) if lock_ids
                       else full.copy())
         self.data = self.model.createData()
+        self._hand_data = self.model.createData()  # hand_frame's
         self._layout = _MotorLayout.of(self.model, joints, self.mimic)
         self._full_layout = _MotorLayout.of(full, joints, self.mimic)
         self._q_index = self._layout.q_index
@@ -799,6 +800,26 @@ class Robot:
             vals.append(M.rotation.reshape(-1) if kind == "orientation" else M.translation)
         return np.concatenate(vals)
 
+    @property
+    def senses_hand_frame(self) -> bool:
+        """Whether the sensors are the hand's position (and rotation) on one frame, so the
+        observables and their Jacobian follow from :meth:`hand_frame` alone."""
+        return self._hand_sensors is not None
+
+    def hand_frame(self, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The sensed hand frame at posture mu (N,) [rad], for :meth:`senses_hand_frame`
+        sensors: its Jacobian (6, N) (linear; angular, world-aligned) and its placement (4, 4)
+        (homogeneous, base frame). One Pinocchio call (``computeFrameJacobian``: the
+        kinematics of the frame's chain only) on the robot's own second data, so ``data`` is
+        left as it was."""
+        fid = self._hand_sensors
+        q = np.ascontiguousarray(mu) if self._q_is_mu else self.configuration(mu)
+        J = pin.computeFrameJacobian(self.model, self._hand_data, q, fid,
+                                     pin.LOCAL_WORLD_ALIGNED)
+        if not self._v_is_mu:
+            J = self.motor_columns(J)
+        return J, self._hand_data.oMf[fid].homogeneous
+
     def observe_jacobian(self, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Observables and their exact Jacobian at one posture.
 
@@ -806,18 +827,11 @@ class Robot:
             beta: (S,); jac: (S, N), d beta / d mu.
         """
         mu = np.asarray(mu, float)
-        fast = self._hand_sensors
-        if fast is not None:  # the hand's position (and rotation): one frame, one kernel call
+        if self._hand_sensors is not None:  # the hand's position (and rotation): one frame
             from .kernels import hand_observables
 
-            q = np.ascontiguousarray(mu) if self._q_is_mu else self.configuration(mu)
-            pin.computeJointJacobians(self.model, self.data, q)
-            pin.updateFramePlacements(self.model, self.data)
-            M = self.data.oMf[fast]
-            J = pin.getFrameJacobian(self.model, self.data, fast, pin.LOCAL_WORLD_ALIGNED)
-            if not self._v_is_mu:
-                J = self.motor_columns(J)
-            return hand_observables(J, M.rotation, M.translation, self.ns == 12)
+            J6, H = self.hand_frame(mu)
+            return hand_observables(J6, H, self.ns == 12)
         q = self.configuration(mu)
         pin.computeJointJacobians(self.model, self.data, q)
         pin.updateFramePlacements(self.model, self.data)

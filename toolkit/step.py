@@ -25,13 +25,14 @@ from .map import WALK_FACTOR, CorticalMap
 __all__ = ["CompiledStep", "compiles", "step_many"]
 
 # the per-descent arguments of cortical.kernels.planner_step (after the map's), in its order
-_PER_DESCENT = ("state", "config", "active", "d2", "bubble", "beta_s", "J_s", "weights",
+_PER_DESCENT = ("state", "config", "active", "d2", "bubble", "beta_s", "J_s", "J6",
+                "placement", "weights",
                 "target", "rotation", "start_rotation", "lower_f", "upper_f", "repulse",
                 "posture", "static", "flags", "extra_grad", "extra_h", "lower", "upper",
                 "previous")
 _OUTPUTS = ("out_mu", "out_applied", "out_code", "out_map", "out")
 # state: walk, stamp, gain dt, damping, has_previous; config: sensed, paper, margin, max_step,
-# smooth
+# smooth, hand frame
 WALK, STAMP, GAIN_DT, DAMPING, HAS_PREVIOUS = range(5)
 
 
@@ -85,14 +86,19 @@ class CompiledStep:
         flags[3], flags[4] = int(pack.limits_on_posture), int(smooth)
         self.mu = np.zeros(N)
         self.paper = gradient == "paper"
+        # the sensed hand from its frame's Jacobian and placement, turned into observables in
+        # the kernel (when no field in Python reads the sensed observables before it runs)
+        self._frame = (hand == "sensed" and robot.senses_hand_frame
+                       and not self.python_fields)
         # the per-descent arguments (cortical.kernels.planner_step), updated in place
         self.args = {
             "state": np.zeros(5),
-            "config": np.array([hand == "sensed", self.paper, pack.margin, max_step, smooth],
-                               float),
+            "config": np.array([hand == "sensed", self.paper, pack.margin, max_step, smooth,
+                                self._frame], float),
             "active": np.zeros(k, np.int64), "d2": np.zeros(k),
             "bubble": np.zeros(2 + N + WALK_FACTOR * k * (N + 1)),
-            "beta_s": np.zeros(S), "J_s": np.zeros((S, N)), "weights": pack.weights,
+            "beta_s": np.zeros(S), "J_s": np.zeros((S, N)), "J6": np.zeros((6, N)),
+            "placement": np.zeros((4, 4)), "weights": pack.weights,
             "target": np.zeros(3), "rotation": np.zeros(9), "start_rotation": np.zeros(9),
             "lower_f": pack.lower, "upper_f": pack.upper, "repulse": pack.repulse,
             "posture": np.zeros(N), "static": pack.static, "flags": flags,
@@ -111,6 +117,7 @@ class CompiledStep:
                       *(self.args[n] for n in _PER_DESCENT),
                       *(self.outputs[n] for n in _OUTPUTS))
         self.stats = {"walk": 0, "walks": 0, "tree": 0, "visited": 0}
+        self._kernel = None  # kernels.planner_step for these arguments' types (first run)
         self.reset()
 
     def reset(self) -> None:
@@ -128,7 +135,10 @@ class CompiledStep:
         a = self.args
         state = self.state
         self.mu[:] = mu
-        if self.hand == "sensed":
+        if self._frame:  # the kernel makes the observables (into beta_s, J_s)
+            a["J6"][:], a["placement"][:] = self.robot.hand_frame(mu)
+            ctx.sensed, ctx.sensed_jacobian = a["beta_s"], a["J_s"]
+        elif self.hand == "sensed":
             beta, J = self.robot.observe_jacobian(mu)
             ctx.sensed, ctx.sensed_jacobian = beta, J
             a["beta_s"][:] = beta
@@ -205,10 +215,12 @@ class CompiledStep:
     def run(self) -> None:
         """The kernel call on the prepared arguments (falls back to the KD-tree when the walk
         finds fewer than k elements)."""
-        kernels.planner_step(*self._call)
+        if self._kernel is None:
+            self._kernel = kernels.entry(kernels.planner_step, self._call)
+        self._kernel(*self._call)
         if self.out[3] != 1.0:
             self.retry()
-            kernels.planner_step(*self._call)
+            self._kernel(*self._call)
 
     def retry(self) -> None:
         """After a walk that found fewer than k elements: the KD-tree's k nearest instead."""
@@ -262,7 +274,7 @@ def step_many(steps: list[CompiledStep]) -> None:
         WALK_FACTOR * first.k, cmap.walk_marks(), statics_arr, np.array(index, np.int64), mus,
         *(per[n] for n in _PER_DESCENT if n != "static"), *(outs[n] for n in _OUTPUTS))
     for b, s in enumerate(steps):
-        for n in ("active", "d2", "bubble"):
+        for n in ("active", "d2", "bubble", "beta_s", "J_s"):
             s.args[n][:] = per[n][b]
         for n in _OUTPUTS:
             s.outputs[n][:] = outs[n][b]
