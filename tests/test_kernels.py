@@ -75,6 +75,41 @@ def test_walk_finds_the_kd_tree_neighbours_along_a_path(panda):
     assert visited > 16  # it looked at the neighbours before confirming
 
 
+def test_walk_reaches_an_element_without_lateral_connections(panda, monkeypatch):
+    """An element that never won a lateral connection (degree 0) is linked to its nearest
+    prototypes in the walk's graph, so walks along a path over its prototype find it; without
+    those links (WALK_MIN_DEGREE = 0) no walk can."""
+    import cortical.map as map_module
+
+    base = random_map(panda, 2000, 16, seed=11)
+    z = base.scaled
+    e = int(np.argmin(((z - z.mean(0)) ** 2).sum(1)))  # an element in the middle of the box
+    edges = base.extra["lateral"]
+    keep = (edges[:, 0] != e) & (edges[:, 1] != e)
+    mu_e = base.motor[e]
+    # from far off to mu_e itself (where e is the nearest element), ~0.01 rad per step: the
+    # first step's KD-tree query does not hold e, the walks must find it
+    far = np.clip(mu_e + 0.3 * (panda.upper - panda.lower), panda.lower, panda.upper)
+    path = far + np.linspace(0, 1, 120)[:, None] * (mu_e - far)
+    found = {}
+    for degree in (0, map_module.WALK_MIN_DEGREE):
+        monkeypatch.setattr(map_module, "WALK_MIN_DEGREE", degree)
+        cmap = CorticalMap(base.motor, base.sensory, base.variance, jacobian=base.jacobian,
+                           neighbours=16, metric=base.metric,
+                           extra={"lateral": edges[keep], "lateral_age": base.extra[
+                               "lateral_age"][keep]})
+        assert np.diff(cmap.lateral_graph[0])[e] == 0
+        hits = 0
+        for mu in path:
+            code = cmap.population_code(mu)
+            hits += e in code.index[0].tolist()
+        assert cmap.activation_stats["walk"] >= 0.8 * len(path)  # walked, not tree queries
+        found[degree] = hits
+    assert found[0] == 0 < found[map_module.WALK_MIN_DEGREE]
+    cmap.reset_activation()
+    assert e in cmap.population_code(mu_e).index[0].tolist()
+
+
 def test_walk_falls_back_to_the_tree_after_a_jump(panda):
     cmap = random_map(panda, 2000, 16, seed=3)
     a, b = path_through(panda, 30, seed=4)[[0, -1]]

@@ -812,9 +812,26 @@ def entry(kernel, args: tuple):
 
     Only for calls with arguments of exactly these types (dtype, dimensions, layout), such as
     the same buffers at every step. Loads the compiled form from the cache (or compiles it)
-    now; without numba's dispatcher (``NUMBA_DISABLE_JIT``) returns ``kernel`` itself."""
-    try:
-        types = tuple(kernel.typeof_pyval(a) for a in args)
-        return kernel.compile(types)
-    except AttributeError:
-        return kernel
+    on first use for these types; without numba's dispatcher (``NUMBA_DISABLE_JIT``) returns
+    ``kernel`` itself."""
+    key = (kernel, *(_kind(a) for a in args))
+    found = _ENTRIES.get(key)
+    if found is None:
+        try:
+            found = kernel.compile(tuple(kernel.typeof_pyval(a) for a in args))
+        except AttributeError:
+            found = kernel
+        _ENTRIES[key] = found
+    return found
+
+
+_ENTRIES: dict = {}
+
+
+def _kind(a):
+    """What numba's type of an argument depends on, cheaply (numba's own typeof takes ~10 us
+    per argument from Python)."""
+    if isinstance(a, np.ndarray):
+        f = a.flags
+        return (a.dtype.str, a.ndim, f.c_contiguous, f.f_contiguous, f.writeable, f.aligned)
+    return type(a)

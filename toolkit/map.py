@@ -49,6 +49,7 @@ __all__ = [
 
 LOGIT_FLOOR = -80.0  # exp(-80) ~ 1.8e-35: far above the denormal range of float64 and float32
 WARM_FACTOR = 4  # the K = 1 query keeps the WARM_FACTOR * k nearest elements as candidates
+WALK_MIN_DEGREE = 3  # elements with fewer lateral connections join the walk via their nearest
 WALK_FACTOR = 5  # a walk keeps the WALK_FACTOR * k nearest elements it finds (its "ef"), and
 # the next steps trust the inner 2k of them (cortical.kernels._keep_bubble): on the 50,000-element
 # Panda map the k nearest are then the KD-tree's on 99.9 % of the steps of position descents and
@@ -337,13 +338,8 @@ class CorticalMap:
         """The lateral connections (file array ``lateral``) as a CSR adjacency (indptr (M + 1,),
         indices (2E,)), int64; None when the map has none."""
         if self._graph is None and "lateral" in self.extra:
-            e = np.asarray(self.extra["lateral"], np.int64).reshape(-1, 2)
-            src = np.concatenate([e[:, 0], e[:, 1]])
-            dst = np.concatenate([e[:, 1], e[:, 0]])
-            order = np.argsort(src, kind="stable")
-            indptr = np.zeros(self.size + 1, np.int64)
-            np.cumsum(np.bincount(src, minlength=self.size), out=indptr[1:])
-            self._graph = (indptr, np.ascontiguousarray(dst[order]))
+            self._graph = _adjacency(np.asarray(self.extra["lateral"], np.int64).reshape(-1, 2),
+                                     self.size)
         return self._graph
 
     def reset_activation(self) -> None:
@@ -358,19 +354,33 @@ class CorticalMap:
         order, indptr, indices the CSR adjacency over walk positions), all contiguous; None
         without lateral connections. Walk order is the KD-tree's leaf order, so elements near
         on the field are near in memory (a walk step then reads a few cache lines, not a
-        scattered row per element)."""
+        scattered row per element).
+
+        An element with fewer than ``WALK_MIN_DEGREE`` lateral connections (one that seldom
+        or never won with another during training: an isolated element no walk could reach)
+        is also linked, both ways, to its ``WALK_MIN_DEGREE`` nearest prototypes; the map's
+        ``lateral`` array (the navigation graph) is unchanged."""
         if self._walk_graph is None and self.lateral_graph is not None:
             order = np.asarray(self.tree.indices, np.int64)
             rank = np.empty_like(order)
             rank[order] = np.arange(len(order))
-            indptr, indices = self.lateral_graph
-            length = np.diff(indptr)[order]
-            wptr = np.zeros(self.size + 1, np.int64)
-            np.cumsum(length, out=wptr[1:])
-            # the neighbours of walk position p are indices[indptr[order[p]]:...] renamed
-            pos = np.repeat(indptr[:-1][order] - wptr[:-1], length) + np.arange(wptr[-1])
-            self._walk_graph = (order, rank, np.ascontiguousarray(self.scaled[order]), wptr,
-                                np.ascontiguousarray(rank[indices[pos]]))
+            edges = np.asarray(self.extra["lateral"], np.int64).reshape(-1, 2)
+            few = np.flatnonzero(np.diff(self.lateral_graph[0]) < WALK_MIN_DEGREE)
+            if few.size and self.size > WALK_MIN_DEGREE:
+                _, near = self.tree.query(self.scaled[few], k=WALK_MIN_DEGREE + 1)
+                a, b = np.repeat(few, WALK_MIN_DEGREE + 1), near.ravel()
+                # pairs as keys lo * M + hi: the new ones, once each
+                key = np.unique(np.minimum(a, b)[a != b] * self.size + np.maximum(a, b)[a != b])
+                is_few = np.zeros(self.size, bool)
+                is_few[few] = True
+                e = edges[is_few[edges[:, 0]] | is_few[edges[:, 1]]]  # the ones they have
+                key = np.setdiff1d(key, np.minimum(e[:, 0], e[:, 1]) * self.size
+                                   + np.maximum(e[:, 0], e[:, 1]))
+                links = np.stack([key // self.size, key % self.size], 1)
+                edges = np.concatenate([edges, links])  # the lateral ones first, as before
+            indptr, indices = _adjacency(rank[edges], self.size)
+            self._walk_graph = (order, rank, np.ascontiguousarray(self.scaled[order]), indptr,
+                                indices)
         return self._walk_graph
 
     def walk_seeds(self, z: np.ndarray) -> np.ndarray | None:
@@ -538,3 +548,14 @@ class CorticalMap:
         from . import mapfile  # deferred: mapfile imports this module
 
         mapfile.check_robot(self, robot, file=file)
+
+
+def _adjacency(edges: np.ndarray, size: int) -> tuple[np.ndarray, np.ndarray]:
+    """Undirected edges (E, 2) int64 over ``size`` nodes as a CSR adjacency (indptr
+    (size + 1,), indices (2E,)), int64, each node's neighbours in edge order."""
+    src = np.concatenate([edges[:, 0], edges[:, 1]])
+    dst = np.concatenate([edges[:, 1], edges[:, 0]])
+    order = np.argsort(src, kind="stable")
+    indptr = np.zeros(size + 1, np.int64)
+    np.cumsum(np.bincount(src, minlength=size), out=indptr[1:])
+    return indptr, np.ascontiguousarray(dst[order])

@@ -118,6 +118,13 @@ class CompiledStep:
                       *(self.outputs[n] for n in _OUTPUTS))
         self.stats = {"walk": 0, "walks": 0, "tree": 0, "visited": 0}
         self._kernel = None  # kernels.planner_step for these arguments' types (first run)
+        # the buffers prepare() fills at every step (the rotations as (3, 3) views)
+        a = self.args
+        self._J6, self._placement = a["J6"], a["placement"]
+        self._beta_s, self._J_s, self._target = a["beta_s"], a["J_s"], a["target"]
+        self._rotation = a["rotation"].reshape(3, 3)
+        self._start_rotation = a["start_rotation"].reshape(3, 3)
+        self._posture, self._previous, self._flags = a["posture"], a["previous"], a["flags"]
         self.reset()
 
     def reset(self) -> None:
@@ -126,6 +133,7 @@ class CompiledStep:
         self._started = False  # args["active"] holds the last step's k nearest
         self.args["bubble"][0] = 0.0
         self._python_value = 0.0
+        self._start_seen = self._start_mu = ()  # no start rotation written yet
 
     # ------------------------------------------------------------------ one step in 3 parts
     def prepare(self, mu: np.ndarray, ctx: Context, gain_dt: float, damping: float,
@@ -136,13 +144,13 @@ class CompiledStep:
         state = self.state
         self.mu[:] = mu
         if self._frame:  # the kernel makes the observables (into beta_s, J_s)
-            a["J6"][:], a["placement"][:] = self.robot.hand_frame(mu)
-            ctx.sensed, ctx.sensed_jacobian = a["beta_s"], a["J_s"]
+            self._J6[:], self._placement[:] = self.robot.hand_frame(mu)
+            ctx.sensed, ctx.sensed_jacobian = self._beta_s, self._J_s
         elif self.hand == "sensed":
             beta, J = self.robot.observe_jacobian(mu)
             ctx.sensed, ctx.sensed_jacobian = beta, J
-            a["beta_s"][:] = beta
-            a["J_s"][:] = J
+            self._beta_s[:] = beta
+            self._J_s[:] = J
         code = None
         if self._needs_code:
             code = self.cmap.population_code(mu)
@@ -156,31 +164,33 @@ class CompiledStep:
             self._tree()
         if self.python_fields:
             self._python_terms(mu, ctx, code)
-        a["target"][:] = ctx.virtual_target
-        flags = a["flags"]
+        self._target[:] = ctx.virtual_target
+        flags = self._flags
         rot, start = ctx.target_rotation, ctx.start_rotation
         if rot is not None:
             flags[0] = 1
-            a["rotation"][:] = rot.reshape(-1)
+            self._rotation[:] = rot
         else:
             flags[0] = 0
-        if start is None:
-            flags[1] = 1
-            a["start_rotation"][0] = float(np.sum(ctx.start))
-        else:
-            flags[1] = 0
-            a["start_rotation"][:] = start.reshape(-1)
+        if start is not self._start_seen or ctx.start is not self._start_mu:
+            self._start_seen, self._start_mu = start, ctx.start  # the same within a descent
+            if start is None:
+                flags[1] = 1
+                a["start_rotation"][0] = float(np.sum(ctx.start))
+            else:
+                flags[1] = 0
+                self._start_rotation[:] = start
         vp = ctx.virtual_posture
         if vp is not None:
             flags[2] = 1
-            a["posture"][:] = vp
+            self._posture[:] = vp
         else:
             flags[2] = 0
         state[GAIN_DT] = gain_dt
         state[DAMPING] = damping
         if previous is not None:
             state[HAS_PREVIOUS] = 1.0
-            a["previous"][:] = previous
+            self._previous[:] = previous
         else:
             state[HAS_PREVIOUS] = 0.0
 
@@ -206,8 +216,11 @@ class CompiledStep:
         self._python_value = value
 
     def _tree(self) -> None:
-        idx, d2 = self.cmap.nearest_tree(self.mu * self.metric)
-        self.args["active"][:], self.args["d2"][:] = idx, d2
+        # one exact k-nearest query (the plan's first step, a failed walk): the numpy step's
+        # warm-started query (CorticalMap.nearest_tree) asks for many more elements
+        idx, d2 = self.cmap.nearest_exact(self.mu * self.metric)
+        order = np.lexsort((idx, d2))  # canonical: by distance, ties by index
+        self.args["active"][:], self.args["d2"][:] = idx[order], d2[order]
         self.args["bubble"][0] = 0.0  # the next step walks from these
         self.state[WALK] = 0.0
         self.stats["tree"] += 1
