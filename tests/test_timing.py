@@ -121,6 +121,118 @@ def test_scale_plans_for_a_fraction_of_the_limits(planar3):
     assert all(rep.max_ratio(k) <= 0.5 + 1e-6 for k in KINDS)
 
 
+# ---------------------------------------------------------------------------- the position box
+def _min_jerk(tau):
+    return 10 * tau**3 - 15 * tau**4 + 6 * tau**5
+
+
+def _limit_path(robot, kind: str, joint: int, upper: bool, seed: int = 0) -> np.ndarray:
+    """A path of the kind the descent makes next to a limit (301 postures from 'ready', each
+    clipped to the URDF box as the descent clips its steps). "ramp": a min-jerk reach whose
+    ``joint`` aims 0.4 rad past a limit, so it arrives there moving, stays on it for the last
+    third and ends on it; "middle": ``joint`` swings a quarter past a limit and back, so it
+    sits on the limit in the middle of the path."""
+    lo, hi = robot.limits_lower, robot.limits_upper
+    rng = np.random.default_rng(seed)
+    q0 = robot.posture("ready")
+    goal = q0 + 0.6 * (rng.uniform(lo + 0.3, hi - 0.3) - q0)
+    tau = np.linspace(0.0, 1.0, 301)
+    q = q0 + (goal - q0) * _min_jerk(tau)[:, None]
+    limit = hi[joint] if upper else lo[joint]
+    if kind == "ramp":
+        target = limit + (0.4 if upper else -0.4)
+        q[:, joint] = q0[joint] + (target - q0[joint]) * _min_jerk(tau)
+    else:
+        q[:, joint] = q0[joint] + 1.25 * (limit - q0[joint]) * np.sin(np.pi * tau)
+    return np.clip(q, lo, hi)
+
+
+LIMIT_CASES = [("ramp", 6, True), ("ramp", 1, True), ("ramp", 5, False), ("middle", 1, True),
+               ("middle", 6, False)]
+
+
+def _outside(q, lower, upper) -> float:
+    """How far postures (T, N) get outside [lower, upper] [rad] (negative: inside)."""
+    return float(np.max(np.maximum(lower - q, q - upper)))
+
+
+@pytest.mark.parametrize("kind,joint,upper", LIMIT_CASES)
+def test_timed_path_stays_in_the_position_box_next_to_a_limit(panda, kind, joint, upper):
+    """The cubic spline through such a path overshoots the limit between the postures (by up
+    to 1.8 mrad on the benchmark's plans); the timed path stays in the box, ends exactly on
+    the path's last posture, within the motion limits."""
+    limits = Limits.of(panda)
+    lo, hi = panda.limits_lower, panda.limits_upper
+    path = _limit_path(panda, kind, joint, upper)
+    on = np.flatnonzero(path[:, joint] == (hi[joint] if upper else lo[joint]))
+    assert len(on) > 50 and (on[-1] == len(path) - 1) == (kind == "ramp")
+    # the case is hard: the plain spline (no position box given) leaves the box
+    plain = parameterize(path, Limits(limits.joint_names, limits.velocity, limits.acceleration,
+                                      limits.jerk))
+    assert _outside(plain.positions, lo, hi) > 1e-4
+    timed = parameterize(path, limits)
+    assert _outside(timed.positions, lo, hi) <= 1e-12
+    assert np.array_equal(timed.positions[0], path[0])
+    assert np.array_equal(timed.positions[-1], path[-1])  # the plan's result, exactly
+    assert np.allclose(timed.velocities[[0, -1]], 0.0)
+    report = kinematic_report(Trajectory(timed.times, timed.positions, panda.joint_names),
+                              limits)
+    assert report.ok, report.summary()
+    assert report.max_ratio("acceleration") > 0.9  # still at the limits, not a crawl
+    assert timed.duration < 1.05 * plain.duration
+    # the path itself is in the box (not the final rounding guard), and so is the sampled,
+    # averaged motion before it
+    from cortical.timing import _once, _path_class, _slopes, _thin
+
+    pts, s = _thin(path, 0.01)
+    slopes, keep_lo, keep_hi, kinks = _slopes(s, pts, lo, hi)
+    assert np.array_equal(keep_lo, lo) and np.array_equal(keep_hi, hi)
+    curve = _path_class()(s, pts, slopes, s[kinks])
+    assert _outside(curve(np.linspace(0.0, s[-1], 200_001)), lo, hi) <= 1e-12
+    inf = np.full(panda.nq, np.inf)
+    raw = _once(curve, float(s[-1]), limits, 1000.0, True, (-inf, inf))
+    assert _outside(raw.positions, lo, hi) <= 1e-12
+    # away from the limit the path is the spline (C2): only the pieces next to it change
+    from scipy.interpolate import CubicSpline
+
+    same = np.all(slopes == CubicSpline(s, pts)(s, 1), axis=1)
+    assert 0.5 < same.mean() < 1.0
+
+
+def test_position_limits_come_from_the_robot_and_are_kept_when_scaled(panda):
+    limits = Limits.of(panda)
+    assert np.array_equal(limits.lower, panda.limits_lower)
+    assert np.array_equal(limits.upper, panda.limits_upper)
+    half = limits.scaled(0.5)
+    assert np.array_equal(half.lower, limits.lower) and np.array_equal(half.upper, limits.upper)
+    assert np.array_equal(half.velocity, 0.5 * limits.velocity)
+    plain = Limits(limits.joint_names, limits.velocity, limits.acceleration, limits.jerk)
+    assert plain.lower is None and "lower" not in plain.to_dict()
+    with pytest.raises(ValueError, match="both"):
+        Limits(limits.joint_names, limits.velocity, limits.acceleration, limits.jerk,
+               lower=limits.lower)
+    with pytest.raises(ValueError, match="lower <= upper"):
+        Limits(limits.joint_names, limits.velocity, limits.acceleration, limits.jerk,
+               limits.upper, limits.lower)
+
+
+def test_postures_outside_the_box_widen_it_for_them_only(planar3):
+    """A foreign path (another planner's) a little outside the box: the timed path goes no
+    further out than its postures do, and stays in the box on the other joints."""
+    limits = Limits.of(planar3)
+    path = _wavy_path(seed=1)
+    lo = limits.lower.copy()
+    hi = np.maximum(limits.upper, path.max(0) + 0.5)
+    hi[0] = path[:, 0].max() - 0.01  # joint 0: the path is 10 mrad past its upper limit
+    boxed = Limits(limits.joint_names, limits.velocity, limits.acceleration, limits.jerk, lo,
+                   hi)
+    timed = parameterize(path, boxed)
+    assert timed.positions[:, 0].max() <= path[:, 0].max() + 1e-12
+    assert _outside(timed.positions[:, 1:], lo[1:], hi[1:]) <= 1e-12
+    assert kinematic_report(Trajectory(timed.times, timed.positions, planar3.joint_names),
+                            limits).ok
+
+
 def test_finite_differences_of_a_cubic():
     t = np.linspace(0, 2, 201)
     q = (t**3)[:, None]
@@ -235,6 +347,8 @@ def test_every_shipped_task_exports_a_trajectory_within_the_limits(shipped_maps,
         assert back.velocities is not None and back.accelerations is not None
         rep = kinematic_report(back, Limits.of(robot))
         assert rep.ok, f"{path.name}: {rep.violations()}"
+        assert np.all(back.postures >= robot.limits_lower), path.name
+        assert np.all(back.postures <= robot.limits_upper), path.name
         assert res.summary["within_motion_limits"]
         assert np.allclose(np.diff(back.times), 1 / task.rate)
         if path.name == "panda_shelf.yaml":  # the check verb says the same of the file

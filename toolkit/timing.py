@@ -5,8 +5,16 @@ virtual target's schedule, ``dt`` per step). A controller needs the same path at
 rate within the joint limits. :func:`parameterize` does this in three steps:
 
 1. **Path.** Repeated postures are dropped (the descent's settling steps) and the rest are
-   joined by a cubic spline in the joint-space arc length s [rad], through every kept posture
-   (:class:`toppra.SplineInterpolator`).
+   joined by a piecewise cubic in the joint-space arc length s [rad], through every kept
+   posture: the cubic spline (C2, :class:`toppra.SplineInterpolator`'s), except where the
+   spline would leave the joint position box (:attr:`Limits.lower`, :attr:`Limits.upper`:
+   a spline through a joint that ramps to its limit and stays there overshoots it between
+   the postures). There the pieces take shape-preserving slopes (PCHIP's, which make a piece
+   monotone, so within its end postures) and the path is C1, with grid points on both sides
+   of each jump of the second derivative for step 2 (:func:`_slopes`). The path never
+   leaves the box (the postures' own range where they are outside it), and neither does the
+   timed motion: s(t) stays in [0, length] and the moving average of step 3 stays within
+   the range of what it averages; the first and last postures are kept exactly.
 2. **Time-optimal under velocity and acceleration limits** (TOPP-RA, Pham & Pham 2018, PyPI
    ``toppra``): the fastest s(t) whose joint velocities and accelerations stay within the
    limits at every grid point, starting and ending at rest. Between grid points s(t) has
@@ -30,6 +38,7 @@ differences of the positions at the sample times), the ratio to the limit, and w
 
 from __future__ import annotations
 
+import functools
 import logging
 import math
 import sys
@@ -56,6 +65,7 @@ __all__ = [
 
 TIMING_MODES = ("limits", "planned")
 _KINDS = ("velocity", "acceleration", "jerk")
+_KINK_SIDE = 1e-4  # [rad] of s: the grid point just before a jump of the path's q''
 _UNITS = {"velocity": "rad/s", "acceleration": "rad/s^2", "jerk": "rad/s^3"}
 
 
@@ -66,12 +76,17 @@ class Limits:
     Attributes:
         joint_names: (N,) names.
         velocity [rad/s], acceleration [rad/s^2], jerk [rad/s^3]: positive, (N,).
+        lower, upper: (N,) the position box [rad] (the URDF limits with the robot file's
+            ``position_limits``), or None (no position limits): the timed path stays in it
+            (:func:`parameterize`).
     """
 
     joint_names: tuple[str, ...]
     velocity: np.ndarray
     acceleration: np.ndarray
     jerk: np.ndarray
+    lower: np.ndarray | None = None
+    upper: np.ndarray | None = None
 
     def __post_init__(self):
         n = len(self.joint_names)
@@ -81,24 +96,40 @@ class Limits:
                 raise ValueError(f"{k} limits must be {n} positive numbers, got {v}")
             object.__setattr__(self, k, v)
         object.__setattr__(self, "joint_names", tuple(self.joint_names))
+        if (self.lower is None) != (self.upper is None):
+            raise ValueError("give both lower and upper position limits, or neither")
+        if self.lower is not None:
+            lo = np.asarray(self.lower, float).reshape(-1)
+            hi = np.asarray(self.upper, float).reshape(-1)
+            if lo.shape != (n,) or hi.shape != (n,) or np.any(np.isnan(lo)) or np.any(
+                    np.isnan(hi)) or np.any(lo > hi):
+                raise ValueError(f"position limits must be {n} pairs lower <= upper, got "
+                                 f"{lo}, {hi}")
+            object.__setattr__(self, "lower", lo)
+            object.__setattr__(self, "upper", hi)
 
     @classmethod
     def of(cls, robot) -> Limits:
-        """The limits of a :class:`cortical.robot.Robot` (its robot file's ``limits``)."""
+        """The limits of a :class:`cortical.robot.Robot` (its robot file's ``limits``, and
+        its position limits ``limits_lower``, ``limits_upper``)."""
         return cls(robot.joint_names, robot.velocity_limit, robot.acceleration_limit,
-                   robot.jerk_limit)
+                   robot.jerk_limit, robot.limits_lower, robot.limits_upper)
 
     def scaled(self, velocity: float = 1.0, acceleration: float | None = None,
                jerk: float | None = None) -> Limits:
-        """Each limit times a factor (default: the velocity factor for all three)."""
+        """Each limit times a factor (default: the velocity factor for all three); the
+        position box is kept."""
         a = velocity if acceleration is None else acceleration
         j = velocity if jerk is None else jerk
         return Limits(self.joint_names, self.velocity * velocity, self.acceleration * a,
-                      self.jerk * j)
+                      self.jerk * j, self.lower, self.upper)
 
     def to_dict(self) -> dict:
-        return {"joints": list(self.joint_names), "velocity": self.velocity.tolist(),
-                "acceleration": self.acceleration.tolist(), "jerk": self.jerk.tolist()}
+        out = {"joints": list(self.joint_names), "velocity": self.velocity.tolist(),
+               "acceleration": self.acceleration.tolist(), "jerk": self.jerk.tolist()}
+        if self.lower is not None:
+            out["lower"], out["upper"] = self.lower.tolist(), self.upper.tolist()
+        return out
 
 
 @dataclass(frozen=True)
@@ -219,6 +250,143 @@ def _import_toppra() -> types.ModuleType:
     return toppra
 
 
+def _hermite_range(h, y0, y1, d0, d1) -> tuple[np.ndarray, np.ndarray]:
+    """The least and the greatest value of each cubic Hermite piece: the piece of width h
+    (K,) from y0 to y1 (K, N) with slopes d0, d1 (K, N) at its ends (its ends and the
+    stationary points inside it)."""
+    h = np.asarray(h, float)[:, None]
+    m0, m1 = h * d0, h * d1  # p(u), u in [0, 1]: the Hermite basis with tangents m0, m1
+    a = 6 * (y0 - y1) + 3 * (m0 + m1)  # p'(u) = a u^2 + b u + c
+    b = 6 * (y1 - y0) - 4 * m0 - 2 * m1
+    c = m0
+    disc = b * b - 4 * a * c
+    q = -0.5 * (b + np.copysign(np.sqrt(np.maximum(disc, 0.0)), b))
+    lo, hi = np.minimum(y0, y1), np.maximum(y0, y1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for u in (q / a, c / q):  # the two roots (c / q is the root when a = 0)
+            ok = (disc >= 0) & np.isfinite(u) & (u > 0) & (u < 1)
+            u = np.where(ok, u, 0.0)
+            u2, u3 = u * u, u * u * u
+            p = ((2 * u3 - 3 * u2 + 1) * y0 + (u3 - 2 * u2 + u) * m0
+                 + (3 * u2 - 2 * u3) * y1 + (u3 - u2) * m1)
+            lo = np.where(ok, np.minimum(lo, p), lo)
+            hi = np.where(ok, np.maximum(hi, p), hi)
+    return lo, hi
+
+
+def _slopes(s: np.ndarray, pts: np.ndarray, lower: np.ndarray | None,
+            upper: np.ndarray | None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The path's slopes dq/ds (K, N) at the kept postures pts (K, N), s (K,).
+
+    The cubic spline's (not-a-knot, :class:`toppra.SplineInterpolator`'s), so the path is
+    that C2 spline, except where a piece of it leaves the box [lower, upper] (N,) (next to a
+    limit, a joint that ramps to it and stays overshoots it between the postures): there both
+    ends of the piece take the shape-preserving slopes of :class:`scipy.interpolate.
+    PchipInterpolator` (Fritsch-Butland: zero at a local extremum of the postures, a
+    weighted harmonic mean of the neighbouring secants elsewhere, at most 3 times each),
+    with which a piece is monotone, so within its end postures, and this is repeated for the
+    neighbouring pieces whose slope changed until no piece leaves the box. The path stays
+    C1 (C2 wherever the spline's slopes are kept) and through every posture.
+
+    Returns the slopes; the box actually kept (N,) each: [lower, upper] widened to the
+    postures themselves where they lie outside it (-inf, inf without a box); and the
+    postures (K,) bool where q'' may jump (the ends of every piece not the spline's).
+    """
+    from scipy.interpolate import CubicSpline, PchipInterpolator
+
+    d = CubicSpline(s, pts)(s, 1)
+    if lower is None:
+        inf = np.full(pts.shape[1], np.inf)
+        return d, -inf, inf, np.zeros(len(s), bool)
+    lo, hi = np.minimum(lower, pts.min(0)), np.maximum(upper, pts.max(0))
+    shape = PchipInterpolator(s, pts)(s, 1)
+    h = np.diff(s)
+    use = np.zeros(pts.shape, bool)
+    while True:  # each round adds a knot to ``use`` or stops: at most K rounds
+        pmin, pmax = _hermite_range(h, pts[:-1], pts[1:], d[:-1], d[1:])
+        out = (pmin < lo) | (pmax > hi)
+        new = use.copy()
+        new[:-1] |= out
+        new[1:] |= out
+        if np.array_equal(new, use):
+            break  # what is left out of the box is rounding (both ends shape-preserving)
+        use = new
+        d = np.where(use, shape, d)
+    changed = np.any(use, axis=1)
+    kinks = changed.copy()
+    kinks[1:] |= changed[:-1]
+    kinks[:-1] |= changed[1:]
+    return d, lo, hi, kinks
+
+
+@functools.cache
+def _path_class():
+    """The class of the timing's path, a :class:`toppra.interpolator.AbstractGeometricPath`
+    (made once, when toppra is imported)."""
+    base = _import_toppra().interpolator.AbstractGeometricPath
+
+    class HermitePath(base):
+        """A C1 piecewise cubic through postures pts (K, N) at s (K,) with slopes (K, N),
+        and its first and second derivatives in s (what TOPP-RA evaluates)."""
+
+        def __init__(self, s, pts, slopes, kinks=()):
+            from scipy.interpolate import CubicHermiteSpline
+
+            super().__init__()
+            self._s, self._pts = np.asarray(s, float), np.asarray(pts, float)
+            self.kinks = np.asarray(kinks, float)  # where q'' may jump (for the grid)
+            q = CubicHermiteSpline(self._s, self._pts, slopes, extrapolate=True)
+            self._orders = (q, q.derivative(1), q.derivative(2))
+
+        def __call__(self, path_positions, order=0):
+            if order not in (0, 1, 2):
+                raise ValueError(f"Invalid order {order}")
+            return self._orders[order](path_positions)
+
+        @property
+        def dof(self) -> int:
+            return self._pts.shape[1]
+
+        @property
+        def path_interval(self):
+            return np.array([self._s[0], self._s[-1]])
+
+        @property
+        def waypoints(self):
+            return self._s, self._pts
+
+    return HermitePath
+
+
+def _grid(length: float, kinks) -> np.ndarray:
+    """TOPP-RA's grid on [0, length]: evenly spaced (0.002 rad of s apart, 200 to 3000
+    stages), and where the path's q'' jumps (``kinks``, (k,) [rad of s]) a point at the jump
+    and one just before it, so that the constraints hold on both sides of it (they hold at
+    grid points only). No stage is shorter than half the gap at a jump (TOPP-RA fails on
+    stages of a few micro-radians)."""
+    n = int(np.clip(length / 0.002, 200, 3000))
+    grid = np.linspace(0.0, length, n + 1)
+    kinks = np.asarray(kinks, float)
+    if not len(kinks):
+        return grid
+    side = min(_KINK_SIDE, 0.5 * length / n)
+    extra = np.unique(np.r_[kinks, kinks - side])
+    extra = extra[(extra >= side) & (extra <= length - side)]
+    if not len(extra):
+        return grid
+    j = np.searchsorted(extra, grid)
+    left, right = extra[np.maximum(j - 1, 0)], extra[np.minimum(j, len(extra) - 1)]
+    far = np.minimum(np.abs(grid - left), np.abs(right - grid)) >= 0.5 * side
+    far[[0, -1]] = True
+    merged = np.unique(np.r_[grid[far], extra])
+    keep = [merged[0]]
+    for x in merged[1:-1]:  # jumps closer than the gap (postures closer than 0.1 mrad)
+        if x - keep[-1] >= 0.5 * side and length - x >= 0.5 * side:
+            keep.append(x)
+    keep.append(length)
+    return np.asarray(keep)
+
+
 def _toppra(path, length: float, limits: Limits):
     """TOPP-RA on ``path`` (s in [0, length]); returns (grid (G,), sd (G,), sdd (G-1,))."""
     toppra = _import_toppra()
@@ -227,8 +395,7 @@ def _toppra(path, length: float, limits: Limits):
     logging.getLogger("toppra").setLevel(logging.ERROR)
     vlim = np.c_[-limits.velocity, limits.velocity]
     alim = np.c_[-limits.acceleration, limits.acceleration]
-    grid_n = int(np.clip(length / 0.002, 200, 3000))
-    grid = np.linspace(0.0, length, grid_n + 1)
+    grid = _grid(length, getattr(path, "kinks", ()))
     inst = algo.TOPPRA([constraint.JointVelocityConstraint(vlim),
                         constraint.JointAccelerationConstraint(alim)], path, gridpoints=grid,
                        parametrizer="ParametrizeConstAccel")
@@ -271,21 +438,28 @@ def _box(x: np.ndarray, n: int, pad_start: np.ndarray, pad_end: np.ndarray) -> n
     return (c[n:] - c[:-n]) / n
 
 
-def _once(path, length: float, limits: Limits, rate: float, jerk: bool) -> Timed:
+def _once(path, length: float, limits: Limits, rate: float, jerk: bool,
+          box: tuple[np.ndarray, np.ndarray]) -> Timed:
     grid, sd, _ = _toppra(path, length, limits)
     times, s, v, a = _sample(path, grid, sd, rate)
+    s = np.clip(s, 0.0, length)
+    first, last = path.waypoints[1][0], path.waypoints[1][-1]
     q = path(s)
+    q[0], q[-1] = first, last  # exactly (the last is the plan's result)
     d1, d2 = path(s, 1), path(s, 2)
     qd = d1 * v[:, None]
     qdd = d2 * (v * v)[:, None] + d1 * a[:, None]
     if jerk:
         width = 2.0 * float(np.max(limits.acceleration / limits.jerk))
         n = max(1, int(math.ceil(width * rate - 1e-9)))
-        q = _box(q, n, q[0], q[-1])
+        q = _box(q, n, first, last)
         zero = np.zeros(q.shape[1])
         qd, qdd = _box(qd, n, zero, zero), _box(qdd, n, zero, zero)
         s = _box(s[:, None], n, s[:1], s[-1:])[:, 0]
         times = np.arange(len(q)) / rate
+    # the path and an average of it stay in the box; this takes off the rounding only
+    q = np.clip(q, box[0], box[1])
+    q[0], q[-1] = first, last
     qd[0], qd[-1], qdd[0], qdd[-1] = 0.0, 0.0, 0.0, 0.0
     return Timed(times, q, qd, qdd, s)
 
@@ -298,14 +472,16 @@ def parameterize(postures: np.ndarray, limits: Limits, settings: TimingSettings 
         postures: (P, N) the path [rad], in the limits' joint order.
         limits: :class:`Limits`.
         settings: :class:`TimingSettings` (mode "limits"; ``scale`` and ``jerk`` apply).
-        spacing: the spline runs through postures this far apart along the path [rad]
+        spacing: the path runs through postures this far apart along the path [rad]
             (the first, the last, and the first after each ``spacing`` of arc length), so
             the descent's small steps and settling jitter do not become curvature the
-            timing must slow down for; the spline stays within a few mrad of the path.
+            timing must slow down for; it stays within a few mrad of the postures.
     Returns:
         :class:`Timed`, its ``s`` the arc length along ``postures`` (:func:`path_length`).
+        Its positions stay within the limits' position box when they have one (within the
+        postures' own range where those are outside it), and start and end exactly at the
+        first and the last posture.
     """
-    toppra = _import_toppra()
     settings = settings or TimingSettings()
     q = np.asarray(postures, float)
     if q.ndim != 2 or q.shape[1] != len(limits.joint_names):
@@ -317,12 +493,13 @@ def parameterize(postures: np.ndarray, limits: Limits, settings: TimingSettings 
         return Timed(np.zeros(1), q[-1:].copy(), zero, zero.copy(), np.array([length]))
     if len(pts) == 2:  # a straight segment: a midpoint makes it a spline
         pts, s = np.vstack([pts[0], pts.mean(0), pts[1]]), np.r_[0.0, 0.5 * length, length]
-    path = toppra.SplineInterpolator(s, pts)
+    slopes, lo, hi, kinks = _slopes(s, pts, limits.lower, limits.upper)
+    path = _path_class()(s, pts, slopes, s[kinks])
     base = limits.scaled(settings.scale)
     slowdown = 1.0
     for _ in range(6):
         lim = base.scaled(1 / slowdown, 1 / slowdown**2, 1 / slowdown**3)
-        timed = _once(path, length, lim, settings.rate, settings.jerk)
+        timed = _once(path, length, lim, settings.rate, settings.jerk, (lo, hi))
         peaks = _peak_ratios(timed.times, timed.positions, base, settings.jerk)
         worst = max(peaks)
         if worst <= 1.0:
@@ -350,7 +527,8 @@ def _peak_ratios(times, q, limits: Limits, jerk: bool) -> tuple[float, float, fl
 
 
 def retime(postures: np.ndarray, times: np.ndarray, rate: float) -> tuple[np.ndarray, ...]:
-    """Resample a motion at its own timing at ``rate`` [Hz] (linear in time): times (T,),
+    """Resample a motion at its own timing at ``rate`` [Hz] (linear in time, so within the
+    range of the two postures around each sample: in any box they are in): times (T,),
     positions (T, N), velocities and accelerations (T, N) by finite differences."""
     t = np.asarray(times, float)
     q = np.asarray(postures, float)
