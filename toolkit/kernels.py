@@ -18,6 +18,11 @@ loads them). Nothing is compiled at install. Each is the array form of a piece o
   Python and passed in), and the semi-implicit Euler step of eq. 5 with its step cap, box and
   gain control.
 
+Python calls a kernel through :func:`entry`, its compiled form for the argument types
+resolved once (numba's dispatcher would type-check the 45 arguments of a step at every call),
+and the kernels write their results into the caller's buffers: boxing new arrays on the way
+back costs more than the arithmetic of a step.
+
 Shapes: M elements, N joints, S observables, k active elements. All float64.
 """
 
