@@ -52,8 +52,8 @@ WARM_FACTOR = 4  # the K = 1 query keeps the WARM_FACTOR * k nearest elements as
 WALK_MIN_DEGREE = 3  # elements with fewer lateral connections join the walk via their nearest
 WALK_FACTOR = 5  # a walk keeps the WALK_FACTOR * k nearest elements it finds (its "ef"), and
 # the next steps trust the inner 2k of them (cortical.kernels._keep_bubble): on the 50,000-element
-# Panda map the k nearest are then the KD-tree's on 99.9 % of the steps of position descents and
-# 99.1 % of pose descents (benchmarks/bench_speed.py)
+# Panda map the k nearest are then the KD-tree's on 99.95 % of the steps of position descents
+# and 99.6 % of pose descents (benchmarks/bench_speed.py)
 ACTIVATIONS = ("walk", "tree")
 _ONE = np.ones(1)
 _EMPTY2 = np.zeros((0, 0))
