@@ -765,16 +765,21 @@ def _step_one(mu, metric, walk_scaled, order, rank, motor, affine, sensory, firs
 def rotation_jacobian(W, R):
     """d vec(R) / d mu (9, N), row-major vec, from the world angular Jacobian W (3, N) and the
     rotation R (3, 3): dR/dmu_j = [w_j]x R."""
-    N = W.shape[1]
-    out = np.empty((9, N))
-    for j in range(N):
+    out = np.empty((9, W.shape[1]))
+    _rotation_rows(W, R, out)
+    return out
+
+
+@njit(cache=True)
+def _rotation_rows(W, R, out):
+    """:func:`rotation_jacobian` written into out (9, N)."""
+    for j in range(W.shape[1]):
         w0, w1, w2 = W[0, j], W[1, j], W[2, j]
         for c in range(3):
             r0, r1, r2 = R[0, c], R[1, c], R[2, c]
             out[c, j] = w1 * r2 - w2 * r1
             out[3 + c, j] = w2 * r0 - w0 * r2
             out[6 + c, j] = w0 * r1 - w1 * r0
-    return out
 
 
 @njit(cache=True)
@@ -792,13 +797,7 @@ def hand_into(J6, H, beta, J):
         for a in range(3):
             for c in range(3):
                 beta[3 + 3 * a + c] = H[a, c]
-        for j in range(N):
-            w0, w1, w2 = J6[3, j], J6[4, j], J6[5, j]
-            for c in range(3):
-                r0, r1, r2 = H[0, c], H[1, c], H[2, c]
-                J[3 + c, j] = w1 * r2 - w2 * r1
-                J[6 + c, j] = w2 * r0 - w0 * r2
-                J[9 + c, j] = w0 * r1 - w1 * r0
+        _rotation_rows(J6[3:], H[:3, :3], J[3:])
 
 
 @njit(cache=True)
