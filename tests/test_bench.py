@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import json
 
 import numpy as np
@@ -168,11 +169,14 @@ _REAL_RNG = np.random.default_rng
 
 def test_peer_restarts_are_the_refinements_draws(panda, panda_map, monkeypatch):
     """The random postures the refinement restarts from (recorded as it draws them, inside
-    the planner) are the ones the equal-budget DLS restarts from, in the same order."""
+    the planner) are the ones the equal-budget DLS restarts from, in the same order. (The
+    refinement draws them only when its first attempt fails: here the target is out of
+    reach.)"""
     p = problems(panda, 1, seed=1, kind="pose")[0]
+    far = dataclasses.replace(p, position=np.array([2.0, 0.0, 0.5]))
     monkeypatch.setattr(np.random, "default_rng", _RecordingRng)
     _RecordingRng.draws = []
-    map_solve(panda, panda_map, p, RANDOM_ONLY, restarts=5)
+    map_solve(panda, panda_map, far, RANDOM_ONLY, restarts=5)
     refine_draws = [d for d in _RecordingRng.draws if d.shape == (5, panda.nq)]
     monkeypatch.setattr(np.random, "default_rng", _REAL_RNG)
     assert len(refine_draws) == 1
@@ -257,7 +261,9 @@ def test_rows_and_budgets(panda, panda_map):
 
 def test_random_restarts_only_row_passes_candidates_false(panda, panda_map, monkeypatch):
     """The random-restarts-only row is the planner setting candidates=False (the map's
-    candidate postures are never looked up); its time is the plan's CPU time."""
+    candidate postures are never looked up); its time is the plan's CPU time. (The
+    refinement restarts only when its first attempt fails: here the target is out of
+    reach.)"""
     import cortical.inverse
     import cortical.planner
 
@@ -274,7 +280,7 @@ def test_random_restarts_only_row_passes_candidates_false(panda, panda_map, monk
     monkeypatch.setattr(cortical.planner, "Planner", Recording)
     monkeypatch.setattr(cortical.inverse, "candidate_postures",
                         lambda *a, **k: looked_up.append(1) or real(*a, **k))
-    p = problems(panda, 1, seed=1)[0]
+    p = dataclasses.replace(problems(panda, 1, seed=1)[0], position=np.array([2.0, 0.0, 0.5]))
     run = map_solve(panda, panda_map, p, RANDOM_ONLY, restarts=3, seed=0)
     s, summary = seen[-1]
     assert s.candidates is False and s.refine and s.restarts == 3 and s.seed == 0
@@ -282,3 +288,8 @@ def test_random_restarts_only_row_passes_candidates_false(panda, panda_map, monk
     assert run.seconds == summary["plan_cpu_seconds"]
     map_solve(panda, panda_map, p, "map + refinement", restarts=3)
     assert seen[-1][0].candidates is True and looked_up == [1]
+    # a refinement whose first attempt converges looks nothing up
+    near = problems(panda, 1, seed=1)[0]
+    run = map_solve(panda, panda_map, near, "map + refinement", restarts=3)
+    assert seen[-1][1]["refine"]["restarts_used"] == 0 and seen[-1][1]["refine"]["converged"]
+    assert looked_up == [1]

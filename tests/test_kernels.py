@@ -195,6 +195,12 @@ def test_hand_frame_is_the_hand_jacobian_and_leaves_data_alone(panda, rng):
     panda.hand_pose(mu0)
     panda.hand_frame(mu)
     assert np.array_equal(panda.data.oMf[panda.frame_id].homogeneous, before)
+    # into the descent's buffers: the same, at every call (views on the frame's placement)
+    bufs = (np.full((6, panda.nq), np.nan), np.full((4, 4), np.nan))
+    for m in (mu0, mu, mu0):
+        assert panda.hand_frame(m, bufs) is bufs
+        J6m, Hm = panda.hand_frame(m)
+        assert np.array_equal(bufs[0], J6m) and np.array_equal(bufs[1], Hm)
     beta, Jb = np.zeros(panda.ns), np.zeros((panda.ns, panda.nq))
     kernels.hand_into(J6, H, beta, Jb)
     ref_beta, ref_J = panda.observe_jacobian(mu)

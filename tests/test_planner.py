@@ -199,3 +199,102 @@ def test_unknown_gradient_form_is_refused_not_read_as_eq6(planar3, planar3_map):
     with pytest.raises(ValueError, match="form must be"):
         sampled_gradient(samples, planar3_map, mu, code, "Exact")
 
+
+
+@pytest.mark.parametrize("profile", ["minimum_jerk", "linear"])
+def test_virtual_target_track_is_position_and_rotation_at_each_time(panda, profile):
+    """VirtualTarget.track (the descent's whole virtual target at once) gives what position
+    and rotation give at each time, before, during and after the move."""
+    rng = np.random.default_rng(4)
+    a, b = panda.sample(2, rng)
+    Ra, Rb = panda.hand_pose(a).rotation, panda.hand_pose(b).rotation
+    times = np.r_[0.0, np.linspace(0.01, 2.5, 250)]
+    for R0, RT in ((Ra, Rb), (None, Rb), (None, None)):
+        vt = VirtualTarget(panda.hand_position(a), panda.hand_position(b), 2.0, profile, R0, RT)
+        positions, rotations, postures = vt.track(times)
+        assert postures is None
+        assert np.abs(positions - np.array([vt.position(t) for t in times])).max() < 1e-15
+        if RT is None:
+            assert rotations is None
+        else:
+            ref = np.array([vt.rotation(t) for t in times])
+            assert np.abs(np.asarray(rotations) - ref).max() < 1e-12
+
+
+def test_route_target_track_is_its_posture_position_and_rotation(panda):
+    from cortical.navigation import RouteTarget
+
+    rng = np.random.default_rng(5)
+    route = panda.sample(4, rng)
+    R = panda.hand_pose(route[-1]).rotation
+    vt = RouteTarget(panda, route, 1.5, R)
+    times = np.linspace(0.0, 2.0, 37)
+    positions, rotations, postures = vt.track(times)
+    for k, t in enumerate(times):
+        assert np.array_equal(postures[k], vt.posture(t))
+        assert np.allclose(positions[k], vt.position(t), atol=1e-15)
+        assert np.allclose(rotations[k], vt.rotation(t), atol=1e-15)
+
+
+def test_auto_gain_gauss_newton_is_the_steps_own_curvature(panda):
+    """The semi-implicit step's default gain: factor / (dt lambda_max) of the fields'
+    Gauss-Newton curvature with the exact Jacobian. At the start the position residual is
+    zero, so it is the Hessian's gain; with a rotation target it is J_r^T J_r's (computed
+    here by hand); a field without a curvature (repulsion) adds its finite-difference
+    Hessian."""
+    from cortical.fields import RepulsionField
+    from cortical.planner import _hessian, auto_gain
+
+    rng = np.random.default_rng(6)
+    mu, other = panda.sample(2, rng)
+    hand = panda.hand_position(mu)
+    ctx = Context(t=0.0, mu=mu, virtual_target=hand, start=mu,
+                  start_rotation=panda.hand_pose(mu).rotation)
+    position = [TargetField(1.0)]
+    g_h = auto_gain(panda, position, ctx, 0.01, 3.0)
+    g_gn = auto_gain(panda, position, ctx, 0.01, 3.0, gauss_newton=True)
+    assert g_gn == pytest.approx(g_h, rel=1e-6)
+
+    ctx.target_rotation = panda.hand_pose(other).rotation
+    pose = [TargetField(1.0, 0.05)]
+    _, J = panda.observe_jacobian(mu)
+    Jr = J[:12] * pose[0]._scale(ctx)
+    lam = np.linalg.eigvalsh(Jr.T @ Jr).max()
+    assert auto_gain(panda, pose, ctx, 0.01, 3.0, True) == pytest.approx(3.0 / (0.01 * lam),
+                                                                        rel=1e-12)
+    rep = RepulsionField(other + 0.1, weight=0.5, width=0.4)
+    H = Jr.T @ Jr + _hessian(panda, [rep], ctx)
+    lam2 = np.abs(np.linalg.eigvalsh(0.5 * (H + H.T))).max()
+    assert auto_gain(panda, pose + [rep], ctx, 0.01, 3.0, True) == pytest.approx(
+        3.0 / (0.01 * lam2), rel=1e-12)
+
+
+def test_hold_ends_on_the_target_with_the_refinement_to_finish(panda, panda_map):
+    """With the refinement on (hand sensed), the hold ends at the first step whose exact hand
+    is within the tolerance, or where the error stalls; without it, the descent holds until
+    the posture settles (or the hold's time is up)."""
+    from cortical.planner import STALL_FACTOR, STALL_STEPS
+
+    rng = np.random.default_rng(7)
+    start = panda.posture("ready")
+    goal = panda.hand_position(panda.sample(1, rng)[0] * 0.3 + start * 0.7)
+    s = PlannerSettings(hand="sensed", refine=True)
+    p = Planner(panda, panda_map, [TargetField(1.0)], s)
+    d = p.descend(start, [TargetSpec(goal)])
+    n_move = int(round(s.duration / s.dt))
+    n_max = n_move + int(round(s.hold / s.dt))
+    assert n_move < d.steps < n_max
+    errors = np.linalg.norm(panda.hand_position(np.asarray(d.postures)) - goal, axis=1)
+    hold = errors[n_move + 1:] / s.tolerance  # the hold's steps
+    stalled = [k >= STALL_STEPS and hold[k] > STALL_FACTOR * hold[k - STALL_STEPS]
+               for k in range(len(hold))]
+    ends = [e <= 1.0 or st for e, st in zip(hold, stalled, strict=True)]
+    assert ends[-1] and not any(ends[:-1])  # the first step where it may end
+
+    off = Planner(panda, panda_map, [TargetField(1.0)],
+                  PlannerSettings(hand="sensed", refine=False))
+    d2 = off.descend(start, [TargetSpec(goal)])
+    assert d2.steps > d.steps
+    steps = np.abs(np.diff(np.asarray(d2.postures), axis=0)).max(axis=1)
+    assert d2.steps == n_max or steps[-1] < s.settle
+    assert np.all(steps[n_move:-1] >= s.settle)  # no earlier settled step in the hold

@@ -69,3 +69,29 @@ def test_robot_file_trains_and_plans(path):
     res = Planner(robot, cmap, fields, PlannerSettings(duration=1.0, hold=0.5)).plan(
         start, [TargetSpec(goal)])
     assert res.summary["final_error"] < 1e-3 and res.summary["within_limits"]
+
+
+@pytest.mark.parametrize("name", ["panda", "kinova", "planar2", "pr2"])
+def test_hand_kinematics_is_the_full_models(name):
+    """hand_position, hand_pose and hand_jacobian (the hand's chain only: one Pinocchio call)
+    equal the full forward kinematics (every frame) and its frame Jacobian, on robots with
+    plain, continuous and locked joints."""
+    import pinocchio as pin
+
+    robot = Robot.from_file(Path(__file__).resolve().parents[1] / "robots" / f"{name}.yaml")
+    mus = robot.sample(5, np.random.default_rng(8))
+    data = robot.model.createData()
+    positions = robot.hand_position(mus)
+    for mu, x in zip(mus, positions, strict=True):
+        q = robot.configuration(mu)
+        pin.computeJointJacobians(robot.model, data, q)
+        pin.updateFramePlacements(robot.model, data)
+        ref = data.oMf[robot.frame_id]
+        J = robot.motor_columns(pin.getFrameJacobian(robot.model, data, robot.frame_id,
+                                                     pin.LOCAL_WORLD_ALIGNED))
+        assert np.allclose(x, ref.translation, atol=1e-14)
+        assert np.allclose(robot.hand_position(mu), ref.translation, atol=1e-14)
+        assert np.allclose(robot.hand_pose(mu).homogeneous, ref.homogeneous, atol=1e-14)
+        M, Jh = robot.hand_jacobian(mu)
+        assert np.allclose(M.homogeneous, ref.homogeneous, atol=1e-14)
+        assert np.allclose(Jh, J, atol=1e-13)

@@ -11,6 +11,7 @@ current and the goal branch of the inverse kinematics).
 from __future__ import annotations
 
 import weakref
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -57,8 +58,9 @@ def candidate_postures(cmap, position, rotation=None, k: int = 8) -> np.ndarray:
 
 def refine(robot, mu: np.ndarray, target: TargetSpec, lower: np.ndarray, upper: np.ndarray, *,
            tolerance: float = 1e-5, rotation_tolerance: float = 1e-5, damping: float = 1e-3,
-           iterations: int = 200, max_step: float = 0.5, seeds: np.ndarray | None = None,
-           restarts: int = 0, seed: int = 0) -> tuple[np.ndarray, dict]:
+           iterations: int = 200, max_step: float = 0.5,
+           seeds: np.ndarray | Callable[[], np.ndarray] | None = None, restarts: int = 0,
+           seed: int = 0) -> tuple[np.ndarray, dict]:
     """Damped least squares on the exact model, from mu (N,), staying in the joint box.
 
     dq = J^T (J J^T + (damping^2 + |e|^2 / 2) I)^-1 e, with e the hand position error [m]
@@ -67,8 +69,9 @@ def refine(robot, mu: np.ndarray, target: TargetSpec, lower: np.ndarray, upper: 
     steps, and each step is capped at ``max_step`` [rad] and clipped to the box.
 
     When it does not converge, it restarts from ``seeds`` ((K, N) postures, e.g. the map's
-    :func:`cortical.inverse.candidate_postures`), then from ``restarts`` postures drawn with
-    ``default_rng(seed)`` in the box, and keeps the first that converges (else the best).
+    :func:`cortical.inverse.candidate_postures`; or a callable that returns them, called only
+    then), then from ``restarts`` postures drawn with ``default_rng(seed)`` in the box, and
+    keeps the first that converges (else the best).
 
     Returns (posture (N,), info dict: iterations, converged, restarts_used, error).
     """
@@ -100,11 +103,13 @@ def refine(robot, mu: np.ndarray, target: TargetSpec, lower: np.ndarray, upper: 
 
     q, its, ok = solve(mu)
     info = {"iterations": its, "converged": ok, "restarts_used": 0}
-    starts = [] if seeds is None else list(np.atleast_2d(seeds))
-    if restarts:
+    starts = []
+    if not ok and seeds is not None:
+        starts = list(np.atleast_2d(seeds() if callable(seeds) else seeds))
+    if not ok and restarts:
         rng = np.random.default_rng(seed)
         starts += list(rng.uniform(lower, upper, size=(restarts, len(lower))))
-    for r, q0 in enumerate(starts if not ok else []):
+    for r, q0 in enumerate(starts):
         q2, its2, ok2 = solve(q0)
         info["iterations"] += its2
         info["restarts_used"] = r + 1

@@ -732,6 +732,15 @@ class RouteTarget:
             return None
         return self.robot.hand_pose(self.posture(t)).rotation.copy()
 
+    def track(self, times) -> tuple[np.ndarray, list | None, np.ndarray]:
+        """The target at many times (T,) [s]: hand positions (T, 3) [m], hand rotations
+        (T of (3, 3); None without a goal rotation) and postures (T, N) [rad]."""
+        postures = np.array([self.posture(t) for t in times]).reshape(len(times), -1)
+        positions = self.robot.hand_position(postures).reshape(len(times), 3)
+        if self.goal_rotation is None:
+            return positions, None, postures
+        return positions, [self.robot.hand_pose(m).rotation.copy() for m in postures], postures
+
 
 def navigator_for(robot, cmap, scene, settings: NavigationSettings | None = None):
     """The planner's navigator for a scene: a callable (mu, target, lower, upper) -> Route

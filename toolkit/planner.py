@@ -102,6 +102,23 @@ class VirtualTarget:
     def position(self, t: float) -> np.ndarray:
         return self.start + (self.goal - self.start) * self.progress(t)
 
+    def track(self, times: np.ndarray) -> tuple[np.ndarray, np.ndarray | None, None]:
+        """The target at many times (T,) [s] at once: positions (T, 3) [m], rotations
+        (T, 3, 3) (None without a goal rotation) and postures (None: it moves the hand only),
+        what :meth:`position` and :meth:`rotation` give at each time (to rounding)."""
+        tau = np.clip(np.asarray(times, float) / self.duration, 0.0, 1.0)
+        s = minimum_jerk(tau) if self.profile == "minimum_jerk" else tau
+        positions = self.start + (self.goal - self.start) * s[:, None]
+        if self.goal_rotation is None:
+            return positions, None, None
+        if self.start_rotation is None:
+            return positions, np.broadcast_to(self.goal_rotation, (len(s), 3, 3)), None
+        from scipy.spatial.transform import Rotation
+
+        log = pin.log3(self.start_rotation.T @ self.goal_rotation)
+        steps = Rotation.from_rotvec(s[:, None] * log).as_matrix()
+        return positions, self.start_rotation @ steps, None
+
     def rotation(self, t: float) -> np.ndarray | None:
         if self.goal_rotation is None:
             return None
@@ -301,16 +318,23 @@ class Descent:
     refine_cpu_seconds: float = 0.0
 
 
-def auto_gain(robot, fields: list[Field], ctx: Context, dt: float, factor: float = 0.8) -> float:
-    """Default gamma of eq. 5: factor / (dt lambda_max(H)), H the Hessian of the weighted
-    potential on the exact body at the context's posture (central differences of the exact
-    gradients; the target field's part is J^T J). Explicit Euler then contracts the stiffest
-    direction by ``factor`` per step (stable below 2) and the hand tracks the virtual target
-    closely; steps are still capped at ``max_step``."""
+# auto_gain's factor: the explicit step's (stable below 2) and the semi-implicit step's
+EXPLICIT_FACTOR = 0.8
+SMOOTH_FACTOR = 3.0
+# with the refinement on, the hold ends when the hand's error (in tolerances) fell by less
+# than 1 - STALL_FACTOR over the last STALL_STEPS steps: the descent has stalled there
+STALL_STEPS, STALL_FACTOR = 10, 0.9
+
+
+def _hessian(robot, fields: list[Field], ctx: Context) -> np.ndarray:
+    """(N, N) Hessian of the weighted ``fields`` on the exact body at ctx.mu: central
+    differences of their exact gradients."""
     mu = ctx.mu
     n = mu.size
     h = 1e-5
     H = np.zeros((n, n))
+    if not fields:
+        return H
     for j in range(n):
         grads = []
         for sgn in (1.0, -1.0):
@@ -318,8 +342,6 @@ def auto_gain(robot, fields: list[Field], ctx: Context, dt: float, factor: float
             m[j] += sgn * h
             g = np.zeros(n)
             for f in fields:
-                if f.contact:
-                    continue  # zero far from contact; bounded by max_step near it
                 sub = Context(t=ctx.t, mu=m, virtual_target=ctx.virtual_target,
                               start=ctx.start, target_rotation=ctx.target_rotation,
                               start_rotation=ctx.start_rotation,
@@ -327,6 +349,41 @@ def auto_gain(robot, fields: list[Field], ctx: Context, dt: float, factor: float
                 g += f.weight * f.exact(robot, m, sub)[1]
             grads.append(g)
         H[:, j] = (grads[0] - grads[1]) / (2 * h)
+    return H
+
+
+def auto_gain(robot, fields: list[Field], ctx: Context, dt: float, factor: float = 0.8,
+              gauss_newton: bool = False) -> float:
+    """Default gamma of eq. 5: factor / (dt lambda_max(H)), H the curvature of the weighted
+    potential on the exact body at the context's posture (the fields that are zero far from
+    contact left out: max_step bounds the steps near it).
+
+    * ``gauss_newton`` False: H is the Hessian (central differences of the exact gradients;
+      the target field's part is J^T J). Explicit Euler then contracts the stiffest direction
+      by ``factor`` per step (stable below 2) and the hand tracks the virtual target closely.
+    * ``gauss_newton`` True: H is the curvature the semi-implicit step uses itself (each
+      field's Gauss-Newton :meth:`cortical.fields.Field.curvature` with the exact Jacobian;
+      central differences for a field without one): one Jacobian instead of 2N gradients.
+      That step contracts the stiffest direction of its quadratic model by 1 / (1 + factor),
+      for any factor, and the weaker ones faster the larger it is.
+
+    Steps are still capped at ``max_step``."""
+    mu = ctx.mu
+    n = mu.size
+    smooth_fields = [f for f in fields if not f.contact]
+    if gauss_newton:
+        J = robot.observe_jacobian(mu)[1]
+        H = np.zeros((n, n))
+        rest = []
+        for f in smooth_fields:
+            c = f.curvature(J, mu, ctx)
+            if c is None:
+                rest.append(f)
+            else:
+                H += f.weight * c
+        H += _hessian(robot, rest, ctx)
+    else:
+        H = _hessian(robot, smooth_fields, ctx)
     lam = float(np.max(np.abs(np.linalg.eigvalsh(0.5 * (H + H.T)))))
     return factor / (dt * max(lam, 1e-6))
 
@@ -618,6 +675,19 @@ class Planner:
                           dict(planned.meta), velocities=v, accelerations=a,
                           planned_times=planned_t)
 
+    def _target_error(self, mu: np.ndarray, target: TargetSpec) -> float:
+        """The exact hand's error at mu in units of the tolerances: the larger of the position
+        error / ``tolerance`` and (with a target rotation) the angle / ``orientation_tolerance``
+        (<= 1: on the target)."""
+        s = self.settings
+        if target.rotation is None:
+            x = self.robot.hand_position(mu)
+            return float(np.linalg.norm(x - target.position)) / s.tolerance
+        pose = self.robot.hand_pose(mu)
+        angle = float(np.linalg.norm(pin.log3(pose.rotation.T @ target.rotation)))
+        return max(float(np.linalg.norm(pose.translation - target.position)) / s.tolerance,
+                   angle / s.orientation_tolerance)
+
     def hand_estimate(self, mu: np.ndarray) -> np.ndarray:
         """The hand position as the planner's hand mode sees it, (3,) [m]."""
         if self.settings.hand == "map":
@@ -662,6 +732,10 @@ class Planner:
                     virtual_targets=[self.hand_estimate(mu)], potentials=[np.nan])
         t0, c0 = time.perf_counter(), time.process_time()
         t = 0.0
+        # with the refinement to finish, the hold ends once the hand (sensed or exact) is on
+        # the target within the tolerances; the open loop (the map's hand) holds until it
+        # settles
+        on_target = s.refine and s.hand != "map"
         for target in targets:
             d.stretch = len(d.postures) - 1
             x0 = self.hand_estimate(mu)
@@ -691,31 +765,43 @@ class Planner:
                 ctx.virtual_target = robot.hand_position(mu)
                 ctx.target_rotation = target.rotation
                 ctx.virtual_posture = mu.copy() if route is not None else None
-                self.gain = auto_gain(robot, self.fields, ctx, s.dt)
+                self.gain = (auto_gain(robot, self.fields, ctx, s.dt, SMOOTH_FACTOR, True)
+                             if s.smooth else
+                             auto_gain(robot, self.fields, ctx, s.dt, EXPLICIT_FACTOR))
             n_move = int(round(duration / s.dt))
             n_max = n_move + int(round(s.hold / s.dt))
+            local = [k * s.dt for k in range(1, n_max + 1)]
+            # the virtual target at every step, computed at once; a route's last stretch is
+            # the hand target itself, the posture field holding the route's goal posture
+            # (whose hand is on the target, at the goal's clearance: a redundant arm would
+            # otherwise drift along its null space)
+            positions, rotations, postures = vt.track(local if route is None else
+                                                      local[:n_move])
+            errors = []  # the hold's target errors (on_target)
             for k in range(1, n_max + 1):
-                tl = k * s.dt
-                ctx.t, ctx.mu = tl, mu
+                ctx.t, ctx.mu = local[k - 1], mu
                 if route is not None and k > n_move:
-                    # the last stretch: the hand target itself, the posture field holding the
-                    # route's goal posture (whose hand is on the target, at the goal's
-                    # clearance: a redundant arm would otherwise drift along its null space)
                     ctx.virtual_target, ctx.virtual_posture = goal, route.goal
                     ctx.target_rotation = target.rotation
                 else:
-                    ctx.virtual_target = vt.position(tl)
-                    ctx.target_rotation = vt.rotation(tl)
-                    ctx.virtual_posture = vt.posture(tl) if route is not None else None
+                    ctx.virtual_target = positions[k - 1]
+                    ctx.target_rotation = None if rotations is None else rotations[k - 1]
+                    ctx.virtual_posture = None if postures is None else postures[k - 1]
                 mu, value, dmu = yield mu, ctx
                 t += s.dt
                 d.steps += 1
                 d.times.append(t)
                 d.postures.append(mu)  # a new array each step (never written to)
-                d.virtual_targets.append(np.asarray(ctx.virtual_target, float))
+                d.virtual_targets.append(ctx.virtual_target)  # (3,) rows, never written to
                 d.potentials.append(value)
-                if k > n_move and np.max(np.abs(dmu)) < s.settle:
-                    break
+                if k > n_move:
+                    if np.max(np.abs(dmu)) < s.settle:
+                        break
+                    if on_target:
+                        errors.append(self._target_error(mu, target))
+                        if errors[-1] <= 1.0 or (len(errors) > STALL_STEPS and errors[-1]
+                                                 > STALL_FACTOR * errors[-1 - STALL_STEPS]):
+                            break
         d.seconds = time.perf_counter() - t0
         d.cpu_seconds = time.process_time() - c0
         return d
@@ -735,7 +821,8 @@ class Planner:
         if self.cmap is not None and s.restarts and s.candidates:
             from .inverse import candidate_postures
 
-            seeds = candidate_postures(self.cmap, last.position, last.rotation, s.restarts)
+            def seeds():  # the map's candidates, looked up only when a restart needs them
+                return candidate_postures(self.cmap, last.position, last.rotation, s.restarts)
         mu_ref, info = refine(self.robot, mu, last, self.lower, self.upper,
                               tolerance=s.tolerance * 1e-2, seeds=seeds, restarts=s.restarts,
                               seed=s.seed)

@@ -45,6 +45,7 @@ __all__ = ["Robot", "example_robot_data_root", "resolve_urdf", "resolve_mesh",
 
 SENSOR_KINDS = ("position", "orientation", "position:<frame>")
 ERD_PREFIX = "example-robot-data:"
+_LAST_ROW = np.array([0.0, 0.0, 0.0, 1.0])  # of a homogeneous transform
 
 
 @lru_cache(maxsize=1)
@@ -417,6 +418,7 @@ class Robot:
                       else full.copy())
         self.data = self.model.createData()
         self._hand_data = self.model.createData()  # hand_frame's
+        self._hand_views = None  # its oMf[hand] (rotation, translation): views on _hand_data
         self._layout = _MotorLayout.of(self.model, joints, self.mimic)
         self._full_layout = _MotorLayout.of(full, joints, self.mimic)
         self._q_index = self._layout.q_index
@@ -762,25 +764,34 @@ class Robot:
             return J[..., self._v_index]
         return J @ self._layout.v_map
 
+    def _q(self, mu: np.ndarray) -> np.ndarray:
+        """The model's configuration for mu (N,): mu itself when they coincide."""
+        return np.ascontiguousarray(mu, float) if self._q_is_mu else self.configuration(mu)
+
     def _fk(self, mu: np.ndarray) -> None:
-        pin.forwardKinematics(self.model, self.data, self.configuration(mu))
+        pin.forwardKinematics(self.model, self.data, self._q(mu))
         pin.updateFramePlacements(self.model, self.data)
+
+    def _hand_fk(self, mu: np.ndarray) -> pin.SE3:
+        """The joints' kinematics and the hand frame's placement only (in ``data``); returns
+        that placement (a reference into ``data``)."""
+        pin.forwardKinematics(self.model, self.data, self._q(mu))
+        return pin.updateFramePlacement(self.model, self.data, self.frame_id)
 
     def hand_pose(self, mu: np.ndarray) -> pin.SE3:
         """Placement of the hand frame in the base frame at posture mu (N,)."""
-        self._fk(np.asarray(mu, float))
-        return pin.SE3(self.data.oMf[self.frame_id])
+        return pin.SE3(self._hand_fk(mu))
 
     def hand_position(self, mu: np.ndarray) -> np.ndarray:
         """Hand positions, mu (K, N) [rad] -> (K, 3) [m] (or (N,) -> (3,))."""
         mu = np.asarray(mu, float)
-        one = mu.ndim == 1
+        if mu.ndim == 1:
+            return self._hand_fk(mu).translation.copy()
         mu2 = mu.reshape(-1, self.nq)
         out = np.empty((len(mu2), 3))
         for k, m in enumerate(mu2):
-            self._fk(m)
-            out[k] = self.data.oMf[self.frame_id].translation
-        return out[0] if one else out
+            out[k] = self._hand_fk(m).translation
+        return out
 
     def observe(self, mu: np.ndarray) -> np.ndarray:
         """Observables beta of postures, mu (K, N) [rad] -> (K, S), columns ``sensor_names``."""
@@ -806,19 +817,31 @@ class Robot:
         observables and their Jacobian follow from :meth:`hand_frame` alone."""
         return self._hand_sensors is not None
 
-    def hand_frame(self, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    def hand_frame(self, mu: np.ndarray, out: tuple[np.ndarray, np.ndarray] | None = None
+                   ) -> tuple[np.ndarray, np.ndarray]:
         """The sensed hand frame at posture mu (N,) [rad], for :meth:`senses_hand_frame`
         sensors: its Jacobian (6, N) (linear; angular, world-aligned) and its placement (4, 4)
         (homogeneous, base frame). One Pinocchio call (``computeFrameJacobian``: the
         kinematics of the frame's chain only) on the robot's own second data, so ``data`` is
-        left as it was."""
+        left as it was. ``out``: (6, N) and (4, 4) arrays to write them into (the descent's
+        buffers), returned."""
         fid = self._hand_sensors
         q = np.ascontiguousarray(mu) if self._q_is_mu else self.configuration(mu)
         J = pin.computeFrameJacobian(self.model, self._hand_data, q, fid,
                                      pin.LOCAL_WORLD_ALIGNED)
         if not self._v_is_mu:
             J = self.motor_columns(J)
-        return J, self._hand_data.oMf[fid].homogeneous
+        if out is None:
+            return J, self._hand_data.oMf[fid].homogeneous
+        if self._hand_views is None:  # the frame's rotation and translation, as live views
+            M = self._hand_data.oMf[fid]
+            self._hand_views = (M, M.rotation, M.translation)
+        J6, H = out
+        J6[:] = J
+        H[:3, :3] = self._hand_views[1]
+        H[:3, 3] = self._hand_views[2]
+        H[3] = _LAST_ROW
+        return out
 
     def observe_jacobian(self, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Observables and their exact Jacobian at one posture.
@@ -852,10 +875,8 @@ class Robot:
 
     def hand_jacobian(self, mu: np.ndarray) -> tuple[pin.SE3, np.ndarray]:
         """Hand placement and its 6xN Jacobian (linear; angular) in the base-aligned frame."""
-        q = self.configuration(np.asarray(mu, float))
-        pin.computeJointJacobians(self.model, self.data, q)
-        pin.updateFramePlacements(self.model, self.data)
-        J = pin.getFrameJacobian(self.model, self.data, self.frame_id, pin.LOCAL_WORLD_ALIGNED)
+        J = pin.computeFrameJacobian(self.model, self.data, self._q(mu), self.frame_id,
+                                     pin.LOCAL_WORLD_ALIGNED)  # the hand's chain only
         return pin.SE3(self.data.oMf[self.frame_id]), self.motor_columns(J)
 
     def within_limits(self, mu: np.ndarray, tol: float = 1e-9) -> bool:

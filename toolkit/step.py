@@ -120,7 +120,7 @@ class CompiledStep:
         self._kernel = None  # kernels.planner_step for these arguments' types (first run)
         # the buffers prepare() fills at every step (the rotations as (3, 3) views)
         a = self.args
-        self._J6, self._placement = a["J6"], a["placement"]
+        self._frame_buffers = (a["J6"], a["placement"])
         self._beta_s, self._J_s, self._target = a["beta_s"], a["J_s"], a["target"]
         self._rotation = a["rotation"].reshape(3, 3)
         self._start_rotation = a["start_rotation"].reshape(3, 3)
@@ -144,7 +144,7 @@ class CompiledStep:
         state = self.state
         self.mu[:] = mu
         if self._frame:  # the kernel makes the observables (into beta_s, J_s)
-            self._J6[:], self._placement[:] = self.robot.hand_frame(mu)
+            self.robot.hand_frame(mu, self._frame_buffers)
             ctx.sensed, ctx.sensed_jacobian = self._beta_s, self._J_s
         elif self.hand == "sensed":
             beta, J = self.robot.observe_jacobian(mu)
