@@ -66,6 +66,10 @@ __all__ = [
 TIMING_MODES = ("limits", "planned")
 _KINDS = ("velocity", "acceleration", "jerk")
 _KINK_SIDE = 1e-4  # [rad] of s: the grid point just before a jump of the path's q''
+# TOPP-RA holds the limits at its grid points; the trajectory sampled between them exceeds the
+# acceleration limit by up to ~3 % and the velocity limit by up to ~2e-5 (measured on Panda
+# plans), which cost a second TOPP-RA run in most plans: it runs with these fractions of them
+_VELOCITY_MARGIN, _ACCELERATION_MARGIN = 0.999, 0.97
 _UNITS = {"velocity": "rad/s", "acceleration": "rad/s^2", "jerk": "rad/s^3"}
 
 
@@ -498,7 +502,8 @@ def parameterize(postures: np.ndarray, limits: Limits, settings: TimingSettings 
     base = limits.scaled(settings.scale)
     slowdown = 1.0
     for _ in range(6):
-        lim = base.scaled(1 / slowdown, 1 / slowdown**2, 1 / slowdown**3)
+        lim = base.scaled(_VELOCITY_MARGIN / slowdown, _ACCELERATION_MARGIN / slowdown**2,
+                          1 / slowdown**3)
         timed = _once(path, length, lim, settings.rate, settings.jerk, (lo, hi))
         peaks = _peak_ratios(timed.times, timed.positions, base, settings.jerk)
         worst = max(peaks)
