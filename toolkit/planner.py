@@ -13,8 +13,10 @@ One planner, three settings (no separate code paths):
 
 A virtual target x_v(t) moves from the initial hand position to each target along a smooth
 profile (minimum jerk by default) over ``duration`` seconds, then holds for up to ``hold``
-seconds while the posture settles. The descent integrates eq. 5 with explicit Euler steps:
-mu <- clip(mu - gain * dt * grad eps(mu), box), each step capped at ``max_step`` [rad].
+seconds while the posture settles (less, when the refinement is to finish and the hand is on
+the target or stalls). The descent integrates eq. 5 with Euler steps, explicit
+mu <- clip(mu - gain * dt * grad eps(mu), box) or (the default, ``smooth``) semi-implicit in
+the fields' curvature (:meth:`Planner.step`), each step capped at ``max_step`` [rad].
 A target out of reach ends with the hand on the workspace boundary closest to it (the
 projected descent slides along the joint box); the residual is reported.
 
@@ -135,9 +137,12 @@ class PlannerSettings:
 
     Attributes:
         dt: time step [s]; duration: virtual target travel time per target [s];
-        hold: extra time to settle after each target [s]; gain: gamma of eq. 5
-        [1/(s m^2)], None = :func:`auto_gain` at the start posture; max_step: largest
-        joint step per dt [rad];
+        hold: extra time to settle after each target [s] (with ``refine`` and the hand
+        sensed or exact it ends once the exact hand is on the target within the tolerances,
+        or its error stalls: fell by less than 1 - STALL_FACTOR over STALL_STEPS steps);
+        gain: gamma of eq. 5 [1/(s m^2)], None = :func:`auto_gain` at the start posture
+        (Gauss-Newton, factor SMOOTH_FACTOR, with ``smooth``; the Hessian, factor
+        EXPLICIT_FACTOR, without); max_step: largest joint step per dt [rad];
         profile: "minimum_jerk" or "linear"; hand: "map", "sensed" or "exact";
         gradient: "exact" or "paper"; refine: damped least squares at the end;
         tolerance: success radius [m]; orientation_tolerance [rad]; restarts: when the
