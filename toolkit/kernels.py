@@ -38,6 +38,11 @@ __all__ = ["walk_nearest", "local_activation", "population_code", "forward_jacob
            "rotation_jacobian", "hand_into", "hand_observables", "entry", "LOGIT_FLOOR"]
 
 LOGIT_FLOOR = -80.0
+# a walk's bubble is trusted out to its BUBBLE_TRUST k-th nearest element (_keep_bubble): on
+# the 50,000-element Panda map the warm hits at 3k are as often the KD-tree's k nearest as at
+# 2k (99.92 % / 99.82 % of 120 position / pose descents' walked steps, against 99.93 % /
+# 99.82 %) with 38 % fewer walks; at 4k position descents fall to 98.6 %
+BUBBLE_TRUST = 3
 
 
 @njit(cache=True)
@@ -692,14 +697,15 @@ def _seeds(bubble, active, rank, N):
 @njit(cache=True)
 def _keep_bubble(z, walk_scaled, order, w, dd, bubble, k):
     """Store a walk's kept elements (walk positions w, ascending squared distances dd) as the
-    bubble of :func:`_warm_hit`. Its radius R is the distance of the 2k-th kept element, not
-    the last: a walk finds the elements near its point reliably and the far edge of what it
-    kept less so, and a warm hit trusts every element within R to be in the bubble."""
+    bubble of :func:`_warm_hit`. Its radius R is the distance of the BUBBLE_TRUST k-th kept
+    element, not the last: a walk finds the elements near its point reliably and the far edge
+    of what it kept less so, and a warm hit trusts every element within R to be in the
+    bubble."""
     N = z.shape[0]
     ef = (bubble.shape[0] - 2 - N) // (N + 1)
     n_kept = w.shape[0]
     bubble[0] = 1.0
-    bubble[1] = math.sqrt(dd[min(n_kept, 2 * k) - 1])
+    bubble[1] = math.sqrt(dd[min(n_kept, BUBBLE_TRUST * k) - 1])
     for n in range(N):
         bubble[2 + n] = z[n]
     for e in range(ef):

@@ -51,9 +51,9 @@ LOGIT_FLOOR = -80.0  # exp(-80) ~ 1.8e-35: far above the denormal range of float
 WARM_FACTOR = 4  # the K = 1 query keeps the WARM_FACTOR * k nearest elements as candidates
 WALK_MIN_DEGREE = 3  # elements with fewer lateral connections join the walk via their nearest
 WALK_FACTOR = 5  # a walk keeps the WALK_FACTOR * k nearest elements it finds (its "ef"), and
-# the next steps trust the inner 2k of them (cortical.kernels._keep_bubble): on the 50,000-element
-# Panda map the k nearest are then the KD-tree's on 99.95 % of the steps of position descents
-# and 99.6 % of pose descents (benchmarks/bench_speed.py)
+# the next steps trust the inner 3k of them (cortical.kernels.BUBBLE_TRUST): on the
+# 50,000-element Panda map the k nearest are then the KD-tree's on 99.9 % of the walked steps of
+# position descents and 99.8 % of pose descents (benchmarks/bench_speed.py)
 ACTIVATIONS = ("walk", "tree")
 _ONE = np.ones(1)
 _EMPTY2 = np.zeros((0, 0))
