@@ -20,6 +20,8 @@ because a shared machine adds noise that only ever slows a run down. The solver 
 measures each problem's CPU time of the process (``time.process_time``), which a loaded
 machine does not inflate: for the map planner the plan (descent and refinement), not the
 record (the trajectory's timing and statistics), which the peers do not compute (:data:`TIMED`).
+Each problem runs through every solver before the next one (a shared machine's speed drifts
+over minutes; solver after solver, one row would get the fast minutes and another the slow).
 """
 
 from __future__ import annotations
@@ -577,29 +579,34 @@ def run_bench(robot, cmap, kinds: Sequence[str] = ("position", "pose"), count: i
     the budget of the refinement and of the equal-budget peers ("pinocchio DLS", "pink"),
     which restart from the refinement's own random draws (:func:`restart_postures` with
     ``restart_seed``, the planner setting ``seed``). Returns one :class:`SolverResult` per
-    (solver, problem)."""
+    (solver, problem), grouped by kind and solver. Each problem runs through every solver
+    before the next, so a change in the machine's load over the run hits all solvers alike."""
     out = []
     starts = restart_postures(robot, cmap, restarts, restart_seed)
     for kind in kinds:
         probs = problems(robot, count, seed, kind)
-        for name in solvers:
-            budget = restart_budget(name, restarts)
-            for p in probs:
+        per = {name: [] for name in solvers}
+        for p in probs:
+            for name in solvers:
+                budget = restart_budget(name, restarts)
                 if name == "pinocchio DLS (1 start)":
                     run = dls_solve(robot, p)
-                    out.append(_result(robot, name, p, run.path, run.seconds, budget=budget))
+                    per[name].append(_result(robot, name, p, run.path, run.seconds,
+                                             budget=budget))
                 elif name in ("pinocchio DLS", "pink"):
                     solve = dls_solve if name == "pinocchio DLS" else pink_solve
                     path, sec, used = with_restarts(solve, robot, p, starts)
-                    out.append(_result(robot, name, p, path, sec, used, budget=budget))
+                    per[name].append(_result(robot, name, p, path, sec, used, budget=budget))
                 else:
                     run = map_solve(robot, cmap, p, name, restarts=restarts, seed=restart_seed)
                     r = _result(robot, name, p, run.path, run.seconds, run.restarts_used,
                                 run.hand, budget)
                     r.extra["record_within_limits"] = run.record_within_limits
-                    out.append(r)
-                if progress is not None:
-                    progress(f"{kind} {name}", p.index + 1, len(probs))
+                    per[name].append(r)
+            if progress is not None:
+                progress(f"{kind} targets", p.index + 1, len(probs))
+        for name in solvers:
+            out.extend(per[name])
     return out
 
 
