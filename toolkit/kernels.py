@@ -555,13 +555,27 @@ def code_forward(mu, idx, d2, motor, affine, sensory, first_order, gscale, varia
     return U, mbar, beta, J
 
 
+# the per-descent float buffers of planner_step, in their order in its one buffer (``buf``):
+# name and shape in terms of N joints, S observables, k nearest, E bubble entries (2 + N +
+# ef (N + 1)), W field weights, R repulsion parameters
+STEP_BUFFERS = (
+    ("mu", ("N",)), ("state", (5,)), ("config", (6,)), ("d2", ("k",)), ("bubble", ("E",)),
+    ("beta_s", ("S",)), ("J_s", ("S", "N")), ("J6", (6, "N")), ("placement", (4, 4)),
+    ("weights", ("W",)), ("target", (3,)), ("rotation", (9,)), ("start_rotation", (9,)),
+    ("lower_f", ("N",)), ("upper_f", ("N",)), ("repulse", ("R",)), ("posture", ("N",)),
+    ("extra_grad", ("N",)), ("extra_h", ("N", "N")), ("lower", ("N",)), ("upper", ("N",)),
+    ("previous", ("N",)), ("out_mu", ("N",)), ("out_applied", ("N",)),
+    ("out_code", ("k+N",)), ("out_map", ("S+SN",)), ("out", (4,)))
+
+
 @njit(cache=True)
-def planner_step(mu, metric, walk_scaled, order, rank, motor, affine, sensory, first_order,
-                 gscale, variance, indptr, indices, k, ef, mark, state, config, active, d2,
-                 bubble, beta_s, J_s, J6, placement, weights, target, rotation, start_rotation,
-                 lower_f,
-                 upper_f, repulse, posture, static_e, flags, extra_grad, extra_h, lower, upper,
-                 previous, out_mu, out_applied, out_code, out_map, out):
+def _part(buf, layout, i):
+    return buf[layout[i]:layout[i + 1]]
+
+
+@njit(cache=True)
+def planner_step(metric, walk_scaled, order, rank, motor, affine, sensory, first_order, gscale,
+                 variance, indptr, indices, k, ef, mark, buf, layout, active, flags, static_e):
     """One whole descent step on the map, in one call (the planner's compiled path).
 
     The map part (the local activation): with ``walk``, the k nearest elements from the last
@@ -577,49 +591,58 @@ def planner_step(mu, metric, walk_scaled, order, rank, motor, affine, sensory, f
     placement (4, 4), :func:`hand_into`, when ``config[5]``) or the map's, plus the other
     fields' gradient ``extra_grad`` (N,) and curvature ``extra_h`` (N, N), and the step
     (:func:`descent_step`).
+
+    The per-descent float arrays are parts of one buffer ``buf`` (float64), in the order and
+    shapes of :data:`STEP_BUFFERS` (part i is ``buf[layout[i]:layout[i + 1]]``, 2-D parts
+    row-major), so a descent calls the kernel with a few argument objects, the same at every
+    step (each array argument costs its unboxing, ~80 ns). Among them: mu (N,) the posture;
     ``start_rotation`` (9,): the initial hand rotation, or for planar parallelism (flags[1])
-    the initial sum of joint angles first.
+    the initial sum of joint angles first; ``state`` (5,) = walk (0/1), the walk's stamp, gain
+    dt, damping, has_previous (0/1), per step; ``config`` (6,) = sensed (0/1), paper (0/1),
+    the joint-limit field's margin [rad], max_step [rad], smooth (0/1), hand frame (0/1), per
+    plan. ``active`` (k,) and ``flags`` (5,) are int64, ``static_e`` (M,) the static sampled
+    field (or empty).
 
-    The scalars are in two small arrays, so a descent calls the kernel with the same
-    argument objects at every step: ``state`` (5,) = walk (0/1), the walk's stamp, gain dt,
-    damping, has_previous (0/1), per step; ``config`` (6,) = sensed (0/1), paper (0/1), the
-    joint-limit field's margin [rad], max_step [rad], smooth (0/1), hand frame (0/1), per
-    plan.
-
-    Outputs (written in place): out_mu, out_applied (N,); out_code (k + N,): U then mu_bar;
-    out_map (S + S N,): beta_hat then d beta_hat / d mu row-major; out (4,): value (without
-    the extra fields'), new damping, visited elements, 1.0 when the walk found k elements.
+    Outputs (parts of ``buf``, written in place): out_mu, out_applied (N,); out_code
+    (k + N,): U then mu_bar; out_map (S + S N,): beta_hat then d beta_hat / d mu row-major;
+    out (4,): value (without the extra fields'), new damping, visited elements, 1.0 when the
+    walk found k elements.
     """
+    N = metric.shape[0]
+    S = sensory.shape[1]
+    mu = _part(buf, layout, 0)
+    state = _part(buf, layout, 1)
+    config = _part(buf, layout, 2)
     _step_one(mu, metric, walk_scaled, order, rank, motor, affine, sensory, first_order, gscale,
               variance, indptr, indices, state[0] != 0.0, k, ef, mark, np.int64(state[1]),
-              active, d2, bubble, config[0] != 0.0, beta_s, J_s, config[5] != 0.0, J6, placement,
-              config[1] != 0.0, weights, target, rotation, start_rotation, lower_f, upper_f,
-              config[2], repulse, posture, static_e, flags, extra_grad, extra_h, state[2],
-              config[3], lower, upper, config[4] != 0.0, previous, state[4] != 0.0, state[3],
-              out_mu, out_applied, out_code, out_map, out)
+              active, _part(buf, layout, 3), _part(buf, layout, 4), config[0] != 0.0,
+              _part(buf, layout, 5), _part(buf, layout, 6).reshape((S, N)), config[5] != 0.0,
+              _part(buf, layout, 7).reshape((6, N)), _part(buf, layout, 8).reshape((4, 4)),
+              config[1] != 0.0, _part(buf, layout, 9), _part(buf, layout, 10),
+              _part(buf, layout, 11), _part(buf, layout, 12), _part(buf, layout, 13),
+              _part(buf, layout, 14), config[2], _part(buf, layout, 15),
+              _part(buf, layout, 16), static_e, flags, _part(buf, layout, 17),
+              _part(buf, layout, 18).reshape((N, N)), state[2], config[3],
+              _part(buf, layout, 19), _part(buf, layout, 20), config[4] != 0.0,
+              _part(buf, layout, 21), state[4] != 0.0, state[3], _part(buf, layout, 22),
+              _part(buf, layout, 23), _part(buf, layout, 24), _part(buf, layout, 25),
+              _part(buf, layout, 26))
 
 
 @njit(cache=True)
 def planner_step_many(metric, walk_scaled, order, rank, motor, affine, sensory, first_order,
                       gscale, variance, indptr, indices, k, ef, mark, statics, static_index,
-                      mu, state, config, active, d2, bubble, beta_s, J_s, J6, placement, weights,
-                      target, rotation, start_rotation, lower_f, upper_f, repulse, posture, flags,
-                      extra_grad, extra_h, lower, upper, previous, out_mu, out_applied,
-                      out_code, out_map, out):
-    """:func:`planner_step` for B descents on one map, in lockstep: every per-descent
-    argument gains a leading axis B (``static_index`` (B,) picks the row of ``statics``
-    (G, M), -1 for none). The same arithmetic as B calls of :func:`planner_step`."""
+                      buf, layout, active, flags):
+    """:func:`planner_step` for B descents on one map, in lockstep: ``buf`` (B, F), ``active``
+    (B, k) and ``flags`` (B, 5) hold one descent per row (``layout`` the same for all);
+    ``static_index`` (B,) picks the row of ``statics`` (G, M), -1 for none. The same
+    arithmetic as B calls of :func:`planner_step`."""
     empty = np.zeros(0)
-    for b in range(mu.shape[0]):
+    for b in range(buf.shape[0]):
         st = statics[static_index[b]] if static_index[b] >= 0 else empty
-        planner_step(mu[b], metric, walk_scaled, order, rank, motor, affine, sensory,
-                     first_order, gscale, variance, indptr, indices, k, ef, mark, state[b],
-                     config[b], active[b], d2[b], bubble[b], beta_s[b], J_s[b], J6[b], placement[b],
-                     weights[b],
-                     target[b], rotation[b], start_rotation[b], lower_f[b], upper_f[b],
-                     repulse[b], posture[b], st, flags[b], extra_grad[b], extra_h[b],
-                     lower[b], upper[b], previous[b], out_mu[b], out_applied[b], out_code[b],
-                     out_map[b], out[b])
+        planner_step(metric, walk_scaled, order, rank, motor, affine, sensory, first_order,
+                     gscale, variance, indptr, indices, k, ef, mark, buf[b], layout, active[b],
+                     flags[b], st)
 
 
 @njit(cache=True)

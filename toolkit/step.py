@@ -4,7 +4,9 @@
 :meth:`cortical.fields.Field.pack`: target, parallelism, joint limits, repulsion, posture, the
 obstacle clearance sampled once per scene) and keeps the buffers of the step and the descent's
 own active bubble (the local activation: the walk over the lateral connections starts from the
-last step's active elements). Per step, Python does only what the kernel cannot: the sensed
+last step's active elements). The float buffers are views on one array (``buffer``, laid out
+as :data:`cortical.kernels.STEP_BUFFERS` says), so the kernel unboxes a few arguments per call
+rather than thirty. Per step, Python does only what the kernel cannot: the sensed
 hand (Pinocchio's forward kinematics and Jacobian, the robot's proprioception), the KD-tree
 fallback of the local activation, and the fields without a compiled form (the stiff sphere
 fields), whose terms are added to the kernel's. The result equals the numpy step
@@ -24,12 +26,6 @@ from .map import WALK_FACTOR, CorticalMap
 
 __all__ = ["CompiledStep", "compiles", "step_many"]
 
-# the per-descent arguments of cortical.kernels.planner_step (after the map's), in its order
-_PER_DESCENT = ("state", "config", "active", "d2", "bubble", "beta_s", "J_s", "J6",
-                "placement", "weights",
-                "target", "rotation", "start_rotation", "lower_f", "upper_f", "repulse",
-                "posture", "static", "flags", "extra_grad", "extra_h", "lower", "upper",
-                "previous")
 _OUTPUTS = ("out_mu", "out_applied", "out_code", "out_map", "out")
 # state: walk, stamp, gain dt, damping, has_previous; config: sensed, paper, margin, max_step,
 # smooth, hand frame
@@ -84,38 +80,41 @@ class CompiledStep:
         self.walks = cmap.activation == "walk" and cmap.walk_graph is not None
         flags = np.zeros(5, np.int64)
         flags[3], flags[4] = int(pack.limits_on_posture), int(smooth)
-        self.mu = np.zeros(N)
         self.paper = gradient == "paper"
         # the sensed hand from its frame's Jacobian and placement, turned into observables in
         # the kernel (when no field in Python reads the sensed observables before it runs)
         self._frame = (hand == "sensed" and robot.senses_hand_frame
                        and not self.python_fields)
-        # the per-descent arguments (cortical.kernels.planner_step), updated in place
-        self.args = {
-            "state": np.zeros(5),
-            "config": np.array([hand == "sensed", self.paper, pack.margin, max_step, smooth,
-                                self._frame], float),
-            "active": np.zeros(k, np.int64), "d2": np.zeros(k),
-            "bubble": np.zeros(2 + N + WALK_FACTOR * k * (N + 1)),
-            "beta_s": np.zeros(S), "J_s": np.zeros((S, N)), "J6": np.zeros((6, N)),
-            "placement": np.zeros((4, 4)), "weights": pack.weights,
-            "target": np.zeros(3), "rotation": np.zeros(9), "start_rotation": np.zeros(9),
-            "lower_f": pack.lower, "upper_f": pack.upper, "repulse": pack.repulse,
-            "posture": np.zeros(N), "static": pack.static, "flags": flags,
-            "extra_grad": np.zeros(N), "extra_h": np.zeros((N, N)),
-            "lower": np.asarray(lower, float), "upper": np.asarray(upper, float),
-            "previous": np.zeros(N)}
-        self.outputs = {"out_mu": np.zeros(N), "out_applied": np.zeros(N),
-                        "out_code": np.zeros(k + N), "out_map": np.zeros(S + S * N),
-                        "out": np.zeros(4)}
+        # the per-descent arguments (cortical.kernels.planner_step), updated in place: the
+        # float arrays are views on one buffer (kernels.STEP_BUFFERS)
+        E = 2 + N + WALK_FACTOR * k * (N + 1)
+        sizes = {"N": N, "S": S, "k": k, "E": E, "W": pack.weights.size, "R": pack.repulse.size,
+                 "k+N": k + N, "S+SN": S + S * N}
+        shapes = [(name, tuple(sizes.get(d, d) for d in shape))
+                  for name, shape in kernels.STEP_BUFFERS]
+        counts = [int(np.prod(shape)) for _, shape in shapes]
+        self.layout = np.r_[0, np.cumsum(counts)].astype(np.int64)
+        self.buffer = np.zeros(int(self.layout[-1]))
+        views = {name: self.buffer[a:b].reshape(shape) for (name, shape), a, b in
+                 zip(shapes, self.layout[:-1], self.layout[1:], strict=True)}
+        views["config"][:] = [hand == "sensed", self.paper, pack.margin, max_step, smooth,
+                              self._frame]
+        views["placement"][3, 3] = 1.0
+        for name, value in (("weights", pack.weights), ("lower_f", pack.lower),
+                            ("upper_f", pack.upper), ("repulse", pack.repulse),
+                            ("lower", lower), ("upper", upper)):
+            views[name][:] = value
+        self.mu = views["mu"]
+        self.args = {**views, "active": np.zeros(k, np.int64), "flags": flags,
+                     "static": pack.static}
+        self.outputs = {n: views[n] for n in _OUTPUTS}
         self.out = self.outputs["out"]
         self.state = self.args["state"]
         # the kernel's whole argument list: the same objects at every step
-        self._call = (self.mu, self.metric, g[2], g[0], g[1], cmap.motor, self.affine,
-                      cmap.sensory, cmap.first_order, self.gscale, cmap.variance, g[3], g[4],
-                      k, WALK_FACTOR * k, cmap.walk_marks(),
-                      *(self.args[n] for n in _PER_DESCENT),
-                      *(self.outputs[n] for n in _OUTPUTS))
+        self._call = (self.metric, g[2], g[0], g[1], cmap.motor, self.affine, cmap.sensory,
+                      cmap.first_order, self.gscale, cmap.variance, g[3], g[4], k,
+                      WALK_FACTOR * k, cmap.walk_marks(), self.buffer, self.layout,
+                      self.args["active"], flags, pack.static)
         self.stats = {"walk": 0, "walks": 0, "tree": 0, "visited": 0}
         self._kernel = None  # kernels.planner_step for these arguments' types (first run)
         # the buffers prepare() fills at every step (the rotations as (3, 3) views)
@@ -276,21 +275,16 @@ def step_many(steps: list[CompiledStep]) -> None:
             seen[key] = len(statics)
             statics.append(st)
         index.append(seen[key])
-    per = {n: np.array([s.args[n] for s in steps]) for n in _PER_DESCENT if n != "static"}
-    mus = np.array([s.mu for s in steps])
-    outs = {n: np.zeros((len(steps),) + first.outputs[n].shape) for n in _OUTPUTS}
+    buf = np.array([s.buffer for s in steps])
+    active = np.array([s.args["active"] for s in steps])
+    flags = np.array([s.args["flags"] for s in steps])
     statics_arr = np.array(statics) if statics else np.zeros((1, cmap.size))
-    g = first._call
-    kernels.planner_step_many(
-        first.metric, g[2], g[3], g[4], cmap.motor, first.affine, cmap.sensory,
-        cmap.first_order, first.gscale, cmap.variance, g[11], g[12], first.k,
-        WALK_FACTOR * first.k, cmap.walk_marks(), statics_arr, np.array(index, np.int64), mus,
-        *(per[n] for n in _PER_DESCENT if n != "static"), *(outs[n] for n in _OUTPUTS))
+    c = first._call
+    kernels.planner_step_many(*c[:15], statics_arr, np.array(index, np.int64), buf,
+                              first.layout, active, flags)
     for b, s in enumerate(steps):
-        for n in ("active", "d2", "bubble", "beta_s", "J_s"):
-            s.args[n][:] = per[n][b]
-        for n in _OUTPUTS:
-            s.outputs[n][:] = outs[n][b]
+        s.buffer[:] = buf[b]
+        s.args["active"][:] = active[b]
         if s.out[3] != 1.0:
             s.retry()
             s.run()
