@@ -401,9 +401,8 @@ class CorticalMap:
 
     def next_stamp(self) -> int:
         """A fresh stamp for one walk over :meth:`walk_marks`."""
-        mark = self.walk_marks()
-        if self._stamp >= 2**62:
-            mark.fill(-1)
+        if self._stamp >= 2**62 or self._mark is None:
+            self.walk_marks().fill(-1)
             self._stamp = 0
         self._stamp += 1
         return self._stamp

@@ -109,6 +109,7 @@ class CompiledStep:
                      "static": pack.static}
         self.outputs = {n: views[n] for n in _OUTPUTS}
         self.out = self.outputs["out"]
+        self._out_mu, self._out_applied = self.outputs["out_mu"], self.outputs["out_applied"]
         self.state = self.args["state"]
         # the kernel's whole argument list: the same objects at every step
         self._call = (self.metric, g[2], g[0], g[1], cmap.motor, self.affine, cmap.sensory,
@@ -240,15 +241,16 @@ class CompiledStep:
 
     def finish(self) -> tuple[np.ndarray, float, np.ndarray, float]:
         """(new mu, potential, applied step, new damping) of the step just run."""
-        out = self.out
+        value, damping, visited, _ = self.out.tolist()
         if self.state[WALK]:
-            self.stats["walk"] += 1
-            if out[2] > 0:
-                self.stats["walks"] += 1
-                self.stats["visited"] += int(out[2])
+            stats = self.stats
+            stats["walk"] += 1
+            if visited > 0:
+                stats["walks"] += 1
+                stats["visited"] += int(visited)
         self._started = True
-        return (self.outputs["out_mu"].copy(), self._python_value + float(out[0]),
-                self.outputs["out_applied"].copy(), float(out[1]))
+        return (self._out_mu.copy(), self._python_value + value, self._out_applied.copy(),
+                damping)
 
     @property
     def walked(self) -> bool:
