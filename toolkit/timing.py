@@ -66,6 +66,7 @@ __all__ = [
 TIMING_MODES = ("limits", "planned")
 _KINDS = ("velocity", "acceleration", "jerk")
 _KINK_SIDE = 1e-4  # [rad] of s: the grid point just before a jump of the path's q''
+_GRID_STEP = 0.002  # [rad] of s between the grid points of TOPP-RA
 # TOPP-RA holds the limits at its grid points; the trajectory sampled between them exceeds the
 # acceleration limit by up to ~3 % and the velocity limit by up to ~2e-5 (measured on Panda
 # plans), which cost a second TOPP-RA run in most plans: it runs with these fractions of them
@@ -368,7 +369,7 @@ def _grid(length: float, kinks) -> np.ndarray:
     and one just before it, so that the constraints hold on both sides of it (they hold at
     grid points only). No stage is shorter than half the gap at a jump (TOPP-RA fails on
     stages of a few micro-radians)."""
-    n = int(np.clip(length / 0.002, 200, 3000))
+    n = int(np.clip(length / _GRID_STEP, 200, 3000))
     grid = np.linspace(0.0, length, n + 1)
     kinks = np.asarray(kinks, float)
     if not len(kinks):
