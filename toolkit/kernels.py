@@ -632,13 +632,14 @@ def planner_step(metric, walk_scaled, order, rank, motor, affine, sensory, first
 @njit(cache=True)
 def planner_step_many(metric, walk_scaled, order, rank, motor, affine, sensory, first_order,
                       gscale, variance, indptr, indices, k, ef, mark, statics, static_index,
-                      buf, layout, active, flags):
-    """:func:`planner_step` for B descents on one map, in lockstep: ``buf`` (B, F), ``active``
-    (B, k) and ``flags`` (B, 5) hold one descent per row (``layout`` the same for all);
-    ``static_index`` (B,) picks the row of ``statics`` (G, M), -1 for none. The same
-    arithmetic as B calls of :func:`planner_step`."""
+                      buf, layout, active, flags, rows):
+    """:func:`planner_step` for many descents on one map, in lockstep: ``buf`` (B, F),
+    ``active`` (B, k) and ``flags`` (B, 5) hold one descent per row (``layout`` the same for
+    all), ``static_index`` (B,) picks the row of ``statics`` (G, M) of each, -1 for none; the
+    descents of ``rows`` (int64) take their step, in place. The same arithmetic as one call of
+    :func:`planner_step` per row."""
     empty = np.zeros(0)
-    for b in range(buf.shape[0]):
+    for b in rows:
         st = statics[static_index[b]] if static_index[b] >= 0 else empty
         planner_step(metric, walk_scaled, order, rank, motor, affine, sensory, first_order,
                      gscale, variance, indptr, indices, k, ef, mark, buf[b], layout, active[b],

@@ -93,10 +93,13 @@ class CompiledStep:
         shapes = [(name, tuple(sizes.get(d, d) for d in shape))
                   for name, shape in kernels.STEP_BUFFERS]
         counts = [int(np.prod(shape)) for _, shape in shapes]
+        self._shapes = shapes
         self.layout = np.r_[0, np.cumsum(counts)].astype(np.int64)
-        self.buffer = np.zeros(int(self.layout[-1]))
-        views = {name: self.buffer[a:b].reshape(shape) for (name, shape), a, b in
-                 zip(shapes, self.layout[:-1], self.layout[1:], strict=True)}
+        self.batch = None  # (buffers (B, F), active (B, k), flags (B, 5), row): step_many's
+        self.stats = {"walk": 0, "walks": 0, "tree": 0, "visited": 0}
+        self._kernel = None  # kernels.planner_step for these arguments' types (first run)
+        self._bind(np.zeros(int(self.layout[-1])), np.zeros(k, np.int64), flags)
+        views = self.args
         views["config"][:] = [hand == "sensed", self.paper, pack.margin, max_step, smooth,
                               self._frame]
         views["placement"][3, 3] = 1.0
@@ -104,28 +107,32 @@ class CompiledStep:
                             ("upper_f", pack.upper), ("repulse", pack.repulse),
                             ("lower", lower), ("upper", upper)):
             views[name][:] = value
+        self.reset()
+
+    def _bind(self, buffer: np.ndarray, active: np.ndarray, flags: np.ndarray) -> None:
+        """Use ``buffer`` (F,) float64, ``active`` (k,) and ``flags`` (5,) int64 as the step's
+        arrays (every view and the kernel's argument list on them)."""
+        cmap, g, k = self.cmap, self.graph, self.k
+        views = {name: buffer[a:b].reshape(shape) for (name, shape), a, b in
+                 zip(self._shapes, self.layout[:-1], self.layout[1:], strict=True)}
+        self.buffer = buffer
         self.mu = views["mu"]
-        self.args = {**views, "active": np.zeros(k, np.int64), "flags": flags,
-                     "static": pack.static}
+        self.args = {**views, "active": active, "flags": flags, "static": self.pack.static}
         self.outputs = {n: views[n] for n in _OUTPUTS}
         self.out = self.outputs["out"]
         self._out_mu, self._out_applied = self.outputs["out_mu"], self.outputs["out_applied"]
-        self.state = self.args["state"]
+        self.state = views["state"]
         # the kernel's whole argument list: the same objects at every step
         self._call = (self.metric, g[2], g[0], g[1], cmap.motor, self.affine, cmap.sensory,
                       cmap.first_order, self.gscale, cmap.variance, g[3], g[4], k,
-                      WALK_FACTOR * k, cmap.walk_marks(), self.buffer, self.layout,
-                      self.args["active"], flags, pack.static)
-        self.stats = {"walk": 0, "walks": 0, "tree": 0, "visited": 0}
-        self._kernel = None  # kernels.planner_step for these arguments' types (first run)
+                      WALK_FACTOR * k, cmap.walk_marks(), buffer, self.layout, active, flags,
+                      self.pack.static)
         # the buffers prepare() fills at every step (the rotations as (3, 3) views)
-        a = self.args
-        self._frame_buffers = (a["J6"], a["placement"])
-        self._beta_s, self._J_s, self._target = a["beta_s"], a["J_s"], a["target"]
-        self._rotation = a["rotation"].reshape(3, 3)
-        self._start_rotation = a["start_rotation"].reshape(3, 3)
-        self._posture, self._previous, self._flags = a["posture"], a["previous"], a["flags"]
-        self.reset()
+        self._frame_buffers = (views["J6"], views["placement"])
+        self._beta_s, self._J_s, self._target = views["beta_s"], views["J_s"], views["target"]
+        self._rotation = views["rotation"].reshape(3, 3)
+        self._start_rotation = views["start_rotation"].reshape(3, 3)
+        self._posture, self._previous, self._flags = views["posture"], views["previous"], flags
 
     def reset(self) -> None:
         """Forget the active bubble (a new descent starts with a KD-tree query), so a plan does
@@ -259,34 +266,48 @@ class CompiledStep:
         return bool(self.state[WALK])
 
 
-def step_many(steps: list[CompiledStep]) -> None:
-    """Run the prepared steps of many descents on one map in one kernel call
-    (:func:`cortical.kernels.planner_step_many`); each step's outputs land in its buffers as
-    if :meth:`CompiledStep.run` had been called (walks that find fewer than k elements are
-    rerun with the KD-tree's elements)."""
-    first = steps[0]
-    cmap = first.cmap
+def _batch(steps: list[CompiledStep]) -> None:
+    """Move the steps' arrays into rows of shared (B, ...) arrays (their content kept), so
+    :func:`step_many` runs them in place with nothing to stack or copy back."""
+    buffers = np.array([s.buffer for s in steps])
+    active = np.array([s.args["active"] for s in steps])
+    flags = np.array([s.args["flags"] for s in steps])
     statics, index, seen = [], [], {}
     for s in steps:
         st = s.args["static"]
         if st.size == 0:
             index.append(-1)
             continue
-        key = id(st)
-        if key not in seen:
-            seen[key] = len(statics)
+        if id(st) not in seen:
+            seen[id(st)] = len(statics)
             statics.append(st)
-        index.append(seen[key])
-    buf = np.array([s.buffer for s in steps])
-    active = np.array([s.args["active"] for s in steps])
-    flags = np.array([s.args["flags"] for s in steps])
-    statics_arr = np.array(statics) if statics else np.zeros((1, cmap.size))
-    c = first._call
-    kernels.planner_step_many(*c[:15], statics_arr, np.array(index, np.int64), buf,
-                              first.layout, active, flags)
-    for b, s in enumerate(steps):
-        s.buffer[:] = buf[b]
-        s.args["active"][:] = active[b]
+        index.append(seen[id(st)])
+    shared = (buffers, active, flags,
+              np.array(statics) if statics else np.zeros((1, steps[0].cmap.size)),
+              np.array(index, np.int64))
+    for row, s in enumerate(steps):
+        s._bind(buffers[row], active[row], flags[row])
+        s.batch = (shared, row)
+
+
+def step_many(steps: list[CompiledStep]) -> None:
+    """Run the prepared steps of many descents on one map in one kernel call
+    (:func:`cortical.kernels.planner_step_many`); each step's outputs land in its buffers as
+    if :meth:`CompiledStep.run` had been called (walks that find fewer than k elements are
+    rerun with the KD-tree's elements). The first call moves the steps' arrays into rows of
+    shared arrays (the kernel works on them in place); later calls on any subset of them (the
+    descents still running) pass the rows."""
+    first = steps[0]
+    if first.batch is None or any(s.batch is None or s.batch[0] is not first.batch[0]
+                                  or s.layout.shape != first.layout.shape
+                                  or not np.array_equal(s.layout, first.layout)
+                                  for s in steps):
+        _batch(steps)
+    (buffers, active, flags, statics, index), _ = first.batch
+    rows = np.array([s.batch[1] for s in steps], np.int64)
+    kernels.planner_step_many(*first._call[:15], statics, index, buffers, first.layout, active,
+                              flags, rows)
+    for s in steps:
         if s.out[3] != 1.0:
             s.retry()
             s.run()
