@@ -298,3 +298,21 @@ def test_hold_ends_on_the_target_with_the_refinement_to_finish(panda, panda_map)
     steps = np.abs(np.diff(np.asarray(d2.postures), axis=0)).max(axis=1)
     assert d2.steps == n_max or steps[-1] < s.settle
     assert np.all(steps[n_move:-1] >= s.settle)  # no earlier settled step in the hold
+
+
+def test_refine_keeps_the_best_of_all_attempts_when_none_converges(planar2):
+    """Out of reach no attempt converges: the refinement returns the closest posture of all
+    its attempts (the start's and the restarts'), not only of the first."""
+    target = TargetSpec(np.array([2.2, 1.2, 0.0]))
+    lower, upper = planar2.lower, planar2.upper
+    start = np.array([0.374, 0.2745])  # a local closest point, 11 mm short of the best
+    q1, info1 = refine(planar2, start, target, lower, upper)
+    q, info = refine(planar2, start, target, lower, upper, restarts=8, seed=0)
+    assert not info1["converged"] and not info["converged"] and info["restarts_used"] == 8
+    err = np.linalg.norm(planar2.hand_position(q) - target.position)
+    assert err == pytest.approx(info["error"])
+    assert err < info1["error"] - 5e-3
+    rng = np.random.default_rng(0)
+    draws = rng.uniform(lower, upper, size=(8, 2))
+    errs = [refine(planar2, d, target, lower, upper)[1]["error"] for d in draws]
+    assert err <= min(errs) + 1e-12

@@ -71,7 +71,7 @@ def refine(robot, mu: np.ndarray, target: TargetSpec, lower: np.ndarray, upper: 
     When it does not converge, it restarts from ``seeds`` ((K, N) postures, e.g. the map's
     :func:`cortical.inverse.candidate_postures`; or a callable that returns them, called only
     then), then from ``restarts`` postures drawn with ``default_rng(seed)`` in the box, and
-    keeps the first that converges (else the best).
+    keeps the first that converges (else the closest posture of all its attempts).
 
     Returns (posture (N,), info dict: iterations, converged, restarts_used, error).
     """
@@ -92,16 +92,16 @@ def refine(robot, mu: np.ndarray, target: TargetSpec, lower: np.ndarray, upper: 
             if score < best[0]:
                 best = (score, q.copy())
             if pos_err < tolerance and rot_err < rotation_tolerance:
-                return q, it, True
+                return q, it, True, score
             A = Jt @ Jt.T + (damping**2 + 0.5 * float(e @ e)) * np.eye(len(e))
             dq = Jt.T @ np.linalg.solve(A, e)
             peak = np.max(np.abs(dq))
             if peak > max_step:
                 dq *= max_step / peak
             q = np.clip(q + dq, lower, upper)
-        return best[1], iterations, False
+        return best[1], iterations, False, best[0]
 
-    q, its, ok = solve(mu)
+    q, its, ok, score = solve(mu)
     info = {"iterations": its, "converged": ok, "restarts_used": 0}
     starts = []
     if not ok and seeds is not None:
@@ -110,12 +110,14 @@ def refine(robot, mu: np.ndarray, target: TargetSpec, lower: np.ndarray, upper: 
         rng = np.random.default_rng(seed)
         starts += list(rng.uniform(lower, upper, size=(restarts, len(lower))))
     for r, q0 in enumerate(starts):
-        q2, its2, ok2 = solve(q0)
+        q2, its2, ok2, score2 = solve(q0)
         info["iterations"] += its2
         info["restarts_used"] = r + 1
         if ok2:
             q, ok = q2, True
             break
+        if score2 < score:  # none converged (yet): the best of all attempts
+            q, score = q2, score2
     info["converged"] = ok
     M = robot.hand_pose(q)
     info["error"] = float(np.linalg.norm(target.position - M.translation))

@@ -805,7 +805,7 @@ class Planner:
                     if on_target:
                         errors.append(self._target_error(mu, target))
                         if errors[-1] <= 1.0 or (len(errors) > STALL_STEPS and errors[-1]
-                                                 > STALL_FACTOR * errors[-1 - STALL_STEPS]):
+                                                 > errors[-1 - STALL_STEPS] - 1.0):
                             break
         d.seconds = time.perf_counter() - t0
         d.cpu_seconds = time.process_time() - c0
