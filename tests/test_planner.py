@@ -271,9 +271,10 @@ def test_auto_gain_gauss_newton_is_the_steps_own_curvature(panda):
 
 def test_hold_ends_on_the_target_with_the_refinement_to_finish(panda, panda_map):
     """With the refinement on (hand sensed), the hold ends at the first step whose exact hand
-    is within the tolerance, or where the error stalls; without it, the descent holds until
+    is within the tolerance, or where its error stalls (came down by less than one tolerance
+    over the last STALL_STEPS steps); without it, the descent holds until
     the posture settles (or the hold's time is up)."""
-    from cortical.planner import STALL_FACTOR, STALL_STEPS
+    from cortical.planner import STALL_STEPS
 
     rng = np.random.default_rng(7)
     start = panda.posture("ready")
@@ -286,7 +287,7 @@ def test_hold_ends_on_the_target_with_the_refinement_to_finish(panda, panda_map)
     assert n_move < d.steps < n_max
     errors = np.linalg.norm(panda.hand_position(np.asarray(d.postures)) - goal, axis=1)
     hold = errors[n_move + 1:] / s.tolerance  # the hold's steps
-    stalled = [k >= STALL_STEPS and hold[k] > STALL_FACTOR * hold[k - STALL_STEPS]
+    stalled = [k >= STALL_STEPS and hold[k] > hold[k - STALL_STEPS] - 1.0
                for k in range(len(hold))]
     ends = [e <= 1.0 or st for e, st in zip(hold, stalled, strict=True)]
     assert ends[-1] and not any(ends[:-1])  # the first step where it may end
@@ -316,3 +317,23 @@ def test_refine_keeps_the_best_of_all_attempts_when_none_converges(planar2):
     draws = rng.uniform(lower, upper, size=(8, 2))
     errs = [refine(planar2, d, target, lower, upper)[1]["error"] for d in draws]
     assert err <= min(errs) + 1e-12
+
+
+def test_hold_ends_where_the_error_stalls(panda, panda_map):
+    """A target out of reach: the hand never gets within the tolerance; with the refinement
+    on the hold ends at the first step whose error came down by less than one tolerance over
+    the last STALL_STEPS steps (before the hold's time is up)."""
+    from cortical.planner import STALL_STEPS
+
+    start = panda.posture("ready")
+    goal = np.array([1.6, 0.3, 0.4])  # beyond the Panda's reach
+    s = PlannerSettings(hand="sensed", refine=True)
+    d = Planner(panda, panda_map, [TargetField(1.0)], s).descend(start, [TargetSpec(goal)])
+    n_move = int(round(s.duration / s.dt))
+    n_max = n_move + int(round(s.hold / s.dt))
+    errors = np.linalg.norm(panda.hand_position(np.asarray(d.postures)) - goal, axis=1)
+    hold = errors[n_move + 1:] / s.tolerance
+    assert hold.min() > 1.0 and n_move + STALL_STEPS < d.steps < n_max
+    stalled = [k >= STALL_STEPS and hold[k] > hold[k - STALL_STEPS] - 1.0
+               for k in range(len(hold))]
+    assert stalled[-1] and not any(stalled[:-1])

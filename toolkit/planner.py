@@ -139,7 +139,7 @@ class PlannerSettings:
         dt: time step [s]; duration: virtual target travel time per target [s];
         hold: extra time to settle after each target [s] (with ``refine`` and the hand
         sensed or exact it ends once the exact hand is on the target within the tolerances,
-        or its error stalls: fell by less than 1 - STALL_FACTOR over STALL_STEPS steps);
+        or its error stalls: came down by less than one tolerance over STALL_STEPS steps);
         gain: gamma of eq. 5 [1/(s m^2)], None = :func:`auto_gain` at the start posture
         (Gauss-Newton, factor SMOOTH_FACTOR, with ``smooth``; the Hessian, factor
         EXPLICIT_FACTOR, without); max_step: largest joint step per dt [rad];
@@ -326,9 +326,11 @@ class Descent:
 # auto_gain's factor: the explicit step's (stable below 2) and the semi-implicit step's
 EXPLICIT_FACTOR = 0.8
 SMOOTH_FACTOR = 3.0
-# with the refinement on, the hold ends when the hand's error (in tolerances) fell by less
-# than 1 - STALL_FACTOR over the last STALL_STEPS steps: the descent has stalled there
-STALL_STEPS, STALL_FACTOR = 10, 0.9
+# with the refinement on, the hold ends when the hand's error came down by less than one
+# tolerance over the last STALL_STEPS steps: the descent has stalled (a local minimum, a
+# target out of reach); the refinement finishes (an error relative to itself would stop a hand
+# still sliding along the boundary towards an unreachable target)
+STALL_STEPS = 10
 
 
 def _hessian(robot, fields: list[Field], ctx: Context) -> np.ndarray:
