@@ -2,8 +2,9 @@
 
 Trains a small first-order map of the Panda (7 joints, whole joint range, with its lateral
 connections), plans a reach into a shelf compartment around the shelf's boards (the navigation
-field on the map's lateral connections; a straight virtual target stops in front of the
-compartment, 60 mm short), and writes the map, the trajectory (CSV and NPZ), the figures and
+field on the map's lateral connections; the same task with a straight virtual target is
+planned for comparison: it gets in too since the semi-implicit step's default gain tracks the
+straight line closely), and writes the map, the trajectory (CSV and NPZ), the figures and
 a self-contained HTML replay into DIR (default ``out/demo``). The robot and task files are
 embedded here and written next to the outputs, so the demo needs no source tree (the Panda
 comes from example-robot-data).
