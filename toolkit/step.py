@@ -5,8 +5,8 @@
 obstacle clearance sampled once per scene) and keeps the buffers of the step and the descent's
 own active bubble (the local activation: the walk over the lateral connections starts from the
 last step's active elements). The float buffers are views on one array (``buffer``, laid out
-as :data:`cortical.kernels.STEP_BUFFERS` says), so the kernel unboxes a few arguments per call
-rather than thirty. Per step, Python does only what the kernel cannot: the sensed
+as :data:`cortical.kernels.STEP_BUFFERS` says), so the kernel unboxes 20 arguments per call
+rather than 45. Per step, Python does only what the kernel cannot: the sensed
 hand (Pinocchio's forward kinematics and Jacobian, the robot's proprioception), the KD-tree
 fallback of the local activation, and the fields without a compiled form (the stiff sphere
 fields), whose terms are added to the kernel's. The result equals the numpy step
@@ -95,7 +95,9 @@ class CompiledStep:
         counts = [int(np.prod(shape)) for _, shape in shapes]
         self._shapes = shapes
         self.layout = np.r_[0, np.cumsum(counts)].astype(np.int64)
-        self.batch = None  # (buffers (B, F), active (B, k), flags (B, 5), row): step_many's
+        # step_many's shared arrays and this step's row in them: ((buffers (B, F), active
+        # (B, k), flags (B, 5), statics (G, M), static_index (B,)), row), or None
+        self.batch = None
         self.stats = {"walk": 0, "walks": 0, "tree": 0, "visited": 0}
         self._kernel = None  # kernels.planner_step for these arguments' types (first run)
         self._bind(np.zeros(int(self.layout[-1])), np.zeros(k, np.int64), flags)
