@@ -736,10 +736,11 @@ class RouteTarget:
         """The target at many times (T,) [s]: hand positions (T, 3) [m], hand rotations
         (T of (3, 3); None without a goal rotation) and postures (T, N) [rad]."""
         postures = np.array([self.posture(t) for t in times]).reshape(len(times), -1)
-        positions = self.robot.hand_position(postures).reshape(len(times), 3)
         if self.goal_rotation is None:
-            return positions, None, postures
-        return positions, [self.robot.hand_pose(m).rotation.copy() for m in postures], postures
+            return self.robot.hand_position(postures).reshape(len(times), 3), None, postures
+        poses = [self.robot.hand_pose(m) for m in postures]  # one forward kinematics each
+        positions = np.array([M.translation for M in poses]).reshape(len(times), 3)
+        return positions, [M.rotation.copy() for M in poses], postures
 
 
 def navigator_for(robot, cmap, scene, settings: NavigationSettings | None = None):

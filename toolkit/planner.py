@@ -117,18 +117,21 @@ class VirtualTarget:
             return positions, np.broadcast_to(self.goal_rotation, (len(s), 3, 3)), None
         from scipy.spatial.transform import Rotation
 
-        log = pin.log3(self.start_rotation.T @ self.goal_rotation)
-        steps = Rotation.from_rotvec(s[:, None] * log).as_matrix()
+        steps = Rotation.from_rotvec(s[:, None] * self._turn()).as_matrix()
         return positions, self.start_rotation @ steps, None
+
+    def _turn(self) -> np.ndarray:
+        """log3(R0^T RT) (3,) [rad], computed once."""
+        if self._log is None:
+            object.__setattr__(self, "_log", pin.log3(self.start_rotation.T @ self.goal_rotation))
+        return self._log
 
     def rotation(self, t: float) -> np.ndarray | None:
         if self.goal_rotation is None:
             return None
         if self.start_rotation is None:
             return self.goal_rotation
-        if self._log is None:
-            object.__setattr__(self, "_log", pin.log3(self.start_rotation.T @ self.goal_rotation))
-        return self.start_rotation @ pin.exp3(self._log * self.progress(t))
+        return self.start_rotation @ pin.exp3(self._turn() * self.progress(t))
 
 
 @dataclass(frozen=True)

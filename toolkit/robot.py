@@ -826,8 +826,7 @@ class Robot:
         left as it was. ``out``: (6, N) and (4, 4) arrays to write them into (the descent's
         buffers), returned."""
         fid = self._hand_sensors
-        q = np.ascontiguousarray(mu) if self._q_is_mu else self.configuration(mu)
-        J = pin.computeFrameJacobian(self.model, self._hand_data, q, fid,
+        J = pin.computeFrameJacobian(self.model, self._hand_data, self._q(mu), fid,
                                      pin.LOCAL_WORLD_ALIGNED)
         if not self._v_is_mu:
             J = self.motor_columns(J)

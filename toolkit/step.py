@@ -301,8 +301,6 @@ def step_many(steps: list[CompiledStep]) -> None:
     descents still running) pass the rows."""
     first = steps[0]
     if first.batch is None or any(s.batch is None or s.batch[0] is not first.batch[0]
-                                  or s.layout.shape != first.layout.shape
-                                  or not np.array_equal(s.layout, first.layout)
                                   for s in steps):
         _batch(steps)
     (buffers, active, flags, statics, index), _ = first.batch
