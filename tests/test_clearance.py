@@ -393,3 +393,139 @@ def test_functions_without_obstacles_or_pairs(bodies):
     assert np.all(np.isinf(self_clearance(c2, cov2)))
     assert np.all(np.isinf(ElementClearance(cov2, robot2.sample(4, np.random.default_rng(1))
                                             ).self()))
+
+
+# ---------------------------------------------------------------------------- compiled cover
+@pytest.mark.parametrize("name", NAMES)
+def test_compiled_centers_equal_pinocchio_placements(bodies, name):
+    """The compiled chain (cortical.kernels.cover_centers) against Pinocchio's forward
+    kinematics: joint placements and sphere centres at random postures, one and many."""
+    robot, geom, cover = bodies[name]
+    assert cover._kin is not None
+    mu = robot.sample(6, np.random.default_rng(40))
+    R, t, c = cover.poses_and_centers(mu)
+    data = geom.model.createData()
+    for k, m in enumerate(mu):
+        pin.forwardKinematics(geom.model, data, robot.configuration(m))
+        for j in range(geom.model.njoints):
+            assert np.allclose(R[k, j], data.oMi[j].rotation, atol=1e-12)
+            assert np.allclose(t[k, j], data.oMi[j].translation, atol=1e-12)
+        one = cover.centers_at(m)
+        assert np.allclose(one, c[k], atol=1e-12)
+        assert np.allclose(one, cover.centers(m)[0], atol=1e-12)
+        gaps = cover.self_gaps(one)
+        sp = cover.self_pairs
+        ref = (np.linalg.norm(one[sp[:, 0]] - one[sp[:, 1]], axis=1)
+               - cover.radius[sp[:, 0]] - cover.radius[sp[:, 1]])
+        assert np.allclose(gaps, ref, atol=1e-12)
+
+
+SLIDER = """<?xml version="1.0"?>
+<robot name="slider">
+  <link name="base"><collision><geometry><box size="0.2 0.2 0.1"/></geometry></collision></link>
+  <link name="carriage">
+    <collision><origin xyz="0 0 0.05"/><geometry><box size="0.1 0.1 0.1"/></geometry></collision>
+  </link>
+  <joint name="slide" type="prismatic">
+    <parent link="base"/><child link="carriage"/><origin xyz="0 0 0.1" rpy="0.3 0 0"/>
+    <axis xyz="0.6 0 0.8"/><limit lower="-0.5" upper="0.5" effort="1" velocity="1"/>
+  </joint>
+  <link name="arm">
+    <collision><origin xyz="0.2 0 0"/><geometry><box size="0.4 0.05 0.05"/></geometry></collision>
+  </link>
+  <joint name="turn" type="continuous">
+    <parent link="carriage"/><child link="arm"/><origin xyz="0 0 0.1"/><axis xyz="0 1 1"/>
+  </joint>
+  <link name="hand"/>
+  <joint name="hand_joint" type="fixed">
+    <parent link="arm"/><child link="hand"/><origin xyz="0.4 0 0"/>
+  </joint>
+</robot>
+"""
+
+
+def test_compiled_centers_with_prismatic_and_continuous_joints(tmp_path):
+    """A prismatic joint on an unaligned axis and a continuous joint (Pinocchio's (cos, sin)
+    coordinates): the compiled chain against Pinocchio's forward kinematics."""
+    (tmp_path / "slider.urdf").write_text(SLIDER)
+    (tmp_path / "slider.yaml").write_text("name: slider\nurdf: slider.urdf\n"
+                                          "joints: [slide, turn]\nend_effector: hand\n")
+    robot = Robot.from_file(tmp_path / "slider.yaml")
+    cover = sphere_cover(robot.collision_geometry)
+    assert cover._kin is not None and cover._kin[3].any()  # a prismatic joint in the chain
+    mu = np.array([[0.4, 2.9], [-0.3, -2.0], [0.1, 0.7]])
+    _, _, c = cover.poses_and_centers(mu)
+    for k, m in enumerate(mu):
+        ref = cover._joint_poses_pinocchio(m[None])
+        placed = (np.einsum("pab,pb->pa", ref[0][0, cover.joint], cover.local)
+                  + ref[1][0, cover.joint])
+        assert np.allclose(cover.centers_at(m), placed, atol=1e-12)
+        assert np.allclose(c[k], placed, atol=1e-12)
+    assert np.ptp(c[:, cover.obj == 1, :], axis=0).max() > 0.1  # the carriage moved
+
+
+# ---------------------------------------------------------------------------- culled checks
+def _segments(robot, rng, count: int, samples: int = 80) -> list[np.ndarray]:
+    """Straight joint-space segments between random postures, (samples, N) each."""
+    out = []
+    for _ in range(count):
+        a, b = robot.sample(2, rng)
+        out.append(a + np.linspace(0.0, 1.0, samples)[:, None] * (b - a))
+    return out
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_check_with_the_cover_equals_the_plain_check(bodies, name, tmp_path):
+    """check_postures with the sphere cover choosing the pairs python-fcl measures gives the
+    report of measuring every pair at every posture: the contacts (times and pairs), the
+    smallest clearances with their time and pair. Random segments through a scene of
+    primitives and meshes, most of them colliding with it or with the robot itself (the UR5
+    has object pairs the cover leaves out)."""
+    from cortical.check import check_postures
+
+    robot, geom, cover = bodies[name]
+    rng = np.random.default_rng(42)
+    trimesh.creation.icosphere(radius=0.08).export(tmp_path / "ball.stl")
+    scene = Scene(parse_obstacles(random_obstacles(rng, 6, low=0.2) + [
+        {"type": "mesh", "file": str(tmp_path / "ball.stl"), "position": [0.4, 0.2, 0.4]}]))
+    hits = self_hits = clean = 0
+    for P in _segments(robot, rng, 8):
+        times = np.linspace(0.0, 2.0, len(P))
+        for sc in (scene, None):
+            plain = check_postures(geom, sc, times, P)
+            culled = check_postures(geom, sc, times, P, cover=cover)
+            assert culled.keys() == plain.keys()
+            for key, value in plain.items():
+                if isinstance(value, float):
+                    assert culled[key] == pytest.approx(value, abs=1e-9), key
+                else:
+                    assert culled[key] == value, key
+            hits += bool(plain["collisions"])
+            self_hits += bool(plain["self_collisions"])
+            clean += plain["ok"]
+            quick = check_postures(geom, sc, times, P, cover=cover, clearance=False)
+            for key in ("ok", "collisions", "self_collisions"):
+                assert quick[key] == plain[key], key
+            assert quick["min_clearance"] <= plain["min_clearance"] + 1e-9
+            assert quick["min_self_clearance"] <= plain["min_self_clearance"] + 1e-9
+    assert hits >= 3 and self_hits >= 1 and clean >= 1  # the cases this test is about
+
+
+def test_check_trajectory_uses_the_known_cover(bodies):
+    """check_trajectory takes the cover a planner built (known_cover) and reports the same as
+    with none (cover=False)."""
+    from cortical.check import check_trajectory
+    from cortical.clearance import known_cover
+    from cortical.trajectory import Trajectory
+
+    robot, geom, cover = bodies["panda"]
+    assert known_cover(geom) is cover
+    assert known_cover(RobotGeometry(robot)) is None  # a new geometry: nothing built yet
+    ready = robot.postures["ready"]
+    folded = np.array([-0.29, 1.04, -1.56, -2.92, -0.55, 0.73, -2.37])
+    traj = Trajectory(np.array([0.0, 1.0]), np.array([ready, folded]), robot.joint_names)
+    fast, plain = check_trajectory(geom, None, traj), check_trajectory(geom, None, traj,
+                                                                       cover=False)
+    assert not fast.ok and fast.self_collisions == plain.self_collisions
+    assert fast.min_self_clearance == pytest.approx(plain.min_self_clearance, abs=1e-9)
+    assert fast.min_self_clearance_time == plain.min_self_clearance_time

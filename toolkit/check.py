@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import SpecError, TrajectoryError
-from .geometry import RobotGeometry
+from .geometry import RobotGeometry, pair_distance
 from .scene import Scene
 from .trajectory import Trajectory
 
@@ -185,9 +185,18 @@ def thin(geometry: RobotGeometry, postures: np.ndarray, max_link_step: float,
 
 
 def check_postures(geometry: RobotGeometry, scene: Scene | None, times: np.ndarray,
-                   postures: np.ndarray, *, self_collision: bool = True) -> dict:
-    """Exact checks at the given postures (C, N); the fields of a :class:`CollisionReport`."""
+                   postures: np.ndarray, *, self_collision: bool = True, cover=None,
+                   clearance: bool = True) -> dict:
+    """Exact checks at the given postures (C, N); the fields of a :class:`CollisionReport`.
+
+    With the robot's sphere cover (``cover``, a :class:`cortical.clearance.SphereCover`) the
+    pairs python-fcl measures are chosen by the cover's lower bounds (:func:`_check_culled`);
+    the result is the same. Without ``clearance`` (and with a cover) only the contacts are
+    exact: the smallest clearances are the cover's lower bounds of them."""
     scene = scene if scene is not None else Scene(())
+    if cover is not None and len(postures) and _cover_blocks(cover) is not None:
+        return _check_culled(geometry, cover, scene, np.asarray(times, float),
+                             np.asarray(postures, float), self_collision, clearance)
     best = (math.inf, None, None, None)
     best_self = (math.inf, None)
     collisions, self_collisions = [], []
@@ -222,9 +231,178 @@ def check_postures(geometry: RobotGeometry, scene: Scene | None, times: np.ndarr
     }
 
 
+# a sphere bound within this of an exact distance [m] may reach it (FCL's GJK tolerance)
+_GUARD = 1e-6
+_CHUNK = 1024  # postures per pass of the cover's bounds
+
+
+def _cover_blocks(cover) -> np.ndarray | None:
+    """Start of each collision object's spheres in the cover (G,), or None when the spheres
+    are not grouped by object in object order (then the cover does not serve the check)."""
+    obj = cover.obj
+    G = len(cover.geometry.objects)
+    starts = np.flatnonzero(np.r_[True, np.diff(obj) != 0]) if len(obj) else np.zeros(0, int)
+    if len(starts) != G or not np.array_equal(obj[starts], np.arange(G)):
+        return None
+    return starts
+
+
+def _cover_bounds(geometry: RobotGeometry, cover, scene: Scene, R: np.ndarray, t: np.ndarray,
+                  c: np.ndarray, self_collision: bool) -> tuple[np.ndarray, np.ndarray]:
+    """Lower bounds of python-fcl's distances at K postures given their joint placements
+    R (K, J, 3, 3), t (K, J, 3) and sphere centres c (K, P, 3) [m]: robot-obstacle (K, G O)
+    [m], pair (g, o) in column g O + o, the smallest sphere clearance of object g's spheres
+    (:func:`cortical.clearance.sphere_distances`, mesh obstacles by their cheap bound); and
+    self (K, len(self_pairs)) [m] in ``geometry.self_pairs`` order, the smallest gap of the
+    pair's spheres (:func:`cortical.kernels.grouped_gaps`), or for the object pairs the cover
+    leaves out, the gap of the objects' bounding balls."""
+    from .clearance import _place, sphere_distances
+
+    K, G = len(R), len(geometry.objects)
+    starts = _cover_blocks(cover)
+    lb_scene = np.zeros((K, 0))
+    if len(scene):
+        d = sphere_distances(c, cover.radius, scene, cutoff=-math.inf)  # (K, P, O)
+        lb_scene = np.minimum.reduceat(d, starts, axis=1).reshape(K, -1)
+    pairs = geometry.self_pairs if self_collision else []
+    lb_self = np.full((K, len(pairs)), -math.inf)
+    if not len(pairs):
+        return lb_scene, lb_self
+    column = {g * G + h: i for i, (g, h) in enumerate(pairs)}
+    sp = cover.self_pairs
+    if len(sp):
+        from . import kernels
+
+        cols = np.array([column[int(a) * G + int(b)]
+                         for a, b in zip(cover.obj[sp[:, 0]], cover.obj[sp[:, 1]], strict=True)])
+        kernels.grouped_gaps(np.ascontiguousarray(c), cover.radius, sp, cols, lb_self)
+        lb_self[np.isinf(lb_self)] = -math.inf  # the pairs the cover leaves out
+    missing = [i for i in range(len(pairs)) if np.isinf(lb_self[0, i])]
+    if missing:
+        b = _place(R, t, geometry.joints, geometry.centers)            # (K, G, 3)
+        for i in missing:
+            g, h = pairs[i]
+            lb_self[:, i] = (np.linalg.norm(b[:, g] - b[:, h], axis=-1)
+                             - geometry.radii[g] - geometry.radii[h])
+    return lb_scene, lb_self
+
+
+def _check_culled(geometry: RobotGeometry, cover, scene: Scene, times: np.ndarray,
+                  postures: np.ndarray, self_collision: bool, clearance: bool = True) -> dict:
+    """:func:`check_postures` with the pairs python-fcl measures chosen by the sphere cover.
+
+    The cover contains each object, so its sphere clearances are lower bounds of python-fcl's
+    distances and are <= 0 where the objects touch (:mod:`cortical.clearance`). At every
+    posture, python-fcl measures the pairs whose bound is <= 0 (within ``_GUARD``), and where
+    one of them touches, the posture's colliding pairs are found as in the plain check
+    (:meth:`cortical.geometry.RobotGeometry.collides`). The smallest clearances go through
+    all (posture, pair) bounds in increasing order, measuring each until the bound exceeds
+    the smallest distance found (starting from the pairs in contact, all measured: in
+    penetration the spheres do not bound the depth): the same minimum (the earliest posture
+    on a tie) as measuring every pair at every posture. Without ``clearance``, the smallest
+    clearances are lower bounds: the smaller of the smallest bound and the distances
+    measured."""
+    K = len(postures)
+    R, t, c = cover.poses_and_centers(postures)
+    parts = [_cover_bounds(geometry, cover, scene, R[a:a + _CHUNK], t[a:a + _CHUNK],
+                           c[a:a + _CHUNK], self_collision) for a in range(0, K, _CHUNK)]
+    lb_scene = np.concatenate([p[0] for p in parts])
+    lb_self = np.concatenate([p[1] for p in parts])
+    O, pairs = len(scene), geometry.self_pairs
+    Ro, to = geometry.object_placements(R, t)                           # (K, G, 3, 3), (K, G, 3)
+    exact: dict = {}
+
+    def scene_d(k: int, col: int) -> float:
+        if (0, k, col) not in exact:
+            g, o = divmod(col, O)
+            geometry.place_objects(Ro[k], to[k], (g,))
+            exact[0, k, col] = pair_distance(geometry.objects[g], scene.objects[o],
+                                             scene.signed[o])[0]
+        return exact[0, k, col]
+
+    def self_d(k: int, col: int) -> float:
+        if (1, k, col) not in exact:
+            g, h = pairs[col]
+            geometry.place_objects(Ro[k], to[k], (g, h))
+            exact[1, k, col] = pair_distance(geometry.objects[g], geometry.objects[h], True)[0]
+        return exact[1, k, col]
+
+    def touching(lb: np.ndarray, dist, label, self_pairs: bool) -> dict[int, set]:
+        hits: dict[int, set] = {}
+        ks, cols = np.nonzero(lb <= _GUARD)
+        for k in np.unique(ks):
+            mine = cols[ks == k]
+            d = np.array([dist(int(k), int(c)) for c in mine])
+            if d.min() > 0:
+                continue
+            mu = postures[k]
+            now = (geometry.collides(mu, None, self_collision=True) if self_pairs else
+                   geometry.collides(mu, scene, self_collision=False))
+            hits[int(k)] = set(now) or {label(int(mine[int(np.argmin(d))]))}
+        return hits
+
+    def smallest(lb: np.ndarray, dist, kind: int) -> tuple[float, int, int]:
+        flat = lb.ravel()
+        best = (math.inf, -1, -1)
+        if not flat.size:
+            return best
+        # the pairs in contact (bound <= _GUARD) are measured already: in penetration the
+        # spheres do not bound the depth, so they all count; elsewhere the bound holds
+        best = min([best, *((d, k, col) for (w, k, col), d in exact.items() if w == kind)])
+        if not clearance:  # a lower bound
+            i = int(np.argmin(flat))
+            return min(best, (float(flat[i]), *divmod(i, lb.shape[1])))
+        for i in np.argsort(flat, kind="stable"):
+            if flat[i] - _GUARD > best[0]:
+                break
+            k, col = divmod(int(i), lb.shape[1])
+            d = dist(k, col)
+            if (d, k) < best[:2]:
+                best = (d, k, col)
+        return best
+
+    out = {"ok": True, "min_clearance": math.inf, "min_clearance_time": None,
+           "min_clearance_link": None, "min_clearance_other": None,
+           "min_self_clearance": math.inf, "min_self_clearance_time": None,
+           "collisions": [], "self_collisions": [], "checked_postures": K}
+    hits, hits_self = {}, {}
+    if O:
+        def obstacle_pair(col):
+            g, o = divmod(col, O)
+            return geometry.links[g], scene.label(o)
+
+        hits = touching(lb_scene, scene_d, obstacle_pair, False)
+        d, k, col = smallest(lb_scene, scene_d, 0)
+        if k >= 0:
+            link, other = obstacle_pair(col)
+            out.update(min_clearance=d, min_clearance_time=float(times[k]),
+                       min_clearance_link=link, min_clearance_other=other)
+    if self_collision and len(pairs):
+        def link_pair(col):
+            g, h = pairs[col]
+            return geometry.links[g], geometry.links[h]
+
+        hits_self = touching(lb_self, self_d, link_pair, True)
+        d, k, _ = smallest(lb_self, self_d, 1)
+        if k >= 0:
+            out.update(min_self_clearance=d, min_self_clearance_time=float(times[k]))
+    active, active_self, last = set(), set(), -2
+    for k in sorted(set(hits) | set(hits_self)):  # the postures in between touch nothing
+        if k != last + 1:
+            active, active_self = set(), set()
+        now, now_self = hits.get(k, set()), hits_self.get(k, set())
+        tk = float(times[k])
+        out["collisions"] += [(tk, a, b) for a, b in sorted(now - active)]
+        out["self_collisions"] += [(tk, a, b) for a, b in sorted(now_self - active_self)]
+        active, active_self, last = now, now_self, k
+    out["ok"] = not out["collisions"] and not out["self_collisions"]
+    return out
+
+
 def check_trajectory(geometry: RobotGeometry, scene: Scene | None, trajectory: Trajectory,
                      max_link_step: float = 0.01, *, max_joint_step: float = 0.01,
-                     self_collision: bool = True) -> CollisionReport:
+                     self_collision: bool = True, cover=None, clearance: bool = True
+                     ) -> CollisionReport:
     """Check a trajectory densely against the scene's obstacles and for self-collision.
 
     Args:
@@ -236,12 +414,25 @@ def check_trajectory(geometry: RobotGeometry, scene: Scene | None, trajectory: T
         max_joint_step: no joint moves more than this between two checks [rad] (the
             robometrics rule: a dense check at <= 0.01 rad joint steps).
         self_collision: also check the robot against itself.
+        cover: the robot's sphere cover (:class:`cortical.clearance.SphereCover`), which
+            chooses the pairs python-fcl measures (:func:`check_postures`; the same report,
+            faster); None: the cover if one is known without building it
+            (:func:`cortical.clearance.known_cover`: a planner or a map file made it); False:
+            none.
+        clearance: measure the smallest clearances exactly; without, only the contacts are
+            exact and (with a cover) the clearances are the cover's lower bounds of them
+            (for a yes / no check).
     """
+    if cover is None:
+        from .clearance import known_cover
+
+        cover = known_cover(geometry)
     t0 = time.perf_counter()
     postures = align_postures(trajectory, geometry.robot.joint_names)
     keep = thin(geometry, postures, max_link_step, max_joint_step)
     times, dense = densify(geometry, trajectory.times[keep], postures[keep], max_link_step,
                            max_joint_step)
-    fields = check_postures(geometry, scene, times, dense, self_collision=self_collision)
+    fields = check_postures(geometry, scene, times, dense, self_collision=self_collision,
+                            cover=cover or None, clearance=clearance)
     return CollisionReport(samples=len(trajectory), max_link_step=float(max_link_step),
                            seconds=time.perf_counter() - t0, **fields)

@@ -482,6 +482,7 @@ class SphereCover:
     excess: np.ndarray = field(default_factory=lambda: np.zeros(0))
     _data: object = field(default=None, init=False, repr=False)
     _fk: list | None = field(default=None, init=False, repr=False)
+    _kin: tuple | None = field(default=None, init=False, repr=False)
     _cache: dict = field(default_factory=dict, init=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -489,6 +490,7 @@ class SphereCover:
             getattr(self, name).setflags(write=False)
         object.__setattr__(self, "_data", self.geometry.model.createData())
         object.__setattr__(self, "_fk", _fk_plan(self.geometry))
+        object.__setattr__(self, "_kin", _kin_arrays(self._fk, self.geometry.model.njoints))
 
     @property
     def size(self) -> int:
@@ -521,6 +523,66 @@ class SphereCover:
         a single posture)."""
         R, t = self.joint_poses(mu)
         return _place(R, t, self.joint, self.local)
+
+    def centers_at(self, mu: np.ndarray) -> np.ndarray:
+        """World sphere centres at one posture mu (N,) [rad] -> (P, 3) [m], a new array: the
+        compiled chain (:func:`cortical.kernels.cover_centers`, ~1 us) when every joint is
+        revolute or prismatic, else :meth:`centers`."""
+        if self._kin is None:
+            R, t = self._joint_poses_pinocchio(np.asarray(mu, float)[None])
+            return (np.einsum("pab,pb->pa", R[0, self.joint], self.local)
+                    + t[0, self.joint])
+        call = self._cache.get("centers_at")
+        if call is None:
+            call = self._cache["centers_at"] = self._compiled_centers()
+        fn, buf, args = call
+        buf[:] = mu
+        out = np.empty((self.size, 3))
+        fn(buf, *args, out)
+        return out
+
+    def _compiled_centers(self) -> tuple:
+        """(compiled :func:`cortical.kernels.cover_centers`, its posture buffer, its other
+        arguments but the output), resolved once: the kernel's types never change."""
+        from . import kernels
+
+        J = self.geometry.model.njoints
+        buf = np.zeros(len(self.geometry.robot.joint_names))
+        args = (*self._kin, self.joint, self.local, np.empty((J, 3, 3)), np.empty((J, 3)))
+        out = np.empty((self.size, 3))
+        return kernels.entry(kernels.cover_centers, (buf, *args, out)), buf, args
+
+    def poses_and_centers(self, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """Joint placements and sphere centres at postures mu (K, N) [rad]: rotations (K, J, 3,
+        3), translations (K, J, 3) [m], centres (K, P, 3) [m]; compiled
+        (:func:`cortical.kernels.cover_centers_many`) when every joint is revolute or
+        prismatic, else :meth:`joint_poses`."""
+        mu = np.ascontiguousarray(np.atleast_2d(np.asarray(mu, float)))
+        if self._kin is None:
+            R, t = self.joint_poses(mu)
+            return R, t, _place(R, t, self.joint, self.local)
+        from . import kernels
+
+        K, J = len(mu), self.geometry.model.njoints
+        R, t, c = np.empty((K, J, 3, 3)), np.empty((K, J, 3)), np.empty((K, self.size, 3))
+        kernels.cover_centers_many(mu, *self._kin, self.joint, self.local, R, t, c)
+        return R, t, c
+
+    def self_gaps(self, centers: np.ndarray) -> np.ndarray:
+        """Gaps |c_p - c_q| - r_p - r_q [m] of the self pairs (Q,) at one posture's centres
+        (P, 3) [m] (:func:`cortical.kernels.pair_gaps`)."""
+        from . import kernels
+
+        c = np.asarray(centers, float)
+        if not (c.flags.writeable and c.flags.c_contiguous):  # the compiled form's type
+            c = np.array(c)
+        out = np.empty(len(self.self_pairs))
+        args = (c, self.radius, self.self_pairs, out)
+        fn = self._cache.get("self_gaps")
+        if fn is None:
+            fn = self._cache["self_gaps"] = kernels.entry(kernels.pair_gaps, args)
+        fn(*args)
+        return out
 
     def centers_jacobian(self, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Centres and their exact Jacobian at one posture mu (N,) [rad].
@@ -581,28 +643,40 @@ class SphereCover:
 def _fk_plan(geometry: RobotGeometry) -> list | None:
     """Per joint of ``geometry.model``: (joint, parent, placement rotation (3, 3), placement
     translation (3,), 'R' or 'P', unit axis (3,), motor column or None, neutral value), or None
-    when a joint is neither revolute nor prismatic with one coordinate (then Pinocchio's
-    forward kinematics is used) or the batch disagrees with Pinocchio at two test postures."""
+    when a joint is neither revolute (bounded, or continuous: its angle is the motor value) nor
+    prismatic with one degree of freedom (then Pinocchio's forward kinematics is used) or the
+    batch disagrees with Pinocchio at two test postures."""
     model, robot = geometry.model, geometry.robot
     columns = {int(model.getJointId(n)): i for i, n in enumerate(robot.joint_names)}
     q0 = pin.neutral(model)
     axes = {"X": np.eye(3)[0], "Y": np.eye(3)[1], "Z": np.eye(3)[2]}
-    plan = []
+    plan, local = [], None
     for j in range(1, model.njoints):
         jm = model.joints[j]
         name = jm.shortname().replace("JointModel", "")
-        if jm.nq != 1 or jm.nv != 1:
+        unbounded = name in ("RUBX", "RUBY", "RUBZ", "RevoluteUnboundedUnaligned")
+        if jm.nv != 1 or jm.nq != (2 if unbounded else 1):
             return None
         if name in ("RX", "RY", "RZ", "PX", "PY", "PZ"):
             kind, axis = name[0], axes[name[1]]
-        elif name in ("RevoluteUnaligned", "PrismaticUnaligned"):
-            kind, axis = name[0], np.asarray(jm.extract().axis, float)
+        elif name in ("RUBX", "RUBY", "RUBZ"):  # continuous: (cos, sin) of the angle in mu
+            kind, axis = "R", axes[name[3]]
+        elif name in ("RevoluteUnaligned", "PrismaticUnaligned", "RevoluteUnboundedUnaligned"):
+            # the axis in the joint frame: its motion subspace (local Jacobian column)
+            if local is None:
+                local = model.createData()
+                pin.computeJointJacobians(model, local, q0)
+            S = pin.getJointJacobian(model, local, j, pin.LOCAL)[:, jm.idx_v]
+            kind = name[0]
+            axis = np.array(S[3:] if kind == "R" else S[:3], float)
             axis = axis / np.linalg.norm(axis)
         else:
             return None
         M = model.jointPlacements[j]
+        rest = (math.atan2(q0[jm.idx_q + 1], q0[jm.idx_q]) if unbounded
+                else float(q0[jm.idx_q]))
         plan.append((j, int(model.parents[j]), np.array(M.rotation), np.array(M.translation),
-                     kind, axis, columns.get(j), float(q0[jm.idx_q])))
+                     kind, axis, columns.get(j), rest))
     data = model.createData()
     mu = np.random.default_rng(0).uniform(-2.0, 2.0, (2, len(robot.joint_names)))
     R, t = _fk_batch(plan, mu, model.njoints)
@@ -613,6 +687,29 @@ def _fk_plan(geometry: RobotGeometry) -> list | None:
                     or not np.allclose(t[k, j], data.oMi[j].translation, atol=1e-12)):
                 return None
     return plan
+
+
+def _kin_arrays(plan: list | None, njoints: int) -> tuple | None:
+    """A :func:`_fk_plan` as the arrays of :func:`cortical.kernels.cover_centers` (parent,
+    rotation, translation, prismatic, axis, column, neutral; one row per joint, row 0 the
+    universe), or None without a plan."""
+    if plan is None:
+        return None
+    parent = np.zeros(njoints, np.int64)
+    rotation = np.tile(np.eye(3), (njoints, 1, 1))
+    translation = np.zeros((njoints, 3))
+    prismatic = np.zeros(njoints, np.bool_)
+    axis = np.zeros((njoints, 3))
+    column = np.full(njoints, -1, np.int64)
+    neutral = np.zeros(njoints)
+    for j, par, Rp, tp, kind, ax, col, q0 in plan:
+        parent[j], rotation[j], translation[j] = par, Rp, tp
+        prismatic[j], axis[j], neutral[j] = kind == "P", ax, q0
+        column[j] = -1 if col is None else col
+    arrays = (parent, rotation, translation, prismatic, axis, column, neutral)
+    for a in arrays:
+        a.setflags(write=False)
+    return arrays
 
 
 def _fk_batch(plan: list, mu: np.ndarray, njoints: int) -> tuple[np.ndarray, np.ndarray]:
@@ -685,6 +782,16 @@ def cover_for_map(geometry: RobotGeometry, cmap) -> SphereCover:
     cover = SphereCover(geometry, **arrays)
     per_geom[key] = (arrays, weakref.ref(cover))
     return cover
+
+
+def known_cover(geometry: RobotGeometry) -> SphereCover | None:
+    """The cover :func:`sphere_cover` gives with its default settings, if it is known without
+    building it (built before in this process, or read from a map file by
+    :func:`cover_for_map`); else None."""
+    arrays, ref = _COVERS.get(geometry, {}).get((8, 0.005), (None, None))
+    if arrays is None:
+        return None
+    return sphere_cover(geometry)
 
 
 def sphere_cover(geometry: RobotGeometry, *, max_spheres: int = 8, tolerance: float = 0.005

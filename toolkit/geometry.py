@@ -487,6 +487,23 @@ class RobotGeometry:
         self._mu = mu.copy()
         return self
 
+    def object_placements(self, R: np.ndarray, t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Placements of every collision object given joint placements R (K, J, 3, 3),
+        t (K, J, 3) [m] (a batched forward kinematics such as
+        :meth:`cortical.clearance.SphereCover.poses_and_centers`): rotations (K, G, 3, 3),
+        translations (K, G, 3) [m]."""
+        Rj = R[:, self.joints]
+        return (np.einsum("kgab,gbc->kgac", Rj, self._rot),
+                np.einsum("kgab,gb->kga", Rj, self._trans) + t[:, self.joints])
+
+    def place_objects(self, R: np.ndarray, t: np.ndarray, objects) -> None:
+        """Move only the collision objects ``objects`` (indices) to their placements R (G, 3,
+        3), t (G, 3) [m] at one posture (:meth:`object_placements`); the next :meth:`place`
+        places every object anew."""
+        for g in objects:
+            self.objects[g].setTransform(fcl.Transform(R[g], t[g]))
+        self._mu = None
+
     # ------------------------------------------------------------------ queries
     def scene_distance(self, mu: np.ndarray, scene: Scene, cutoff: float = math.inf
                        ) -> DistanceResult:

@@ -17,6 +17,9 @@ loads them). Nothing is compiled at install. Each is the array form of a piece o
   such as the obstacle clearance) summed with the terms of the other fields (computed in
   Python and passed in), and the semi-implicit Euler step of eq. 5 with its step cap, box and
   gain control.
+* :func:`cover_centers` and :func:`pair_gaps`: the robot's sphere cover at one posture (the
+  chain's forward kinematics, the sphere centres, the gaps of its self pairs), the cheap part
+  of the self-collision field at every step and of the exact collision check's culling.
 
 Python calls a kernel through :func:`entry`, its compiled form for the argument types
 resolved once (numba's dispatcher would type-check the 45 arguments of a step at every call),
@@ -35,7 +38,8 @@ from numba import njit
 
 __all__ = ["walk_nearest", "local_activation", "population_code", "forward_jacobian", "field_terms",
            "descent_step", "planner_step", "planner_step_many", "map_step", "code_forward",
-           "rotation_jacobian", "hand_into", "hand_observables", "entry", "LOGIT_FLOOR"]
+           "rotation_jacobian", "hand_into", "hand_observables", "cover_centers",
+           "cover_centers_many", "grouped_gaps", "pair_gaps", "entry", "LOGIT_FLOOR"]
 
 LOGIT_FLOOR = -80.0
 # a walk's bubble is trusted out to its BUBBLE_TRUST k-th nearest element (_keep_bubble): on
@@ -838,6 +842,103 @@ def hand_observables(J6, H, with_rotation):
     J = np.empty((S, J6.shape[1]))
     hand_into(J6, H, beta, J)
     return beta, J
+
+
+# ---------------------------------------------------------------------------- sphere cover
+@njit(cache=True)
+def cover_centers(mu, parent, rotation, translation, prismatic, axis, column, neutral, joint,
+                  local, R, t, out):
+    """The forward kinematics of a chain of one-coordinate revolute and prismatic joints and
+    the sphere cover's centres at one posture (:class:`cortical.clearance.SphereCover`),
+    written in place.
+
+    mu (N,) [rad]; per joint j of the model (J joints, 0 the universe): parent (J,) int, its
+    placement in the parent's frame rotation (J, 3, 3) and translation (J, 3) [m], prismatic
+    (J,) bool, unit axis (J, 3), column (J,) int (the coordinate in mu, or -1: the joint rests
+    at neutral[j]); per sphere p: joint (P,) int and local (P, 3) [m] in that joint's frame.
+    Writes the joint placements R (J, 3, 3), t (J, 3) [m] (oMi[j] = oMi[parent] *
+    placement[j] * motion(q_j), Rodrigues' formula, as Pinocchio's forward kinematics) and
+    the centres out (P, 3) [m]."""
+    J = parent.shape[0]
+    Rj = np.empty((3, 3))
+    for a in range(3):
+        for b in range(3):
+            R[0, a, b] = 1.0 if a == b else 0.0
+        t[0, a] = 0.0
+    for j in range(1, J):
+        p = parent[j]
+        q = mu[column[j]] if column[j] >= 0 else neutral[j]
+        for a in range(3):
+            s = t[p, a]
+            for b in range(3):
+                s += R[p, a, b] * translation[j, b]
+                v = 0.0
+                for c in range(3):
+                    v += R[p, a, c] * rotation[j, c, b]
+                Rj[a, b] = v
+            t[j, a] = s
+        x, y, z = axis[j, 0], axis[j, 1], axis[j, 2]
+        if prismatic[j]:
+            for a in range(3):
+                t[j, a] += (Rj[a, 0] * x + Rj[a, 1] * y + Rj[a, 2] * z) * q
+                for b in range(3):
+                    R[j, a, b] = Rj[a, b]
+            continue
+        c, s = math.cos(q), math.sin(q)
+        k = 1.0 - c
+        m00, m01, m02 = c + x * x * k, x * y * k - z * s, x * z * k + y * s
+        m10, m11, m12 = y * x * k + z * s, c + y * y * k, y * z * k - x * s
+        m20, m21, m22 = z * x * k - y * s, z * y * k + x * s, c + z * z * k
+        for a in range(3):
+            r0, r1, r2 = Rj[a, 0], Rj[a, 1], Rj[a, 2]
+            R[j, a, 0] = r0 * m00 + r1 * m10 + r2 * m20
+            R[j, a, 1] = r0 * m01 + r1 * m11 + r2 * m21
+            R[j, a, 2] = r0 * m02 + r1 * m12 + r2 * m22
+    for i in range(joint.shape[0]):
+        j = joint[i]
+        for a in range(3):
+            out[i, a] = (t[j, a] + R[j, a, 0] * local[i, 0] + R[j, a, 1] * local[i, 1]
+                         + R[j, a, 2] * local[i, 2])
+
+
+@njit(cache=True)
+def cover_centers_many(mu, parent, rotation, translation, prismatic, axis, column, neutral,
+                       joint, local, R, t, out):
+    """:func:`cover_centers` at K postures mu (K, N): R (K, J, 3, 3), t (K, J, 3), out
+    (K, P, 3)."""
+    for k in range(mu.shape[0]):
+        cover_centers(mu[k], parent, rotation, translation, prismatic, axis, column, neutral,
+                      joint, local, R[k], t[k], out[k])
+
+
+@njit(cache=True)
+def grouped_gaps(centers, radius, pairs, group, out):
+    """Per posture and group, the smallest gap of the group's sphere pairs: centres (K, P, 3)
+    [m], radii (P,), pairs (Q, 2) int, group (Q,) int (the column of out each pair counts
+    for); writes out (K, C) [m] (+inf for a group without pairs)."""
+    for k in range(centers.shape[0]):
+        for g in range(out.shape[1]):
+            out[k, g] = np.inf
+        for q in range(pairs.shape[0]):
+            a, b = pairs[q, 0], pairs[q, 1]
+            dx = centers[k, a, 0] - centers[k, b, 0]
+            dy = centers[k, a, 1] - centers[k, b, 1]
+            dz = centers[k, a, 2] - centers[k, b, 2]
+            d = math.sqrt(dx * dx + dy * dy + dz * dz) - radius[a] - radius[b]
+            if d < out[k, group[q]]:
+                out[k, group[q]] = d
+
+
+@njit(cache=True)
+def pair_gaps(centers, radius, pairs, out):
+    """Gaps |c_a - c_b| - r_a - r_b [m] of the sphere pairs (Q, 2) int, centres (P, 3) [m] and
+    radii (P,) [m], written into out (Q,)."""
+    for k in range(pairs.shape[0]):
+        a, b = pairs[k, 0], pairs[k, 1]
+        dx = centers[a, 0] - centers[b, 0]
+        dy = centers[a, 1] - centers[b, 1]
+        dz = centers[a, 2] - centers[b, 2]
+        out[k] = math.sqrt(dx * dx + dy * dy + dz * dz) - radius[a] - radius[b]
 
 
 def entry(kernel, args: tuple):

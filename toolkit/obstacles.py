@@ -451,7 +451,7 @@ class _SphereField(Field):
         mu = np.asarray(mu, float)
         n = len(mu)
         zero = (0.0, np.zeros(n), np.zeros((n, n)))
-        centers = self.cover.centers(mu)[0]
+        centers = self.cover.centers_at(mu)
         d, _, pair = self._distances(mu, centers, None, 2 * self.margin)
         if d is None:
             return zero
@@ -572,16 +572,14 @@ class SelfCollisionField(_SphereField):
         pairs = self.cover.self_pairs
         if len(pairs) == 0:
             return None, None, None
-        r = self.cover.radius
-        diff = c[pairs[:, 0]] - c[pairs[:, 1]]
-        dist = np.linalg.norm(diff, axis=1)
-        d = dist - r[pairs[:, 0]] - r[pairs[:, 1]]
-        near = np.nonzero(d < reach)[0]
+        d = self.cover.self_gaps(c)
+        near = np.flatnonzero(d < reach)
         if not len(near):
             return None, None, None
         p, q = pairs[near, 0], pairs[near, 1]
         pair = np.stack([self.cover.obj[p], self.cover.obj[q]], axis=1)
         if J is None:
             return d[near], None, pair
-        n = diff[near] / np.maximum(dist[near], 1e-12)[:, None]
+        diff = c[p] - c[q]
+        n = diff / np.maximum(np.linalg.norm(diff, axis=1), 1e-12)[:, None]
         return d[near], np.einsum("nk,nkj->nj", n, J[p] - J[q]), pair

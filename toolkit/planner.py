@@ -1026,7 +1026,7 @@ def _collision_validator(robot, task: Task):
 
     def ok(times: np.ndarray, postures: np.ndarray) -> bool:
         seg = Trajectory(times, postures, robot.joint_names)
-        report = check_trajectory(geometry, scene, seg)
+        report = check_trajectory(geometry, scene, seg, clearance=False)
         if report.collisions:
             return False
         before = {(a, b) for a, b in geometry.collides(postures[0], None)}
