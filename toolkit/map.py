@@ -554,7 +554,8 @@ def _adjacency(edges: np.ndarray, size: int) -> tuple[np.ndarray, np.ndarray]:
     (size + 1,), indices (2E,)), int64, each node's neighbours in edge order."""
     src = np.concatenate([edges[:, 0], edges[:, 1]])
     dst = np.concatenate([edges[:, 1], edges[:, 0]])
-    order = np.argsort(src, kind="stable")
+    # numpy's stable sort of 16-bit keys is a radix sort (3x faster on 20,000 elements)
+    order = np.argsort(src.astype(np.uint16) if size <= 1 << 16 else src, kind="stable")
     indptr = np.zeros(size + 1, np.int64)
     np.cumsum(np.bincount(src, minlength=size), out=indptr[1:])
     return indptr, np.ascontiguousarray(dst[order])

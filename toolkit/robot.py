@@ -54,13 +54,22 @@ def example_robot_data_root() -> Path:
 
     example-robot-data 6 ships data only (no Python loader); its files are found through the
     installed distribution's file list (read once per process: a robot file with an SRDF
-    asks twice).
+    asks twice): the first entry of its RECORD under ``.../example-robot-data/robots/``
+    (a text scan; building the 1,000 paths of ``dist.files`` costs 60 ms), else any entry.
     """
     try:
         dist = importlib.metadata.distribution("example-robot-data")
     except importlib.metadata.PackageNotFoundError:
         raise RobotError("example-robot-data is not installed "
                          "(pip install example-robot-data)") from None
+    marker = "example-robot-data/robots/"
+    for line in (dist.read_text("RECORD") or "").splitlines():
+        name = line.split(",", 1)[0]
+        if marker in name:
+            root = Path(dist.locate_file(name[: name.index(marker) + len(marker) - 1]))
+            if root.is_dir():
+                return root
+            break
     for f in dist.files or ():
         parts = Path(str(f)).parts
         if "example-robot-data" in parts and "robots" in parts:
