@@ -10,6 +10,10 @@ Prints, in one run, every figure as a ratio against a baseline timed in the same
   the walk are the KD-tree's, and how often the KD-tree fallback ran;
 * **planner steps**: a whole sensed-hand step (Pinocchio's hand + the compiled fields + the
   step) and a step with the obstacle clearance sampled on the map, compiled against numpy;
+* **self-collision and collision checks**: the sphere cover's centres and self gaps at one
+  posture (the default self-collision field's cheap part at every step) compiled against
+  numpy, and the exact check of planned trajectories with the pairs python-fcl measures
+  chosen by the cover against measuring them all (the same reports: checked);
 * **batched plans**: plans per second of :func:`cortical.batch.run_lockstep` against the
   sequential loop at 500 tasks (the same plans: checked), the descents alone and whole plans;
 * **first call**: the kernels' compile time in a fresh process with an empty numba cache,
@@ -263,6 +267,15 @@ def part_planner_step(robot, out, count):
     c, walk = _plan_steps(robot, cmap, probs, fn, True)
     n, _ = _plan_steps(robot, cmap, probs, fn, False)
     rows["sensed hand, target + sampled obstacle field"] = (c, n, walk)
+    # every task's default: the self-collision field on the compiled sphere cover
+    from cortical.clearance import sphere_cover
+    from cortical.obstacles import SelfCollisionField
+
+    selfc = SelfCollisionField(sphere_cover(robot.collision_geometry), 1.0, 0.03)
+    fn = lambda: [TargetField(1.0), selfc]  # noqa: E731
+    c, walk = _plan_steps(robot, cmap, probs, fn, True)
+    n, _ = _plan_steps(robot, cmap, probs, fn, False)
+    rows["sensed hand, target + self-collision field (a task's default)"] = (c, n, walk)
     print("| step | compiled us | numpy us | numpy / compiled | compiled / Pinocchio "
           "observe_jacobian | walked steps |")
     print("|---|---:|---:|---:|---:|---:|")
@@ -283,6 +296,79 @@ def part_planner_step(robot, out, count):
                                     rows.items()},
                            "exact": exact, "walk_same": {"position": sp, "pose": so},
                            "obstacle_prepare_seconds": prep}
+
+
+def _numpy_self_gaps(cover, mu):
+    """The baseline of the compiled cover: centres by Pinocchio's forward kinematics and a
+    numpy placement per joint (SphereCover.centers), gaps by numpy."""
+    c = cover.centers(mu)[0]
+    sp = cover.self_pairs
+    return np.linalg.norm(c[sp[:, 0]] - c[sp[:, 1]], axis=1) - cover.radius[sp[:, 0]] \
+        - cover.radius[sp[:, 1]]
+
+
+def part_collision(robot, out, count):
+    """The self-collision field (on by default in every task) and the exact collision check
+    of planned trajectories, on the compiled sphere cover against their plain forms."""
+    from cortical.check import check_trajectory
+    from cortical.clearance import sphere_cover
+    from cortical.fields import TargetField
+    from cortical.obstacles import SelfCollisionField
+    from cortical.planner import Planner, PlannerSettings
+    from cortical.scene import Scene, parse_obstacles
+    from cortical.task import TargetSpec
+
+    geom = robot.collision_geometry
+    cover = sphere_cover(geom)
+    field = SelfCollisionField(cover, 1.0, 0.03)
+    mus = robot.sample(200, np.random.default_rng(5))
+    assert all(np.allclose(cover.self_gaps(cover.centers_at(m)), _numpy_self_gaps(cover, m),
+                           atol=1e-12) for m in mus[:20])
+    compiled = best_per_call(lambda m: cover.self_gaps(cover.centers_at(m)), list(mus))
+    plain = best_per_call(lambda m: _numpy_self_gaps(cover, m), list(mus))
+    terms = best_per_call(field.terms, list(mus))
+    print(f"\n## Self-collision and collision checks (Panda: {cover.size} spheres, "
+          f"{len(cover.self_pairs)} sphere self pairs, {len(geom.self_pairs)} object pairs)")
+    print("| per posture | compiled cover us | numpy cover us | numpy / compiled |")
+    print("|---|---:|---:|---:|")
+    print(f"| sphere centres + self gaps | {compiled * 1e6:.1f} | {plain * 1e6:.1f} | "
+          f"{plain / compiled:.1f} |")
+    print(f"| whole self-collision field at random postures (python-fcl on the near pairs) | "
+          f"{terms * 1e6:.1f} | | |")
+    # the exact check of planned trajectories: a box beside the arm, self-collision on
+    cmap, _ = bench_map(robot)
+    scene = Scene(parse_obstacles([{"type": "box", "size": [0.3, 0.3, 0.3],
+                                    "position": [0.5, 0.3, 0.3]}]))
+    trajs = []
+    for p in problems(robot, count, seed=2, kind="position"):
+        pl = Planner(robot, cmap, [TargetField(1.0), field], PlannerSettings())
+        trajs.append(pl.plan(p.start, [TargetSpec(p.position, p.rotation)]).trajectory)
+    rows, same = {}, 0
+    for name, kw in (("with the smallest clearances (cortical plan's report)", {}),
+                     ("contacts only (the refinement's validator)", {"clearance": False})):
+        t_fast = t_plain = 0.0
+        for tr in trajs:
+            t0 = time.perf_counter()
+            fast = check_trajectory(geom, scene, tr, cover=cover, **kw)
+            t1 = time.perf_counter()
+            ref = check_trajectory(geom, scene, tr, cover=False)
+            t_plain += time.perf_counter() - t1
+            t_fast += t1 - t0
+            same += (fast.collisions == ref.collisions and fast.ok == ref.ok
+                     and fast.self_collisions == ref.self_collisions
+                     and (bool(kw) or abs(fast.min_clearance - ref.min_clearance) < 1e-9))
+        rows[name] = (t_fast / len(trajs), t_plain / len(trajs))
+    print(f"\n{len(trajs)} planned Panda reaches (1 kHz, {min(len(t.times) for t in trajs)}-"
+          f"{max(len(t.times) for t in trajs)} samples), checked against a box and "
+          "themselves; same report as the plain check in "
+          f"{same} of {2 * len(trajs)}:")
+    print("| check | culled by the cover ms | plain ms | plain / culled |")
+    print("|---|---:|---:|---:|")
+    for name, (f, p) in rows.items():
+        print(f"| {name} | {f * 1e3:.1f} | {p * 1e3:.1f} | {p / f:.1f} |")
+    out["collision"] = {"centers_gaps": {"compiled": compiled, "numpy": plain},
+                        "self_field_terms": terms, "check": rows, "same": same,
+                        "plans": len(trajs)}
 
 
 def part_batched(robot, out, count):
@@ -417,8 +503,8 @@ def main(argv=None) -> int:
                     default=[1000, 5000, 20_000, 50_000, 200_000])
     ap.add_argument("--tasks", type=int, default=500, help="plans of the batched part")
     ap.add_argument("--count", type=int, default=50, help="reaches of the planner-step part")
-    ap.add_argument("--parts", nargs="+", default=["first", "map", "planner", "batched",
-                                                   "startup"])
+    ap.add_argument("--parts", nargs="+", default=["first", "map", "planner", "collision",
+                                                   "batched", "startup"])
     ap.add_argument("--json", type=Path)
     args = ap.parse_args(argv)
     robot = Robot.from_file(ROOT / "robots" / "panda.yaml")
@@ -429,6 +515,8 @@ def main(argv=None) -> int:
         part_map_step(robot, args.sizes, out)
     if "planner" in args.parts:
         part_planner_step(robot, out, args.count)
+    if "collision" in args.parts:
+        part_collision(robot, out, min(args.count, 30))
     if "batched" in args.parts:
         part_batched(robot, out, args.tasks)
     if "startup" in args.parts:

@@ -143,15 +143,21 @@ def densify(geometry: RobotGeometry, times: np.ndarray, postures: np.ndarray,
         if not (v > 0) or math.isnan(v):
             raise SpecError(f"expected a positive {name}, got {v}", key=name, expected="> 0",
                             got=v)
-    ts, qs = [times[:1]], [postures[:1]]
-    for k in range(len(times) - 1):
-        dq = postures[k + 1] - postures[k]
-        n = max(1, math.ceil(geometry.motion_bound(dq) / max_link_step),
-                math.ceil(float(np.max(np.abs(dq), initial=0.0)) / max_joint_step))
-        s = np.arange(1, n + 1) / n
-        ts.append(times[k] + s * (times[k + 1] - times[k]))
-        qs.append(postures[k] + s[:, None] * dq)
-    return np.concatenate(ts), np.concatenate(qs)
+    times, postures = np.asarray(times, float), np.asarray(postures, float)
+    dq = np.diff(postures, axis=0)                                     # (T-1, N)
+    if not len(dq):
+        return times[:1].copy(), postures[:1].copy()
+    link = np.max(np.abs(dq) @ geometry.reach.T, axis=1)               # motion_bound per step
+    joint = np.max(np.abs(dq), axis=1)
+    n = np.maximum(1, np.maximum(np.ceil(link / max_link_step),
+                                 np.ceil(joint / max_joint_step) if math.isfinite(
+                                     max_joint_step) else 0)).astype(np.int64)
+    step = np.repeat(np.arange(len(dq)), n)                            # (C-1,) the step
+    first = np.cumsum(n) - n
+    s = (np.arange(len(step)) - first[step] + 1) / n[step]             # (0, 1] along it
+    ts = times[step] + s * (times[step + 1] - times[step])
+    qs = postures[step] + s[:, None] * dq[step]
+    return np.r_[times[:1], ts], np.vstack([postures[:1], qs])
 
 
 def thin(geometry: RobotGeometry, postures: np.ndarray, max_link_step: float,
@@ -168,20 +174,13 @@ def thin(geometry: RobotGeometry, postures: np.ndarray, max_link_step: float,
     steps = np.abs(np.diff(postures, axis=0))
     if len(steps) == 0:
         return np.arange(len(postures))
-    link = (geometry.reach @ steps.T).T  # (T-1, G) motion bound of each object per step
-    keep = [0]
-    acc_link = np.zeros(link.shape[1])
-    acc_joint = np.zeros(steps.shape[1])
-    for k in range(len(steps)):
-        acc_link += link[k]
-        acc_joint += steps[k]
-        if acc_link.max() > max_link_step or acc_joint.max() > max_joint_step:
-            if keep[-1] != k:
-                keep.append(k)  # the sample before this step
-            acc_link, acc_joint = link[k].copy(), steps[k].copy()
-    if keep[-1] != len(postures) - 1:
-        keep.append(len(postures) - 1)
-    return np.asarray(keep)
+    from . import kernels
+
+    link = np.ascontiguousarray((geometry.reach @ steps.T).T)  # (T-1, G) each object's bound
+    keep = np.empty(len(postures), np.int64)
+    n = kernels.thin_samples(link, np.ascontiguousarray(steps), float(max_link_step),
+                             float(max_joint_step), keep)
+    return keep[:n].copy()
 
 
 def check_postures(geometry: RobotGeometry, scene: Scene | None, times: np.ndarray,
@@ -311,20 +310,24 @@ def _check_culled(geometry: RobotGeometry, cover, scene: Scene, times: np.ndarra
     O, pairs = len(scene), geometry.self_pairs
     Ro, to = geometry.object_placements(R, t)                           # (K, G, 3, 3), (K, G, 3)
     exact: dict = {}
+    measured = [(math.inf, -1, -1), (math.inf, -1, -1)]  # per kind: the smallest measured
 
     def scene_d(k: int, col: int) -> float:
         if (0, k, col) not in exact:
             g, o = divmod(col, O)
             geometry.place_objects(Ro[k], to[k], (g,))
-            exact[0, k, col] = pair_distance(geometry.objects[g], scene.objects[o],
-                                             scene.signed[o])[0]
+            d = exact[0, k, col] = pair_distance(geometry.objects[g], scene.objects[o],
+                                                 scene.signed[o])[0]
+            measured[0] = min(measured[0], (d, k, col))
         return exact[0, k, col]
 
     def self_d(k: int, col: int) -> float:
         if (1, k, col) not in exact:
             g, h = pairs[col]
             geometry.place_objects(Ro[k], to[k], (g, h))
-            exact[1, k, col] = pair_distance(geometry.objects[g], geometry.objects[h], True)[0]
+            d = exact[1, k, col] = pair_distance(geometry.objects[g], geometry.objects[h],
+                                                 True)[0]
+            measured[1] = min(measured[1], (d, k, col))
         return exact[1, k, col]
 
     def touching(lb: np.ndarray, dist, label, self_pairs: bool) -> dict[int, set]:
@@ -348,7 +351,7 @@ def _check_culled(geometry: RobotGeometry, cover, scene: Scene, times: np.ndarra
             return best
         # the pairs in contact (bound <= _GUARD) are measured already: in penetration the
         # spheres do not bound the depth, so they all count; elsewhere the bound holds
-        best = min([best, *((d, k, col) for (w, k, col), d in exact.items() if w == kind)])
+        best = measured[kind]
         if not clearance:  # a lower bound
             i = int(np.argmin(flat))
             return min(best, (float(flat[i]), *divmod(i, lb.shape[1])))

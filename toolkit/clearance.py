@@ -501,13 +501,13 @@ class SphereCover:
         """Joint placements at postures mu (K, N) [rad]: rotations (K, J, 3, 3), translations
         (K, J, 3) [m], J = ``geometry.model.njoints``.
 
-        For K >= 16 vectorized over K when every joint is revolute or prismatic (the model's
-        joint placements composed with the joint motions, checked against Pinocchio once);
-        else Pinocchio's forward kinematics one posture at a time.
+        Compiled (:meth:`poses_and_centers`) when every joint is revolute or prismatic (the
+        model's joint placements composed with the joint motions, checked against Pinocchio
+        once); else Pinocchio's forward kinematics one posture at a time.
         """
         mu = np.atleast_2d(np.asarray(mu, float))
-        if self._fk is not None and len(mu) >= 16:  # below, the loop is faster
-            return _fk_batch(self._fk, mu, self.geometry.model.njoints)
+        if self._kin is not None:
+            return self.poses_and_centers(mu)[:2]
         return self._joint_poses_pinocchio(mu)
 
     def _joint_poses_pinocchio(self, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -521,6 +521,8 @@ class SphereCover:
     def centers(self, mu: np.ndarray) -> np.ndarray:
         """World sphere centres at postures mu (K, N) or (N,) [rad] -> (K, P, 3) [m] (K = 1 for
         a single posture)."""
+        if self._kin is not None:
+            return self.poses_and_centers(mu)[2]
         R, t = self.joint_poses(mu)
         return _place(R, t, self.joint, self.local)
 
@@ -559,7 +561,7 @@ class SphereCover:
         prismatic, else :meth:`joint_poses`."""
         mu = np.ascontiguousarray(np.atleast_2d(np.asarray(mu, float)))
         if self._kin is None:
-            R, t = self.joint_poses(mu)
+            R, t = self._joint_poses_pinocchio(mu)
             return R, t, _place(R, t, self.joint, self.local)
         from . import kernels
 
@@ -998,14 +1000,12 @@ def self_clearance(centers: np.ndarray, cover: SphereCover) -> np.ndarray:
     pairs = cover.self_pairs
     if len(pairs) == 0:
         return np.full(centers.shape[0], np.inf)
-    r = cover.radius[pairs[:, 0]] + cover.radius[pairs[:, 1]]
-    out = np.empty(centers.shape[0])
-    step = max(1, 2_000_000 // len(pairs))
-    for a in range(0, len(centers), step):
-        c = centers[a:a + step]
-        diff = c[:, pairs[:, 0]] - c[:, pairs[:, 1]]
-        out[a:a + step] = np.min(np.sqrt(np.sum(diff * diff, axis=-1)) - r, axis=1)
-    return out
+    from . import kernels
+
+    out = np.empty((centers.shape[0], 1))
+    kernels.grouped_gaps(np.ascontiguousarray(centers, float), cover.radius, pairs,
+                         np.zeros(len(pairs), np.int64), out)
+    return out[:, 0]
 
 
 def confirm_self(cover: SphereCover, mu: np.ndarray, sphere: np.ndarray) -> np.ndarray:

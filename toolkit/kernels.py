@@ -39,7 +39,8 @@ from numba import njit
 __all__ = ["walk_nearest", "local_activation", "population_code", "forward_jacobian", "field_terms",
            "descent_step", "planner_step", "planner_step_many", "map_step", "code_forward",
            "rotation_jacobian", "hand_into", "hand_observables", "cover_centers",
-           "cover_centers_many", "grouped_gaps", "pair_gaps", "entry", "LOGIT_FLOOR"]
+           "cover_centers_many", "grouped_gaps", "pair_gaps", "thin_samples", "entry",
+           "LOGIT_FLOOR"]
 
 LOGIT_FLOOR = -80.0
 # a walk's bubble is trusted out to its BUBBLE_TRUST k-th nearest element (_keep_bubble): on
@@ -927,6 +928,39 @@ def grouped_gaps(centers, radius, pairs, group, out):
             d = math.sqrt(dx * dx + dy * dy + dz * dz) - radius[a] - radius[b]
             if d < out[k, group[q]]:
                 out[k, group[q]] = d
+
+
+@njit(cache=True)
+def thin_samples(link, steps, max_link, max_joint, keep):
+    """The greedy thinning of :func:`cortical.check.thin`: link (T-1, G) [m] and steps
+    (T-1, N) [rad] the motion bounds of each step; writes the kept sample indices into keep
+    (T,) int and returns how many (0 and T - 1 included)."""
+    G, N = link.shape[1], steps.shape[1]
+    acc_link = np.zeros(G)
+    acc_joint = np.zeros(N)
+    keep[0] = 0
+    n = 1
+    for k in range(link.shape[0]):
+        worst_link = 0.0
+        for g in range(G):
+            acc_link[g] += link[k, g]
+            worst_link = max(worst_link, acc_link[g])
+        worst_joint = 0.0
+        for j in range(N):
+            acc_joint[j] += steps[k, j]
+            worst_joint = max(worst_joint, acc_joint[j])
+        if worst_link > max_link or worst_joint > max_joint:
+            if keep[n - 1] != k:
+                keep[n] = k  # the sample before this step
+                n += 1
+            for g in range(G):
+                acc_link[g] = link[k, g]
+            for j in range(N):
+                acc_joint[j] = steps[k, j]
+    if keep[n - 1] != link.shape[0]:
+        keep[n] = link.shape[0]
+        n += 1
+    return n
 
 
 @njit(cache=True)
