@@ -420,6 +420,38 @@ def test_compiled_centers_equal_pinocchio_placements(bodies, name):
         assert np.allclose(gaps, ref, atol=1e-12)
 
 
+@pytest.mark.parametrize("name", NAMES)
+def test_chain_places_objects_and_point_jacobians_as_pinocchio(bodies, name):
+    """SphereCover.place_objects and point_jacobian (the compiled chain) against the
+    geometry's Pinocchio placement and point Jacobian, and the Jacobian against central
+    differences of the placed point."""
+    robot, geom, cover = bodies[name]
+    rng = np.random.default_rng(43)
+    for m in robot.sample(3, rng):
+        R, t = geom.placements(m)
+        cover.place_objects(m, range(len(geom.objects)))
+        for g, obj in enumerate(geom.objects):
+            assert np.allclose(obj.getRotation(), R[g], atol=1e-12)
+            assert np.allclose(obj.getTranslation(), t[g], atol=1e-12)
+        for g in rng.choice(len(geom.objects), 4, replace=False):
+            local = rng.uniform(-0.05, 0.05, 3)
+            p = R[g] @ local + t[g]
+            J = cover.point_jacobian(m, int(g), p)
+            assert np.allclose(J, geom.point_jacobian(m, int(g), p), atol=1e-12)
+            h, fd = 1e-6, np.empty_like(J)
+            for j in range(len(m)):
+                e = np.zeros(len(m))
+                e[j] = h
+                (Rp, tp), (Rm, tm) = geom.placements(m + e), geom.placements(m - e)
+                fd[:, j] = ((Rp[g] @ local + tp[g]) - (Rm[g] @ local + tm[g])) / (2 * h)
+            assert np.max(np.abs(J - fd)) < 1e-7
+    m = robot.sample(1, rng)[0]
+    cover.place_objects(m, (0,))
+    geom.place(m)  # every object placed anew after place_objects
+    R, t = geom.placements(m)
+    assert np.allclose(geom.objects[0].getTranslation(), t[0], atol=1e-12)
+
+
 SLIDER = """<?xml version="1.0"?>
 <robot name="slider">
   <link name="base"><collision><geometry><box size="0.2 0.2 0.1"/></geometry></collision></link>
@@ -462,6 +494,12 @@ def test_compiled_centers_with_prismatic_and_continuous_joints(tmp_path):
         assert np.allclose(cover.centers_at(m), placed, atol=1e-12)
         assert np.allclose(c[k], placed, atol=1e-12)
     assert np.ptp(c[:, cover.obj == 1, :], axis=0).max() > 0.1  # the carriage moved
+    geom = robot.collision_geometry
+    for m in mu:
+        for g in range(len(geom.objects)):
+            p = geom.placements(m)[1][g]
+            assert np.allclose(cover.point_jacobian(m, g, p), geom.point_jacobian(m, g, p),
+                               atol=1e-12)
 
 
 # ---------------------------------------------------------------------------- culled checks

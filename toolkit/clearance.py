@@ -534,25 +534,87 @@ class SphereCover:
             R, t = self._joint_poses_pinocchio(np.asarray(mu, float)[None])
             return (np.einsum("pab,pb->pa", R[0, self.joint], self.local)
                     + t[0, self.joint])
-        call = self._cache.get("centers_at")
-        if call is None:
-            call = self._cache["centers_at"] = self._compiled_centers()
-        fn, buf, args = call
-        buf[:] = mu
         out = np.empty((self.size, 3))
-        fn(buf, *args, out)
+        self._run_chain(mu, out)
         return out
 
-    def _compiled_centers(self) -> tuple:
+    def _run_chain(self, mu: np.ndarray, out: np.ndarray | None = None) -> tuple:
+        """The compiled chain at mu (N,): joint placements (R (J, 3, 3), t (J, 3)) in buffers
+        that the next call overwrites, and the centres into ``out`` (P, 3) when given (else
+        into a scratch buffer; the placements of the last posture are then reused)."""
+        call = self._cache.get("chain")
+        if call is None:
+            call = self._cache["chain"] = self._compiled_chain()
+        fn, buf, args, scratch = call
+        if out is None:
+            if self._cache.get("chain_valid") and buf.tobytes() == np.asarray(
+                    mu, float).tobytes():
+                return args[-2], args[-1]
+            out = scratch
+        buf[:] = mu
+        fn(buf, *args, out)
+        self._cache["chain_valid"] = True
+        return args[-2], args[-1]
+
+    def _compiled_chain(self) -> tuple:
         """(compiled :func:`cortical.kernels.cover_centers`, its posture buffer, its other
-        arguments but the output), resolved once: the kernel's types never change."""
+        arguments but the output, a scratch output), resolved once: the types never change."""
         from . import kernels
 
         J = self.geometry.model.njoints
         buf = np.zeros(len(self.geometry.robot.joint_names))
         args = (*self._kin, self.joint, self.local, np.empty((J, 3, 3)), np.empty((J, 3)))
         out = np.empty((self.size, 3))
-        return kernels.entry(kernels.cover_centers, (buf, *args, out)), buf, args
+        return kernels.entry(kernels.cover_centers, (buf, *args, out)), buf, args, out
+
+    def place_objects(self, mu: np.ndarray, objects) -> None:
+        """Place only the geometry's collision objects ``objects`` (indices) at posture mu
+        (N,) [rad] for python-fcl, from the compiled chain (the geometry's own
+        :meth:`cortical.geometry.RobotGeometry.place` places all of them with Pinocchio)."""
+        geom = self.geometry
+        if self._kin is None:
+            geom.place(mu)
+            return
+        R, t = self._run_chain(mu)
+        call = self._cache.get("place")
+        if call is None:
+            from . import kernels
+
+            G = len(geom.objects)
+            Ro, to = np.empty((G, 3, 3)), np.empty((G, 3))
+            args = (R, t, np.ascontiguousarray(geom.joints, np.int64),
+                    np.ascontiguousarray(geom._rot, float),
+                    np.ascontiguousarray(geom._trans, float), np.zeros(1, np.int64), Ro, to)
+            call = self._cache["place"] = (kernels.entry(kernels.place_in_chain, args), args)
+        fn, args = call
+        which = np.asarray(objects, np.int64)
+        fn(*args[:5], which, *args[6:])
+        Ro, to = args[6], args[7]
+        for g in which:
+            geom.objects[g].setTransform(fcl.Transform(Ro[g], to[g]))
+        geom._mu = None
+
+    def point_jacobian(self, mu: np.ndarray, g: int, point: np.ndarray) -> np.ndarray:
+        """d p / d mu (3, N) [m/rad] of a point rigidly attached to collision object g, at
+        posture mu (point (3,) its position there [m]): per joint k of the object's chain, its
+        world axis z_k and z_k x (p - o_k) for a revolute joint, z_k for a prismatic one (the
+        geometry's Pinocchio Jacobian without the compiled chain)."""
+        geom = self.geometry
+        if self._kin is None:
+            return geom.point_jacobian(mu, g, point)
+        R, t = self._run_chain(mu)
+        fn = self._cache.get("point_jacobian")
+        J = np.empty((3, len(mu)))
+        parent, _, _, prismatic, axis, column, _ = self._kin
+        args = (R, t, parent, prismatic, axis, column, int(geom.joints[g]),
+                np.ascontiguousarray(point, float), J)
+        if fn is None:
+            from . import kernels
+
+            fn = self._cache["point_jacobian"] = kernels.entry(kernels.chain_point_jacobian,
+                                                               args)
+        fn(*args)
+        return J
 
     def poses_and_centers(self, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """Joint placements and sphere centres at postures mu (K, N) [rad]: rotations (K, J, 3,

@@ -39,7 +39,8 @@ from numba import njit
 __all__ = ["walk_nearest", "local_activation", "population_code", "forward_jacobian", "field_terms",
            "descent_step", "planner_step", "planner_step_many", "map_step", "code_forward",
            "rotation_jacobian", "hand_into", "hand_observables", "cover_centers",
-           "cover_centers_many", "grouped_gaps", "pair_gaps", "thin_samples", "entry",
+           "cover_centers_many", "chain_point_jacobian", "grouped_gaps", "pair_gaps",
+           "place_in_chain", "thin_samples", "entry",
            "LOGIT_FLOOR"]
 
 LOGIT_FLOOR = -80.0
@@ -928,6 +929,53 @@ def grouped_gaps(centers, radius, pairs, group, out):
             d = math.sqrt(dx * dx + dy * dy + dz * dz) - radius[a] - radius[b]
             if d < out[k, group[q]]:
                 out[k, group[q]] = d
+
+
+@njit(cache=True)
+def chain_point_jacobian(R, t, parent, prismatic, axis, column, joint, point, J):
+    """d p / d mu of a point rigidly attached to joint ``joint``'s frame, from the joint
+    placements R (J, 3, 3), t (J, 3) [m] of :func:`cover_centers` and its chain arrays: per
+    ancestor joint k with a motor column, the world axis z_k = R_k axis_k and z_k x (p - t_k)
+    (revolute) or z_k (prismatic) added into J (3, N) [m/rad], which is zeroed first."""
+    for a in range(3):
+        for j in range(J.shape[1]):
+            J[a, j] = 0.0
+    k = joint
+    while k > 0:
+        col = column[k]
+        if col >= 0:
+            z0 = R[k, 0, 0] * axis[k, 0] + R[k, 0, 1] * axis[k, 1] + R[k, 0, 2] * axis[k, 2]
+            z1 = R[k, 1, 0] * axis[k, 0] + R[k, 1, 1] * axis[k, 1] + R[k, 1, 2] * axis[k, 2]
+            z2 = R[k, 2, 0] * axis[k, 0] + R[k, 2, 1] * axis[k, 1] + R[k, 2, 2] * axis[k, 2]
+            if prismatic[k]:
+                J[0, col] += z0
+                J[1, col] += z1
+                J[2, col] += z2
+            else:
+                r0, r1, r2 = point[0] - t[k, 0], point[1] - t[k, 1], point[2] - t[k, 2]
+                J[0, col] += z1 * r2 - z2 * r1
+                J[1, col] += z2 * r0 - z0 * r2
+                J[2, col] += z0 * r1 - z1 * r0
+        k = parent[k]
+
+
+@njit(cache=True)
+def place_in_chain(R, t, joints, rotation, translation, objects, Ro, to):
+    """Placements of the objects ``objects`` (n,) int, each rigidly attached to joint
+    joints[g] at (rotation[g] (3, 3), translation[g] (3,)) in its frame, from the joint
+    placements R (J, 3, 3), t (J, 3) [m]: written into Ro[g] (3, 3) and to[g] (3,) [m]."""
+    for i in range(objects.shape[0]):
+        g = objects[i]
+        j = joints[g]
+        for a in range(3):
+            s = t[j, a]
+            for b in range(3):
+                s += R[j, a, b] * translation[g, b]
+                v = 0.0
+                for c in range(3):
+                    v += R[j, a, c] * rotation[g, c, b]
+                Ro[g, a, b] = v
+            to[g, a] = s
 
 
 @njit(cache=True)

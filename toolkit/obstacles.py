@@ -500,13 +500,18 @@ class SphereObstacleField(_SphereField):
         self.scene = scene
 
     def _pair_terms(self, mu, pair):
-        from .geometry import DistanceResult, pair_distance
+        from .geometry import pair_distance
 
         g, o = int(pair[0]), int(pair[1])
-        geom = self.cover.geometry.place(mu)
+        geom = self.cover.geometry
+        self.cover.place_objects(mu, (g,))
         d, pr, po = pair_distance(geom.objects[g], self.scene.objects[o], self.scene.signed[o])
-        res = DistanceResult(d, geom.links[g], self.scene.label(o), o, g, pr, po)
-        return d, geom.distance_gradient(mu, res)
+        diff = pr - po
+        norm = float(np.linalg.norm(diff))
+        if abs(d) < 1e-6 or norm < 1e-6:  # the normal is undefined (as distance_gradient)
+            return d, None
+        nrm = diff / norm * (1.0 if d > 0 else -1.0)
+        return d, nrm @ self.cover.point_jacobian(mu, g, pr)
 
     def _distances(self, mu, c, J, reach):
         from .clearance import sphere_distances
@@ -559,14 +564,15 @@ class SelfCollisionField(_SphereField):
         from .geometry import pair_distance
 
         g, h = int(pair[0]), int(pair[1])
-        geom = self.cover.geometry.place(mu)
+        geom, cover = self.cover.geometry, self.cover
+        cover.place_objects(mu, (g, h))
         d, pg, ph = pair_distance(geom.objects[g], geom.objects[h], True)
         diff = pg - ph
         norm = float(np.linalg.norm(diff))
         if abs(d) < 1e-6 or norm < 1e-9:
             return d, None
         nrm = diff / norm * (1.0 if d > 0 else -1.0)
-        return d, nrm @ (geom.point_jacobian(mu, g, pg) - geom.point_jacobian(mu, h, ph))
+        return d, nrm @ (cover.point_jacobian(mu, g, pg) - cover.point_jacobian(mu, h, ph))
 
     def _distances(self, mu, c, J, reach):
         pairs = self.cover.self_pairs
