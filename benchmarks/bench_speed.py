@@ -300,8 +300,11 @@ def part_planner_step(robot, out, count):
 
 def _numpy_self_gaps(cover, mu):
     """The baseline of the compiled cover: centres by Pinocchio's forward kinematics and a
-    numpy placement per joint (SphereCover.centers), gaps by numpy."""
-    c = cover.centers(mu)[0]
+    numpy placement per joint, gaps by numpy."""
+    from cortical.clearance import _place
+
+    R, t = cover._joint_poses_pinocchio(np.asarray(mu, float)[None])
+    c = _place(R, t, cover.joint, cover.local)[0]
     sp = cover.self_pairs
     return np.linalg.norm(c[sp[:, 0]] - c[sp[:, 1]], axis=1) - cover.radius[sp[:, 0]] \
         - cover.radius[sp[:, 1]]

@@ -406,9 +406,10 @@ class ObstacleField(Field):
 class _SphereField(Field):
     """Base of the fields evaluated on the robot's sphere cover at the current posture.
 
-    They are exact-only (``evaluate = "exact"``): sphere centres and their Jacobians come from
-    the body's forward kinematics at mu (:meth:`cortical.clearance.SphereCover.centers_jacobian`),
-    and the repulsion rho of every sphere distance d below the margin adds up.
+    They are exact-only (``evaluate = "exact"``): sphere centres come from the body's forward
+    kinematics at mu (the compiled chain, :meth:`cortical.clearance.SphereCover.centers_at`),
+    the pairs they bring within twice the margin are measured by python-fcl, and the
+    repulsion rho of every such distance d below the margin adds up.
 
     They are stiff (``stiff = True``): near contact their curvature w rho'' = w / margin^2 is
     far above the target's, so an explicit Euler step at the target's gain would overshoot and
