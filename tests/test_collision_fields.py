@@ -184,6 +184,41 @@ def test_self_collision_field_is_zero_beyond_the_margin_by_fcl(panda, cover):
     assert beyond >= 50 and gated >= 5
 
 
+def test_sphere_fields_skip_far_pairs_with_the_same_terms(panda, cover, near_scene):
+    """Along smooth joint paths (descent-sized steps, 2-6 mrad) to postures where pairs come
+    within twice the margin, a sphere field that skips the pairs its motion bound keeps beyond
+    twice the margin gives exactly the terms of one that measures every candidate, and it
+    does skip some."""
+    rng = np.random.default_rng(44)
+    geometry = panda.collision_geometry
+    near = []
+    for mu in rng.uniform(panda.lower, panda.upper, (400, len(panda.lower))):
+        if (cover.self_gaps(cover.centers_at(mu)).min() < 0.06
+                and geometry.self_distance(mu).distance > 0.01):
+            near.append(mu)
+    ready = panda.postures["ready"]
+    path = np.concatenate([a + np.linspace(0.0, 1.0, 400)[:, None] * (b - a)
+                           for a, b in zip([ready, *near[:2]], near[:3], strict=True)])
+    for make in (lambda: SphereObstacleField(cover, near_scene, 1.0, 0.05),
+                 lambda: SelfCollisionField(cover, 1.0, 0.03)):
+        field, every = make(), make()
+        calls = {"skip": 0, "every": 0}
+        for f, key in ((field, "skip"), (every, "every")):
+            orig = f._pair_terms
+
+            def counted(mu, k, orig=orig, key=key):
+                calls[key] += 1
+                return orig(mu, k)
+            f._pair_terms = counted
+        for mu in path:
+            every._far.clear()
+            v, g, Hm = field.terms(mu)
+            v0, g0, H0 = every.terms(mu)
+            assert v == v0 and np.array_equal(g, g0) and np.array_equal(Hm, H0)
+        name = type(field).__name__
+        assert calls["skip"] > 0 and calls["every"] > calls["skip"], (name, calls)
+
+
 def test_sphere_fields_exact_is_terms_without_the_hessian(panda, cover, near_scene):
     rng = np.random.default_rng(12)
     for field in (SphereObstacleField(cover, near_scene, 2.0, 0.05),

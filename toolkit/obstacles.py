@@ -429,6 +429,7 @@ class _SphereField(Field):
                             key=f"fields.{self.name}.margin", expected="> 0", got=margin)
         self.cover = cover
         self.margin = float(margin)
+        self._far: dict = {}  # pair -> (mu0, distance) measured beyond twice its margin
 
     def samples(self, cmap, index, ctx):
         raise CorticalError(f"the {self.name} field is evaluated on the body, not sampled")
@@ -448,7 +449,13 @@ class _SphereField(Field):
         the cover's looseness never pushes a posture that is in fact clear and the field is
         continuous where a pair leaves the margin. The Hessian is w rho'' grad d grad d^T
         over the candidates, plus the same damping for the candidate pairs within twice the
-        margin, so a step that would carry them deep into the margin is damped."""
+        margin, so a step that would carry them deep into the margin is damped.
+
+        A pair measured beyond twice its margin at mu0 is not measured again while its
+        distance there minus the most its objects can have moved since
+        (:meth:`_pair_reach` . |mu - mu0|, ``geometry.reach``'s bound) stays beyond: it would
+        add nothing (the cover is 20-35 mm loose on the Panda's links, so such pairs are
+        common candidates)."""
         mu = np.asarray(mu, float)
         n = len(mu)
         zero = (0.0, np.zeros(n), np.zeros((n, n)))
@@ -457,9 +464,17 @@ class _SphereField(Field):
         if d is None:
             return zero
         value, grad, H = 0.0, np.zeros(n), np.zeros((n, n))
-        for k in np.unique(pair, axis=0):
-            m = self.pair_margin(int(k[0]), int(k[1]))
+        width = int(pair.max()) + 1
+        for code in np.unique(pair[:, 0] * width + pair[:, 1]).tolist():
+            key = divmod(code, width)
+            k = np.array(key)
+            m = self.pair_margin(*key)
+            far = self._far.get(key)
+            if far is not None and far[1] - self._pair_reach(key) @ np.abs(mu - far[0]) >= 2 * m:
+                continue  # still beyond twice the margin: it would add nothing
             dk, gk = self._pair_terms(mu, k)
+            if dk >= 2 * m:
+                self._far[key] = (mu.copy(), dk)
             if dk >= 2 * m or gk is None:
                 continue
             H += np.outer(gk, gk) / m**2
@@ -473,6 +488,11 @@ class _SphereField(Field):
         """The margin [m] of the candidate pair (a, b): the field's (at most, see
         :meth:`SelfCollisionField.pair_margin`)."""
         return self.margin
+
+    def _pair_reach(self, pair: tuple[int, int]) -> np.ndarray:
+        """(N,) [m/rad]: along a straight joint motion dmu the pair's distance changes by at
+        most this . |dmu| (the robot object's ``geometry.reach``; an obstacle stays)."""
+        return self.cover.geometry.reach[pair[0]]
 
     def _pair_terms(self, mu, pair) -> tuple[float, np.ndarray | None]:
         """python-fcl's signed distance of one pair of objects at mu [m] and its gradient
@@ -552,6 +572,10 @@ class SelfCollisionField(_SphereField):
 
     name = "self_collision"
     RESTING_SAMPLES = 64  # seeded random postures per pair for its resting distance
+
+    def _pair_reach(self, pair: tuple[int, int]) -> np.ndarray:
+        reach = self.cover.geometry.reach
+        return reach[pair[0]] + reach[pair[1]]
 
     def pair_margin(self, g: int, h: int) -> float:
         """The margin of the object pair (g, h) [m]: the field's, or half the pair's resting
