@@ -567,3 +567,16 @@ def test_check_trajectory_uses_the_known_cover(bodies):
     assert not fast.ok and fast.self_collisions == plain.self_collisions
     assert fast.min_self_clearance == pytest.approx(plain.min_self_clearance, abs=1e-9)
     assert fast.min_self_clearance_time == plain.min_self_clearance_time
+
+
+@pytest.mark.parametrize("name", NAMES)
+def test_self_touching_equals_the_exact_self_distance_sign(bodies, name):
+    """check.self_touching (python-fcl only where the cover's bounds are <= 0) against the sign
+    of the geometry's exact self distance, on random postures (many of them in contact)."""
+    from cortical.check import self_touching
+
+    robot, geom, cover = bodies[name]
+    mu = robot.sample(150, np.random.default_rng(45))
+    exact = np.array([geom.self_distance(m).distance <= 0 for m in mu])
+    assert np.array_equal(self_touching(cover, mu), exact)
+    assert 5 <= exact.sum() <= len(mu) - 5  # both answers occur

@@ -26,7 +26,7 @@ from .scene import Scene
 from .trajectory import Trajectory
 
 __all__ = ["CollisionReport", "check_trajectory", "check_postures", "densify", "thin",
-           "align_postures"]
+           "align_postures", "self_touching"]
 
 
 @dataclass(frozen=True)
@@ -284,6 +284,28 @@ def _cover_bounds(geometry: RobotGeometry, cover, scene: Scene, R: np.ndarray, t
             lb_self[:, i] = (np.linalg.norm(b[:, g] - b[:, h], axis=-1)
                              - geometry.radii[g] - geometry.radii[h])
     return lb_scene, lb_self
+
+
+def self_touching(cover, postures: np.ndarray) -> np.ndarray:
+    """(K,) bool: whether some pair of ``geometry.self_pairs`` touches (python-fcl's signed
+    distance <= 0) at each posture (K, N) [rad] -- ``geometry.self_distance(mu).distance <= 0``
+    at every posture, with python-fcl measuring only the pairs whose sphere-cover bound
+    (:func:`_cover_bounds`) is <= 0."""
+    geometry = cover.geometry
+    mu = np.atleast_2d(np.asarray(postures, float))
+    if _cover_blocks(cover) is None:
+        return np.array([geometry.self_distance(m).distance <= 0 for m in mu])
+    R, t, c = cover.poses_and_centers(mu)
+    _, lb = _cover_bounds(geometry, cover, Scene(()), R, t, c, True)
+    Ro, to = geometry.object_placements(R, t)
+    out = np.zeros(len(mu), bool)
+    for k, col in zip(*np.nonzero(lb <= _GUARD), strict=True):
+        if out[k]:
+            continue
+        g, h = geometry.self_pairs[col]
+        geometry.place_objects(Ro[k], to[k], (g, h))
+        out[k] = pair_distance(geometry.objects[g], geometry.objects[h], True)[0] <= 0
+    return out
 
 
 def _check_culled(geometry: RobotGeometry, cover, scene: Scene, times: np.ndarray,

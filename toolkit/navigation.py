@@ -57,7 +57,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
-from .clearance import confirm_self, scene_clearance, self_clearance
+from .clearance import scene_clearance, self_clearance
 from .errors import CorticalError
 
 __all__ = ["NavigationSettings", "Route", "RouteTarget", "NoPathError", "navigate",
@@ -182,9 +182,12 @@ class _Checker:
                     ok[k] = geom.scene_distance(mu[k], self.scene, cutoff=need).distance >= need
         sc = self_clearance(c, self.cover)
         bad = ok & (sc <= 0)
-        if np.any(bad):
-            sc[bad] = confirm_self(self.cover, mu[bad], sc[bad])
-        return ok & (sc > 0)
+        ok &= sc > 0
+        if np.any(bad):  # python-fcl decides where the spheres overlap
+            from .check import self_touching
+
+            ok[bad] = ~self_touching(self.cover, mu[bad])
+        return ok
 
     def segment_free(self, a: np.ndarray, b: np.ndarray, step: float,
                      clearance: float | None = None) -> bool:
