@@ -19,7 +19,11 @@ loads them). Nothing is compiled at install. Each is the array form of a piece o
   gain control.
 * :func:`cover_centers` and :func:`pair_gaps`: the robot's sphere cover at one posture (the
   chain's forward kinematics, the sphere centres, the gaps of its self pairs), the cheap part
-  of the self-collision field at every step and of the exact collision check's culling.
+  of the self-collision field at every step; :func:`cover_centers_many` and
+  :func:`grouped_gaps` the same at many postures (the exact collision check's culling);
+  :func:`place_in_chain` and :func:`chain_point_jacobian` the placements and point Jacobians
+  of the objects python-fcl measures; :func:`thin_samples` the check's thinning of a
+  trajectory.
 
 Python calls a kernel through :func:`entry`, its compiled form for the argument types
 resolved once (numba's dispatcher would type-check the 45 arguments of a step at every call),
@@ -40,8 +44,7 @@ __all__ = ["walk_nearest", "local_activation", "population_code", "forward_jacob
            "descent_step", "planner_step", "planner_step_many", "map_step", "code_forward",
            "rotation_jacobian", "hand_into", "hand_observables", "cover_centers",
            "cover_centers_many", "chain_point_jacobian", "grouped_gaps", "pair_gaps",
-           "place_in_chain", "thin_samples", "entry",
-           "LOGIT_FLOOR"]
+           "place_in_chain", "thin_samples", "entry", "LOGIT_FLOOR"]
 
 LOGIT_FLOOR = -80.0
 # a walk's bubble is trusted out to its BUBBLE_TRUST k-th nearest element (_keep_bubble): on
