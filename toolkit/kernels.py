@@ -851,6 +851,22 @@ def hand_observables(J6, H, with_rotation):
 
 # ---------------------------------------------------------------------------- sphere cover
 @njit(cache=True)
+def _compose(Rp, tp, rotation, translation, R, t):
+    """A placement (Rp (3, 3), tp (3,)) composed with a fixed one (rotation, translation)
+    given in its frame, written into R (3, 3), t (3,): R = Rp rotation, t = tp + Rp
+    translation."""
+    for a in range(3):
+        s = tp[a]
+        for b in range(3):
+            s += Rp[a, b] * translation[b]
+            v = 0.0
+            for c in range(3):
+                v += Rp[a, c] * rotation[c, b]
+            R[a, b] = v
+        t[a] = s
+
+
+@njit(cache=True)
 def cover_centers(mu, parent, rotation, translation, prismatic, axis, column, neutral, joint,
                   local, R, t, out):
     """The forward kinematics of a chain of one-coordinate revolute and prismatic joints and
@@ -873,15 +889,7 @@ def cover_centers(mu, parent, rotation, translation, prismatic, axis, column, ne
     for j in range(1, J):
         p = parent[j]
         q = mu[column[j]] if column[j] >= 0 else neutral[j]
-        for a in range(3):
-            s = t[p, a]
-            for b in range(3):
-                s += R[p, a, b] * translation[j, b]
-                v = 0.0
-                for c in range(3):
-                    v += R[p, a, c] * rotation[j, c, b]
-                Rj[a, b] = v
-            t[j, a] = s
+        _compose(R[p], t[p], rotation[j], translation[j], Rj, t[j])
         x, y, z = axis[j, 0], axis[j, 1], axis[j, 2]
         if prismatic[j]:
             for a in range(3):
@@ -969,16 +977,7 @@ def place_in_chain(R, t, joints, rotation, translation, objects, Ro, to):
     placements R (J, 3, 3), t (J, 3) [m]: written into Ro[g] (3, 3) and to[g] (3,) [m]."""
     for i in range(objects.shape[0]):
         g = objects[i]
-        j = joints[g]
-        for a in range(3):
-            s = t[j, a]
-            for b in range(3):
-                s += R[j, a, b] * translation[g, b]
-                v = 0.0
-                for c in range(3):
-                    v += R[j, a, c] * rotation[g, c, b]
-                Ro[g, a, b] = v
-            to[g, a] = s
+        _compose(R[joints[g]], t[joints[g]], rotation[g], translation[g], Ro[g], to[g])
 
 
 @njit(cache=True)
