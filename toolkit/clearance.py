@@ -589,10 +589,7 @@ class SphereCover:
         fn, args = call
         which = np.asarray(objects, np.int64)
         fn(*args[:5], which, *args[6:])
-        Ro, to = args[6], args[7]
-        for g in which:
-            geom.objects[g].setTransform(fcl.Transform(Ro[g], to[g]))
-        geom._mu = None
+        geom.place_objects(args[6], args[7], which)
 
     def point_jacobian(self, mu: np.ndarray, g: int, point: np.ndarray) -> np.ndarray:
         """d p / d mu (3, N) [m/rad] of a point rigidly attached to collision object g, at
