@@ -580,3 +580,20 @@ def test_self_touching_equals_the_exact_self_distance_sign(bodies, name):
     exact = np.array([geom.self_distance(m).distance <= 0 for m in mu])
     assert np.array_equal(self_touching(cover, mu), exact)
     assert 5 <= exact.sum() <= len(mu) - 5  # both answers occur
+
+
+def test_compiled_primitive_distances_equal_the_numpy_functions():
+    """sphere_distances' kernel (kernels.primitive_distances) against obstacle_distance per
+    obstacle, for every primitive kind, rotated and placed, points inside and outside; float32
+    centres keep the numpy path."""
+    rng = np.random.default_rng(46)
+    scene = Scene(parse_obstacles(random_obstacles(rng, 12, reach=0.5, low=-0.3)))
+    at = np.array([ob.position for ob in scene.obstacles])
+    c = at[rng.integers(0, len(at), (40, 30))] + rng.normal(0.0, 0.1, (40, 30, 3))
+    r = rng.uniform(0.0, 0.1, 30)
+    got = sphere_distances(c, r, scene)
+    ref = np.stack([obstacle_distance(c, ob) - r for ob in scene.obstacles], axis=-1)
+    assert np.max(np.abs(got - ref)) < 1e-12
+    assert 0.002 < np.mean(ref < -r[None, :, None]) < 0.5  # centres inside obstacles too
+    low = sphere_distances(c.astype(np.float32), r.astype(np.float32), scene)
+    assert low.dtype == np.float32 and np.max(np.abs(low - ref)) < 1e-5

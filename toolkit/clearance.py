@@ -1008,6 +1008,31 @@ def _mesh_sphere_distances(centers: np.ndarray, radius: np.ndarray, scene: Scene
     return out
 
 
+_PRIMITIVES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+_KINDS = {"box": 0, "sphere": 1, "cylinder": 2, "capsule": 3}
+
+
+def _primitives(scene: Scene) -> tuple[np.ndarray, ...]:
+    """The scene's obstacles as the arrays of :func:`cortical.kernels.primitive_distances`
+    (kinds, shape, rotation, position; a mesh has kind -1), memoized per scene."""
+    found = _PRIMITIVES.get(scene)
+    if found is None:
+        O = len(scene)
+        kinds = np.full(O, -1, np.int64)
+        shape = np.zeros((O, 3))
+        for o, ob in enumerate(scene.obstacles):
+            if ob.type == "mesh":
+                continue
+            kinds[o] = _KINDS[ob.type]
+            shape[o] = (0.5 * np.asarray(ob.size, float) if ob.type == "box" else
+                        (ob.radius, 0.5 * ob.length if ob.length is not None else 0.0, 0.0))
+        rotation = np.ascontiguousarray([ob.rotation for ob in scene.obstacles], float)
+        position = np.ascontiguousarray([ob.position for ob in scene.obstacles], float)
+        found = _PRIMITIVES[scene] = (kinds, shape, rotation.reshape(O, 3, 3),
+                                      position.reshape(O, 3))
+    return found
+
+
 def sphere_distances(centers: np.ndarray, radius: np.ndarray, scene: Scene, *,
                      cutoff: float = math.inf) -> np.ndarray:
     """Signed distance from each sphere's surface to each obstacle.
@@ -1025,10 +1050,19 @@ def sphere_distances(centers: np.ndarray, radius: np.ndarray, scene: Scene, *,
     O = len(scene)
     out = np.empty(centers.shape[:-1] + (O,), dtype=np.result_type(centers, radius,
                                                                    np.float32))
+    compiled = (out.dtype == np.float64 and centers.ndim == 3 and radius.ndim == 1
+                and centers.shape[1] == len(radius))
+    if compiled:  # the primitives in one kernel call (the numpy path's numbers, to rounding)
+        from . import kernels
+
+        kernels.primitive_distances(np.ascontiguousarray(centers, float),
+                                    np.ascontiguousarray(radius, float), *_primitives(scene),
+                                    out)
     lb = None
     for o, ob in enumerate(scene.obstacles):
         if ob.type != "mesh":
-            out[..., o] = obstacle_distance(centers, ob) - radius
+            if not compiled:
+                out[..., o] = obstacle_distance(centers, ob) - radius
             continue
         if lb is None:
             lb = scene.lower_bound(centers) - radius[..., None]

@@ -44,7 +44,7 @@ __all__ = ["walk_nearest", "local_activation", "population_code", "forward_jacob
            "descent_step", "planner_step", "planner_step_many", "map_step", "code_forward",
            "rotation_jacobian", "hand_into", "hand_observables", "cover_centers",
            "cover_centers_many", "chain_point_jacobian", "grouped_gaps", "pair_gaps",
-           "place_in_chain", "thin_samples", "entry", "LOGIT_FLOOR"]
+           "place_in_chain", "primitive_distances", "thin_samples", "entry", "LOGIT_FLOOR"]
 
 LOGIT_FLOOR = -80.0
 # a walk's bubble is trusted out to its BUBBLE_TRUST k-th nearest element (_keep_bubble): on
@@ -978,6 +978,43 @@ def place_in_chain(R, t, joints, rotation, translation, objects, Ro, to):
     for i in range(objects.shape[0]):
         g = objects[i]
         _compose(R[joints[g]], t[joints[g]], rotation[g], translation[g], Ro[g], to[g])
+
+
+@njit(cache=True)
+def primitive_distances(centers, radius, kinds, shape, rotation, position, out):
+    """Signed distance from each sphere's surface to each primitive obstacle:
+    centres (K, P, 3) [m], radii (P,); per obstacle o: kinds[o] 0 box, 1 sphere, 2 cylinder,
+    3 capsule (-1: not written), shape[o] (3,) the box's half sizes or (radius, half length,
+    0) [m], its rotation (3, 3) (obstacle frame -> base) and position (3,). Writes out
+    (K, P, O) [m] for the primitives: the exact point distances of
+    :func:`cortical.clearance.obstacle_distance` at the centres minus the radii."""
+    for o in range(kinds.shape[0]):
+        kind = kinds[o]
+        if kind < 0:
+            continue
+        for k in range(centers.shape[0]):
+            for p in range(centers.shape[1]):
+                d0 = centers[k, p, 0] - position[o, 0]
+                d1 = centers[k, p, 1] - position[o, 1]
+                d2 = centers[k, p, 2] - position[o, 2]
+                x = d0 * rotation[o, 0, 0] + d1 * rotation[o, 1, 0] + d2 * rotation[o, 2, 0]
+                y = d0 * rotation[o, 0, 1] + d1 * rotation[o, 1, 1] + d2 * rotation[o, 2, 1]
+                z = d0 * rotation[o, 0, 2] + d1 * rotation[o, 1, 2] + d2 * rotation[o, 2, 2]
+                if kind == 0:
+                    qx, qy, qz = abs(x) - shape[o, 0], abs(y) - shape[o, 1], abs(z) - shape[o, 2]
+                    d = (math.sqrt(max(qx, 0.0) ** 2 + max(qy, 0.0) ** 2 + max(qz, 0.0) ** 2)
+                         + min(max(qx, max(qy, qz)), 0.0))
+                elif kind == 1:
+                    d = math.sqrt(x * x + y * y + z * z) - shape[o, 0]
+                elif kind == 2:
+                    a = math.sqrt(x * x + y * y) - shape[o, 0]
+                    b = abs(z) - shape[o, 1]
+                    d = math.sqrt(max(a, 0.0) ** 2 + max(b, 0.0) ** 2) + min(max(a, b), 0.0)
+                else:
+                    h = shape[o, 1]
+                    w = z - min(max(z, -h), h)
+                    d = math.sqrt(x * x + y * y + w * w) - shape[o, 0]
+                out[k, p, o] = d - radius[p]
 
 
 @njit(cache=True)

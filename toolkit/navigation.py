@@ -176,10 +176,10 @@ class _Checker:
         if len(self.scene):
             need = self.clearance if clearance is None else clearance
             ok = scene_clearance(c, self.cover.radius, self.scene) >= need
-            if exact:
-                for k in np.nonzero(~ok)[0]:
-                    self.exact_checked += 1
-                    ok[k] = geom.scene_distance(mu[k], self.scene, cutoff=need).distance >= need
+            if exact and not ok.all():
+                idx = np.nonzero(~ok)[0]
+                self.exact_checked += len(idx)
+                ok[idx] = self._scene_exact(mu[idx], c[idx], need)
         sc = self_clearance(c, self.cover)
         bad = ok & (sc <= 0)
         ok &= sc > 0
@@ -188,6 +188,31 @@ class _Checker:
 
             ok[bad] = ~self_touching(self.cover, mu[bad])
         return ok
+
+    def _scene_exact(self, mu: np.ndarray, c: np.ndarray, need: float) -> np.ndarray:
+        """(K,) bool: python-fcl's scene clearance of postures mu (K, N) (sphere centres c
+        (K, P, 3)) is at least ``need`` [m] -- ``geometry.scene_distance(mu, scene, cutoff=need)
+        .distance >= need`` -- measuring only the (object, obstacle) pairs whose sphere bound
+        is below ``need``, each object placed alone from the cover's compiled chain."""
+        from .check import _cover_blocks
+        from .clearance import sphere_distances
+        from .geometry import pair_distance
+
+        cover, scene, geom = self.cover, self.scene, self.cover.geometry
+        starts = _cover_blocks(cover)
+        if starts is None:
+            return np.array([geom.scene_distance(m, scene, cutoff=need).distance >= need
+                             for m in mu])
+        d = sphere_distances(c, cover.radius, scene, cutoff=need)         # (K, P, O)
+        lb = np.minimum.reduceat(d, starts, axis=1)                        # (K, G, O)
+        out = np.ones(len(mu), bool)
+        for k in range(len(mu)):
+            for g, o in zip(*np.nonzero(lb[k] < need + 1e-6), strict=True):
+                cover.place_objects(mu[k], (int(g),))
+                if pair_distance(geom.objects[g], scene.objects[o], scene.signed[o])[0] < need:
+                    out[k] = False
+                    break
+        return out
 
     def segment_free(self, a: np.ndarray, b: np.ndarray, step: float,
                      clearance: float | None = None) -> bool:
