@@ -172,7 +172,6 @@ class _Checker:
         self.postures_checked += len(mu)
         c = self.cover.centers(mu)
         ok = np.ones(len(mu), bool)
-        geom = self.cover.geometry
         if len(self.scene):
             need = self.clearance if clearance is None else clearance
             ok = scene_clearance(c, self.cover.radius, self.scene) >= need
