@@ -152,6 +152,9 @@ def segment_postures(a: np.ndarray, b: np.ndarray, step: float) -> np.ndarray:
     return a + s * (b - a)
 
 
+_TIE = 1e-9  # [m] a clearance this close to the one asked counts as that one
+
+
 class _Checker:
     """Sphere-cover clearance of postures against a scene and the robot itself."""
 
@@ -191,8 +194,9 @@ class _Checker:
     def _scene_exact(self, mu: np.ndarray, c: np.ndarray, need: float) -> np.ndarray:
         """(K,) bool: python-fcl's scene clearance of postures mu (K, N) (sphere centres c
         (K, P, 3)) is at least ``need`` [m] -- ``geometry.scene_distance(mu, scene, cutoff=need)
-        .distance >= need`` -- measuring only the (object, obstacle) pairs whose sphere bound
-        is below ``need``, each object placed alone from the cover's compiled chain."""
+        .distance >= need`` (to ``_TIE``) -- measuring only the (object, obstacle) pairs whose
+        sphere bound is below ``need``, each object placed alone from the cover's compiled
+        chain."""
         from .check import _cover_blocks
         from .clearance import sphere_distances
         from .geometry import pair_distance
@@ -208,7 +212,11 @@ class _Checker:
         for k in range(len(mu)):
             for g, o in zip(*np.nonzero(lb[k] < need + 1e-6), strict=True):
                 cover.place_objects(mu[k], (int(g),))
-                if pair_distance(geom.objects[g], scene.objects[o], scene.signed[o])[0] < need:
+                # 1 nm: a start's or goal's own clearance is the clearance asked of the
+                # connections at it, measured on Pinocchio's placement (this one agrees to
+                # 1e-12, not bit for bit)
+                d = pair_distance(geom.objects[g], scene.objects[o], scene.signed[o])[0]
+                if d < need - _TIE:
                     out[k] = False
                     break
         return out
