@@ -597,3 +597,27 @@ def test_compiled_primitive_distances_equal_the_numpy_functions():
     assert 0.002 < np.mean(ref < -r[None, :, None]) < 0.5  # centres inside obstacles too
     low = sphere_distances(c.astype(np.float32), r.astype(np.float32), scene)
     assert low.dtype == np.float32 and np.max(np.abs(low - ref)) < 1e-5
+
+
+@pytest.mark.parametrize("name", ("panda", "ur5"))
+def test_navigation_scene_confirmation_equals_the_exact_distance(bodies, name):
+    """The navigation checker's exact scene confirmation (python-fcl only for the pairs whose
+    sphere bound is below the clearance asked, objects placed from the compiled chain)
+    against python-fcl's scene distance on Pinocchio's placement, at random postures near a
+    scene of primitives; the answers differ at most within 1 nm of the clearance."""
+    from cortical.navigation import _TIE, _Checker
+
+    robot, geom, cover = bodies[name]
+    rng = np.random.default_rng(47)
+    scene = Scene(parse_obstacles(random_obstacles(rng, 8, low=0.1)))
+    checker = _Checker(cover, scene, 0.02)
+    mu = robot.sample(120, rng)
+    c = cover.centers(mu)
+    blocked = 0
+    for need in (0.0, 0.02, 0.05):
+        got = checker._scene_exact(mu, c, need)
+        d = np.array([geom.scene_distance(m, scene).distance for m in mu])
+        tie = np.abs(d - need) <= _TIE
+        assert np.array_equal(got[~tie], d[~tie] >= need)
+        blocked += int((~got).sum())
+    assert 10 <= blocked <= 3 * len(mu) - 10  # both answers occur
