@@ -615,7 +615,8 @@ def test_navigation_scene_confirmation_equals_the_exact_distance(bodies, name):
     c = cover.centers(mu)
     blocked = 0
     for need in (0.0, 0.02, 0.05):
-        got = checker._scene_exact(mu, c, need)
+        got = checker._scene_exact(mu, sphere_distances(c, cover.radius, scene, cutoff=need),
+                                   need)
         d = np.array([geom.scene_distance(m, scene).distance for m in mu])
         tie = np.abs(d - need) <= _TIE
         assert np.array_equal(got[~tie], d[~tie] >= need)

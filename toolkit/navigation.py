@@ -57,7 +57,7 @@ import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
-from .clearance import scene_clearance, self_clearance
+from .clearance import self_clearance, sphere_distances
 from .errors import CorticalError
 
 __all__ = ["NavigationSettings", "Route", "RouteTarget", "NoPathError", "navigate",
@@ -177,11 +177,13 @@ class _Checker:
         ok = np.ones(len(mu), bool)
         if len(self.scene):
             need = self.clearance if clearance is None else clearance
-            ok = scene_clearance(c, self.cover.radius, self.scene) >= need
+            # (K, P, O), at least ``need`` where a mesh's cheap bound is: the same answer
+            d = sphere_distances(c, self.cover.radius, self.scene, cutoff=need)
+            ok = d.reshape(len(mu), -1).min(axis=1) >= need
             if exact and not ok.all():
                 idx = np.nonzero(~ok)[0]
                 self.exact_checked += len(idx)
-                ok[idx] = self._scene_exact(mu[idx], c[idx], need)
+                ok[idx] = self._scene_exact(mu[idx], d[idx], need)
         sc = self_clearance(c, self.cover)
         bad = ok & (sc <= 0)
         ok &= sc > 0
@@ -191,14 +193,13 @@ class _Checker:
             ok[bad] = ~self_touching(self.cover, mu[bad])
         return ok
 
-    def _scene_exact(self, mu: np.ndarray, c: np.ndarray, need: float) -> np.ndarray:
-        """(K,) bool: python-fcl's scene clearance of postures mu (K, N) (sphere centres c
-        (K, P, 3)) is at least ``need`` [m] -- ``geometry.scene_distance(mu, scene, cutoff=need)
-        .distance >= need`` (to ``_TIE``) -- measuring only the (object, obstacle) pairs whose
-        sphere bound is below ``need``, each object placed alone from the cover's compiled
-        chain."""
+    def _scene_exact(self, mu: np.ndarray, d: np.ndarray, need: float) -> np.ndarray:
+        """(K,) bool: python-fcl's scene clearance of postures mu (K, N) is at least ``need``
+        [m] -- ``geometry.scene_distance(mu, scene, cutoff=need).distance >= need`` (to
+        ``_TIE``) -- given their spheres' distances d (K, P, O) (:func:`sphere_distances` with
+        cutoff ``need``), measuring only the (object, obstacle) pairs whose sphere bound is
+        below ``need``, each object placed alone from the cover's compiled chain."""
         from .check import _cover_blocks
-        from .clearance import sphere_distances
         from .geometry import pair_distance
 
         cover, scene, geom = self.cover, self.scene, self.cover.geometry
@@ -206,7 +207,6 @@ class _Checker:
         if starts is None:
             return np.array([geom.scene_distance(m, scene, cutoff=need).distance >= need
                              for m in mu])
-        d = sphere_distances(c, cover.radius, scene, cutoff=need)         # (K, P, O)
         lb = np.minimum.reduceat(d, starts, axis=1)                        # (K, G, O)
         out = np.ones(len(mu), bool)
         for k in range(len(mu)):
