@@ -481,7 +481,6 @@ class SphereCover:
     self_pairs: np.ndarray
     excess: np.ndarray = field(default_factory=lambda: np.zeros(0))
     _data: object = field(default=None, init=False, repr=False)
-    _fk: list | None = field(default=None, init=False, repr=False)
     _kin: tuple | None = field(default=None, init=False, repr=False)
     _cache: dict = field(default_factory=dict, init=False, repr=False)
 
@@ -489,8 +488,7 @@ class SphereCover:
         for name in ("joint", "local", "radius", "obj", "self_pairs", "excess"):
             getattr(self, name).setflags(write=False)
         object.__setattr__(self, "_data", self.geometry.model.createData())
-        object.__setattr__(self, "_fk", _fk_plan(self.geometry))
-        object.__setattr__(self, "_kin", _kin_arrays(self._fk, self.geometry.model.njoints))
+        object.__setattr__(self, "_kin", _chain_arrays(self.geometry))
 
     @property
     def size(self) -> int:
@@ -701,27 +699,36 @@ class SphereCover:
                 f"{len(self.geometry.objects)} objects, {len(self.self_pairs)} self pairs)")
 
 
-def _fk_plan(geometry: RobotGeometry) -> list | None:
-    """Per joint of ``geometry.model``: (joint, parent, placement rotation (3, 3), placement
-    translation (3,), 'R' or 'P', unit axis (3,), motor column or None, neutral value), or None
-    when a joint is neither revolute (bounded, or continuous: its angle is the motor value) nor
-    prismatic with one degree of freedom (then Pinocchio's forward kinematics is used) or the
-    batch disagrees with Pinocchio at two test postures."""
+def _chain_arrays(geometry: RobotGeometry) -> tuple | None:
+    """The joint chain of ``geometry.model`` as the arrays of
+    :func:`cortical.kernels.cover_centers` (parent, placement rotation (J, 3, 3) and
+    translation (J, 3), prismatic, unit axis (J, 3), motor column or -1, neutral value; row 0
+    the universe), or None when a joint is neither revolute (bounded, or continuous: its angle
+    is the motor value) nor prismatic with one degree of freedom (then Pinocchio's forward
+    kinematics is used), or when the kernel disagrees with Pinocchio at two test postures."""
     model, robot = geometry.model, geometry.robot
+    J = model.njoints
     columns = {int(model.getJointId(n)): i for i, n in enumerate(robot.joint_names)}
     q0 = pin.neutral(model)
     axes = {"X": np.eye(3)[0], "Y": np.eye(3)[1], "Z": np.eye(3)[2]}
-    plan, local = [], None
-    for j in range(1, model.njoints):
+    parent = np.zeros(J, np.int64)
+    rotation = np.tile(np.eye(3), (J, 1, 1))
+    translation = np.zeros((J, 3))
+    prismatic = np.zeros(J, np.bool_)
+    axis = np.zeros((J, 3))
+    column = np.full(J, -1, np.int64)
+    neutral = np.zeros(J)
+    local = None
+    for j in range(1, J):
         jm = model.joints[j]
         name = jm.shortname().replace("JointModel", "")
         unbounded = name in ("RUBX", "RUBY", "RUBZ", "RevoluteUnboundedUnaligned")
         if jm.nv != 1 or jm.nq != (2 if unbounded else 1):
             return None
         if name in ("RX", "RY", "RZ", "PX", "PY", "PZ"):
-            kind, axis = name[0], axes[name[1]]
+            kind, ax = name[0], axes[name[1]]
         elif name in ("RUBX", "RUBY", "RUBZ"):  # continuous: (cos, sin) of the angle in mu
-            kind, axis = "R", axes[name[3]]
+            kind, ax = "R", axes[name[3]]
         elif name in ("RevoluteUnaligned", "PrismaticUnaligned", "RevoluteUnboundedUnaligned"):
             # the axis in the joint frame: its motion subspace (local Jacobian column)
             if local is None:
@@ -729,73 +736,32 @@ def _fk_plan(geometry: RobotGeometry) -> list | None:
                 pin.computeJointJacobians(model, local, q0)
             S = pin.getJointJacobian(model, local, j, pin.LOCAL)[:, jm.idx_v]
             kind = name[0]
-            axis = np.array(S[3:] if kind == "R" else S[:3], float)
-            axis = axis / np.linalg.norm(axis)
+            ax = np.array(S[3:] if kind == "R" else S[:3], float)
+            ax = ax / np.linalg.norm(ax)
         else:
             return None
         M = model.jointPlacements[j]
-        rest = (math.atan2(q0[jm.idx_q + 1], q0[jm.idx_q]) if unbounded
-                else float(q0[jm.idx_q]))
-        plan.append((j, int(model.parents[j]), np.array(M.rotation), np.array(M.translation),
-                     kind, axis, columns.get(j), rest))
-    data = model.createData()
-    mu = np.random.default_rng(0).uniform(-2.0, 2.0, (2, len(robot.joint_names)))
-    R, t = _fk_batch(plan, mu, model.njoints)
-    for k in range(2):
-        pin.forwardKinematics(model, data, robot.configuration(mu[k]))
-        for j in range(model.njoints):
-            if (not np.allclose(R[k, j], data.oMi[j].rotation, atol=1e-12)
-                    or not np.allclose(t[k, j], data.oMi[j].translation, atol=1e-12)):
-                return None
-    return plan
-
-
-def _kin_arrays(plan: list | None, njoints: int) -> tuple | None:
-    """A :func:`_fk_plan` as the arrays of :func:`cortical.kernels.cover_centers` (parent,
-    rotation, translation, prismatic, axis, column, neutral; one row per joint, row 0 the
-    universe), or None without a plan."""
-    if plan is None:
-        return None
-    parent = np.zeros(njoints, np.int64)
-    rotation = np.tile(np.eye(3), (njoints, 1, 1))
-    translation = np.zeros((njoints, 3))
-    prismatic = np.zeros(njoints, np.bool_)
-    axis = np.zeros((njoints, 3))
-    column = np.full(njoints, -1, np.int64)
-    neutral = np.zeros(njoints)
-    for j, par, Rp, tp, kind, ax, col, q0 in plan:
-        parent[j], rotation[j], translation[j] = par, Rp, tp
-        prismatic[j], axis[j], neutral[j] = kind == "P", ax, q0
-        column[j] = -1 if col is None else col
+        parent[j], rotation[j], translation[j] = model.parents[j], M.rotation, M.translation
+        prismatic[j], axis[j], column[j] = kind == "P", ax, columns.get(j, -1)
+        neutral[j] = (math.atan2(q0[jm.idx_q + 1], q0[jm.idx_q]) if unbounded
+                      else float(q0[jm.idx_q]))
     arrays = (parent, rotation, translation, prismatic, axis, column, neutral)
     for a in arrays:
         a.setflags(write=False)
+    from . import kernels
+
+    data = model.createData()
+    mu = np.random.default_rng(0).uniform(-2.0, 2.0, (2, len(robot.joint_names)))
+    R, t = np.empty((2, J, 3, 3)), np.empty((2, J, 3))
+    kernels.cover_centers_many(mu, *arrays, np.zeros(0, np.int64), np.zeros((0, 3)), R, t,
+                               np.empty((2, 0, 3)))
+    for k in range(2):
+        pin.forwardKinematics(model, data, robot.configuration(mu[k]))
+        for j in range(J):
+            if (not np.allclose(R[k, j], data.oMi[j].rotation, atol=1e-12)
+                    or not np.allclose(t[k, j], data.oMi[j].translation, atol=1e-12)):
+                return None
     return arrays
-
-
-def _fk_batch(plan: list, mu: np.ndarray, njoints: int) -> tuple[np.ndarray, np.ndarray]:
-    """Joint placements (K, J, 3, 3), (K, J, 3) at postures mu (K, N) from a :func:`_fk_plan`:
-    oMi[j] = oMi[parent] * jointPlacement[j] * motion(q_j) (rotation about / translation
-    along the joint axis, Rodrigues' formula)."""
-    K = len(mu)
-    R = np.empty((K, njoints, 3, 3))
-    t = np.empty((K, njoints, 3))
-    R[:, 0], t[:, 0] = np.eye(3), 0.0
-    for j, parent, Rp, tp, kind, axis, col, q0 in plan:
-        q = mu[:, col] if col is not None else np.full(K, q0)
-        Rpar = R[:, parent]
-        tj = t[:, parent] + np.einsum("kab,b->ka", Rpar, tp)
-        Rj = np.einsum("kab,bc->kac", Rpar, Rp)
-        if kind == "R":  # Rj (I + sin q A + (1 - cos q) A^2), A = [axis]x
-            A = np.array([[0.0, -axis[2], axis[1]], [axis[2], 0.0, -axis[0]],
-                          [-axis[1], axis[0], 0.0]])
-            R[:, j] = (Rj + np.sin(q)[:, None, None] * np.einsum("kab,bc->kac", Rj, A)
-                       + (1.0 - np.cos(q))[:, None, None] * np.einsum("kab,bc->kac", Rj, A @ A))
-            t[:, j] = tj
-        else:
-            R[:, j] = Rj
-            t[:, j] = tj + np.einsum("kab,b->ka", Rj, axis) * q[:, None]
-    return R, t
 
 
 def _place(R: np.ndarray, t: np.ndarray, joint: np.ndarray, local: np.ndarray) -> np.ndarray:
