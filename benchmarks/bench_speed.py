@@ -190,8 +190,9 @@ def bench_map(robot):
     return CorticalMap.load(path, robot=robot), path
 
 
-def _plan_steps(robot, cmap, probs, fields_fn, compiled, hand="sensed"):
-    """Seconds per descent step and the walk statistics over plans of ``probs``."""
+def _plan_steps(robot, cmap, probs, fields_fn, compiled, hand="sensed", runs=True):
+    """Seconds per descent step and the walk statistics over plans of ``probs`` (``runs``
+    off: a kernel call per step instead of a compiled run per target)."""
     from cortical.planner import Planner, PlannerSettings
     from cortical.task import TargetSpec
 
@@ -200,6 +201,7 @@ def _plan_steps(robot, cmap, probs, fields_fn, compiled, hand="sensed"):
     for p in probs:
         pl = Planner(robot, cmap, fields_fn(), PlannerSettings(hand=hand, compiled=compiled,
                                                                 refine=False))
+        pl.segment_runs = runs
         d = pl.descend(p.start, [TargetSpec(p.position, p.rotation)])
         steps += d.steps
         sec += d.seconds
@@ -220,6 +222,8 @@ def walk_agreement(robot, cmap, probs):
     for p in probs:
         pl = Planner(robot, cmap, [TargetField(1.0, 0.05 if p.rotation is not None else 0.0)],
                      PlannerSettings(refine=False))
+        pl.segment_runs = False  # a kernel call per step, to compare each step's k nearest
+        # (a compiled run takes the same steps: tests/test_segment_runs.py)
         cs = pl._compiled
         run = pl.descent(p.start, [TargetSpec(p.position, p.rotation)])
         try:
@@ -253,8 +257,9 @@ def part_planner_step(robot, out, count):
             ("map hand (open loop), target field", lambda: [TargetField(1.0)])):
         hand = "map" if name.startswith("map") else "sensed"
         c, walk = _plan_steps(robot, cmap, probs, fn, True, hand)
+        s, _ = _plan_steps(robot, cmap, probs, fn, True, hand, runs=False)
         n, _ = _plan_steps(robot, cmap, probs, fn, False, hand)
-        rows[name] = (c, n, walk)
+        rows[name] = (c, s, n, walk)
     # the obstacle clearance sampled once per scene on every element (a box beside the arm)
     scene = Scene(parse_obstacles([{"type": "box", "size": [0.3, 0.3, 0.3],
                                     "position": [0.5, 0.3, 0.3]}]))
@@ -265,8 +270,9 @@ def part_planner_step(robot, out, count):
     prep = time.perf_counter() - t0
     fn = lambda: [TargetField(1.0), field]  # noqa: E731
     c, walk = _plan_steps(robot, cmap, probs, fn, True)
+    s, _ = _plan_steps(robot, cmap, probs, fn, True, runs=False)
     n, _ = _plan_steps(robot, cmap, probs, fn, False)
-    rows["sensed hand, target + sampled obstacle field"] = (c, n, walk)
+    rows["sensed hand, target + sampled obstacle field"] = (c, s, n, walk)
     # every task's default: the self-collision field on the compiled sphere cover
     from cortical.clearance import sphere_cover
     from cortical.obstacles import SelfCollisionField
@@ -274,15 +280,19 @@ def part_planner_step(robot, out, count):
     selfc = SelfCollisionField(sphere_cover(robot.collision_geometry), 1.0, 0.03)
     fn = lambda: [TargetField(1.0), selfc]  # noqa: E731
     c, walk = _plan_steps(robot, cmap, probs, fn, True)
+    s, _ = _plan_steps(robot, cmap, probs, fn, True, runs=False)
     n, _ = _plan_steps(robot, cmap, probs, fn, False)
-    rows["sensed hand, target + self-collision field (a task's default)"] = (c, n, walk)
-    print("| step | compiled us | numpy us | numpy / compiled | compiled / Pinocchio "
-          "observe_jacobian | walked steps |")
-    print("|---|---:|---:|---:|---:|---:|")
-    for name, (c, n, walk) in rows.items():
+    rows["sensed hand, target + self-collision field (a task's default)"] = (c, s, n, walk)
+    print("| step | compiled us | kernel call per step us | numpy us | numpy / compiled | "
+          "compiled / Pinocchio observe_jacobian | walked steps |")
+    print("|---|---:|---:|---:|---:|---:|---:|")
+    for name, (c, s, n, walk) in rows.items():
         frac = walk["walk"] / max(walk["walk"] + walk["tree"], 1)
-        print(f"| {name} | {c * 1e6:.1f} | {n * 1e6:.1f} | {n / c:.1f} | "
+        print(f"| {name} | {c * 1e6:.1f} | {s * 1e6:.1f} | {n * 1e6:.1f} | {n / c:.1f} | "
               f"{c / exact['observe_jacobian']:.2f} | {100 * frac:.1f} % |")
+    print("\n(compiled: a target's steps in one kernel call where every field has a compiled "
+          "form, cortical.kernels.descent_run; the self-collision field is evaluated in Python, "
+          "so its row takes a kernel call per step in both columns)")
     print(f"\n(the obstacle samples of all {cmap.size:,} elements: {prep:.1f} s once per scene, "
           f"{field.stats.get('near')} elements within the margin)")
     pos = problems(robot, count, seed=1, kind="position")
@@ -292,8 +302,8 @@ def part_planner_step(robot, out, count):
     print(f"\nwalk vs KD-tree along real descents: same k nearest on {100 * sp:.2f} % of the "
           f"walked steps (positions, {n1} steps, {100 * wp:.1f} % walked) and {100 * so:.2f} % "
           f"(poses, {n2} steps, {100 * wo:.1f} % walked)")
-    out["planner_step"] = {"rows": {k: {"compiled": v[0], "numpy": v[1]} for k, v in
-                                    rows.items()},
+    out["planner_step"] = {"rows": {k: {"compiled": v[0], "per_step_kernel": v[1],
+                                        "numpy": v[2]} for k, v in rows.items()},
                            "exact": exact, "walk_same": {"position": sp, "pose": so},
                            "obstacle_prepare_seconds": prep}
 
@@ -387,16 +397,25 @@ def part_batched(robot, out, count):
     print(f"\n## Batched plans ({count} position reaches, {path.name}; the same plans, one "
           "at a time and in lockstep)")
 
-    def planners():
-        return [Planner(robot, cmap, [TargetField(1.0)], PlannerSettings()) for _ in probs]
+    def planners(runs=True):
+        out = [Planner(robot, cmap, [TargetField(1.0)], PlannerSettings()) for _ in probs]
+        for p in out:
+            p.segment_runs = runs
+        return out
 
     rows = {}
-    # descents alone
-    ps = planners()
+    # descents alone: one at a time with a kernel call per step (the baseline), in lockstep
+    # (step_many: one kernel call per step for all), and one at a time with a compiled run per
+    # target (what plans use)
+    ps = planners(runs=False)
     t0 = time.perf_counter()
     seq_d = [p.descend(s, t) for p, s, t in zip(ps, starts, targets, strict=True)]
     seq_descent = time.perf_counter() - t0
     ps = planners()
+    t0 = time.perf_counter()
+    run_d = [p.descend(s, t) for p, s, t in zip(ps, starts, targets, strict=True)]
+    run_descent = time.perf_counter() - t0
+    ps = planners(runs=False)
     t0 = time.perf_counter()
     runs = [p.descent(s, t) for p, s, t in zip(ps, starts, targets, strict=True)]
     from cortical.step import step_many
@@ -416,7 +435,11 @@ def part_batched(robot, out, count):
     bat_descent = time.perf_counter() - t0
     same = all(np.array_equal(np.asarray(a.postures), np.asarray(b.postures))
                for a, b in zip(seq_d, bat_d, strict=True))
-    rows["descents"] = (seq_descent, bat_descent)
+    # the compiled run senses the hand on the chain (Pinocchio's to 1e-12): equal to rounding
+    close = all(np.allclose(np.asarray(a.postures), np.asarray(b.postures), atol=1e-9, rtol=0)
+                for a, b in zip(seq_d, run_d, strict=True))
+    rows["descents, lockstep (step_many)"] = (seq_descent, bat_descent, same)
+    rows["descents, a compiled run per target"] = (seq_descent, run_descent, close)
     # whole plans (descent, refinement, record with TOPP-RA timing)
     ps = planners()
     t0 = time.perf_counter()
@@ -427,19 +450,18 @@ def part_batched(robot, out, count):
     bat_plan = time.perf_counter() - t0
     same_plans = all(np.array_equal(a.trajectory.postures, b.trajectory.postures)
                      for a, b in zip(seq, bat, strict=True))
-    rows["whole plans"] = (seq_plan, bat_plan)
-    print("| part | sequential plans/s | lockstep plans/s | lockstep / sequential | same "
-          "result |")
+    rows["whole plans, run_lockstep"] = (seq_plan, bat_plan, same_plans)
+    print("| part | baseline plans/s | plans/s | ratio | same result |")
     print("|---|---:|---:|---:|---|")
-    for name, (a, b) in rows.items():
-        ok = same if name == "descents" else same_plans
+    for name, (a, b, ok) in rows.items():
         print(f"| {name} | {count / a:.1f} | {count / b:.1f} | {a / b:.2f} | {ok} |")
-    rec = seq_plan - seq_descent
-    print(f"\nof a sequential plan: descent {1e3 * seq_descent / count:.1f} ms, refinement and "
-          f"record (TOPP-RA timing at 1 kHz, summary) {1e3 * rec / count:.1f} ms; reached "
-          f"{sum(r.reached for r in bat)}/{count}")
-    out["batched"] = {k: {"sequential": a, "lockstep": b} for k, (a, b) in rows.items()}
-    out["batched"]["same"] = bool(same and same_plans)
+    rec = seq_plan - run_descent
+    print(f"\n(baselines: descents one at a time with a kernel call per step; whole plans one at "
+          f"a time, plan()) of a sequential plan: descent {1e3 * run_descent / count:.1f} ms, "
+          f"refinement and record (TOPP-RA timing at 1 kHz, summary) {1e3 * rec / count:.1f} "
+          f"ms; reached {sum(r.reached for r in bat)}/{count}")
+    out["batched"] = {k: {"baseline": a, "measured": b, "same": ok}
+                      for k, (a, b, ok) in rows.items()}
 
 
 FIRST_CALL = """

@@ -19,23 +19,27 @@ from cortical.trajectory import Trajectory
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _planners(robot, cmap, probs, **settings):
+def _planners(robot, cmap, probs, runs=True, **settings):
     out = []
     for p in probs:
         fields = [TargetField(1.0, 0.05 if p.rotation is not None else 0.0),
                   JointLimitField(robot.lower, robot.upper, 1.0, 0.1)]
         out.append(Planner(robot, cmap, fields, PlannerSettings(**settings)))
+        out[-1].segment_runs = runs
     return out
 
 
-def test_lockstep_plans_equal_one_at_a_time(panda, panda_map):
+@pytest.mark.parametrize("runs", [True, False])
+def test_lockstep_plans_equal_one_at_a_time(panda, panda_map, runs):
+    """With compiled runs (each descent's targets in one kernel call each) and with a kernel
+    call per step (then step_many runs the steps of all descents in one call)."""
     probs = problems(panda, 4, seed=3, kind="position") + problems(panda, 3, seed=4, kind="pose")
     targets = [[TargetSpec(p.position, p.rotation)] for p in probs]
     starts = [p.start for p in probs]
-    seq = [pl.plan(s, t) for pl, s, t in zip(_planners(panda, panda_map, probs), starts, targets,
-                                             strict=True)]
-    batch_planners = _planners(panda, panda_map, probs)
-    assert all(pl._compiled is not None for pl in batch_planners)  # one kernel call per step
+    seq = [pl.plan(s, t) for pl, s, t in zip(_planners(panda, panda_map, probs, runs), starts,
+                                             targets, strict=True)]
+    batch_planners = _planners(panda, panda_map, probs, runs)
+    assert all(pl._compiled is not None and pl._runs == runs for pl in batch_planners)
     bat = run_lockstep(batch_planners, starts, targets)
     for a, b in zip(seq, bat, strict=True):
         assert np.array_equal(a.planned.postures, b.planned.postures)

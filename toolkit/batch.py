@@ -2,12 +2,15 @@
 
 Each task gets its own :class:`cortical.planner.Planner` (as :func:`cortical.planner.plan_task`
 builds it); their descents (:meth:`cortical.planner.Planner.descent`, generators that yield each
-step they need) advance together, one step at a time. The steps of all planners with the
-compiled step on the same map are run by one kernel call
-(:func:`cortical.step.step_many`); the others step one by one. The refinement tail and the
-record follow per plan. The arithmetic is the one of one-at-a-time plans, so the trajectories
-are the same (tested); only the time fields of the summaries differ: a batched descent's
-``descent_seconds`` is the batch's wall time divided by the number of plans.
+step they need) advance together, one step at a time. A descent whose fields all have a
+compiled form runs each target's steps in one kernel call
+(:meth:`cortical.step.CompiledStep.run_segment`) and yields none: it is over at its first
+advance. Of the others, the steps of all planners with the compiled step on the same map are
+run by one kernel call (:func:`cortical.step.step_many`); the rest step one by one. The
+refinement tail and the record follow per plan. The arithmetic is the one of one-at-a-time
+plans, so the trajectories are the same (tested); only the time fields of the summaries
+differ: a batched descent's ``descent_seconds`` is the batch's wall time divided by the number
+of plans.
 """
 
 from __future__ import annotations

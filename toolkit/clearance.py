@@ -85,6 +85,7 @@ import fcl
 import numpy as np
 import pinocchio as pin
 
+from .chain import chain_arrays
 from .errors import RobotError
 from .geometry import RobotGeometry, _hull, pair_distance
 from .scene import Obstacle, Scene
@@ -488,7 +489,8 @@ class SphereCover:
         for name in ("joint", "local", "radius", "obj", "self_pairs", "excess"):
             getattr(self, name).setflags(write=False)
         object.__setattr__(self, "_data", self.geometry.model.createData())
-        object.__setattr__(self, "_kin", _chain_arrays(self.geometry))
+        object.__setattr__(self, "_kin", chain_arrays(self.geometry.model,
+                                                        self.geometry.robot))
 
     @property
     def size(self) -> int:
@@ -697,71 +699,6 @@ class SphereCover:
     def __repr__(self) -> str:
         return (f"SphereCover({self.geometry.robot.name!r}, {self.size} spheres on "
                 f"{len(self.geometry.objects)} objects, {len(self.self_pairs)} self pairs)")
-
-
-def _chain_arrays(geometry: RobotGeometry) -> tuple | None:
-    """The joint chain of ``geometry.model`` as the arrays of
-    :func:`cortical.kernels.cover_centers` (parent, placement rotation (J, 3, 3) and
-    translation (J, 3), prismatic, unit axis (J, 3), motor column or -1, neutral value; row 0
-    the universe), or None when a joint is neither revolute (bounded, or continuous: its angle
-    is the motor value) nor prismatic with one degree of freedom (then Pinocchio's forward
-    kinematics is used), or when the kernel disagrees with Pinocchio at two test postures."""
-    model, robot = geometry.model, geometry.robot
-    J = model.njoints
-    columns = {int(model.getJointId(n)): i for i, n in enumerate(robot.joint_names)}
-    q0 = pin.neutral(model)
-    axes = {"X": np.eye(3)[0], "Y": np.eye(3)[1], "Z": np.eye(3)[2]}
-    parent = np.zeros(J, np.int64)
-    rotation = np.tile(np.eye(3), (J, 1, 1))
-    translation = np.zeros((J, 3))
-    prismatic = np.zeros(J, np.bool_)
-    axis = np.zeros((J, 3))
-    column = np.full(J, -1, np.int64)
-    neutral = np.zeros(J)
-    local = None
-    for j in range(1, J):
-        jm = model.joints[j]
-        name = jm.shortname().replace("JointModel", "")
-        unbounded = name in ("RUBX", "RUBY", "RUBZ", "RevoluteUnboundedUnaligned")
-        if jm.nv != 1 or jm.nq != (2 if unbounded else 1):
-            return None
-        if name in ("RX", "RY", "RZ", "PX", "PY", "PZ"):
-            kind, ax = name[0], axes[name[1]]
-        elif name in ("RUBX", "RUBY", "RUBZ"):  # continuous: (cos, sin) of the angle in mu
-            kind, ax = "R", axes[name[3]]
-        elif name in ("RevoluteUnaligned", "PrismaticUnaligned", "RevoluteUnboundedUnaligned"):
-            # the axis in the joint frame: its motion subspace (local Jacobian column)
-            if local is None:
-                local = model.createData()
-                pin.computeJointJacobians(model, local, q0)
-            S = pin.getJointJacobian(model, local, j, pin.LOCAL)[:, jm.idx_v]
-            kind = name[0]
-            ax = np.array(S[3:] if kind == "R" else S[:3], float)
-            ax = ax / np.linalg.norm(ax)
-        else:
-            return None
-        M = model.jointPlacements[j]
-        parent[j], rotation[j], translation[j] = model.parents[j], M.rotation, M.translation
-        prismatic[j], axis[j], column[j] = kind == "P", ax, columns.get(j, -1)
-        neutral[j] = (math.atan2(q0[jm.idx_q + 1], q0[jm.idx_q]) if unbounded
-                      else float(q0[jm.idx_q]))
-    arrays = (parent, rotation, translation, prismatic, axis, column, neutral)
-    for a in arrays:
-        a.setflags(write=False)
-    from . import kernels
-
-    data = model.createData()
-    mu = np.random.default_rng(0).uniform(-2.0, 2.0, (2, len(robot.joint_names)))
-    R, t = np.empty((2, J, 3, 3)), np.empty((2, J, 3))
-    kernels.cover_centers_many(mu, *arrays, np.zeros(0, np.int64), np.zeros((0, 3)), R, t,
-                               np.empty((2, 0, 3)))
-    for k in range(2):
-        pin.forwardKinematics(model, data, robot.configuration(mu[k]))
-        for j in range(J):
-            if (not np.allclose(R[k, j], data.oMi[j].rotation, atol=1e-12)
-                    or not np.allclose(t[k, j], data.oMi[j].translation, atol=1e-12)):
-                return None
-    return arrays
 
 
 def _place(R: np.ndarray, t: np.ndarray, joint: np.ndarray, local: np.ndarray) -> np.ndarray:

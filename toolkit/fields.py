@@ -193,6 +193,18 @@ class Field(ABC):
         evaluates it in Python and adds its terms to the compiled step)."""
         return False
 
+    def quiet_gate(self):
+        """For a stiff field evaluated in Python, a rule for the postures where it adds
+        nothing, on a sphere cover ``cover`` (:class:`cortical.clearance.SphereCover` with a
+        compiled chain): ("self", cover, reach) when its terms are zero wherever every self
+        pair of the cover's spheres is at least ``reach`` [m] apart; ("scene", cover, reach,
+        obstacles) when they are zero wherever every sphere is at least ``reach`` from every
+        obstacle (primitives, as :func:`cortical.kernels.primitive_distances` takes them);
+        None (the default) for no such rule. A compiled descent run checks the rules in the
+        kernel and asks Python for the fields' terms only where one fails
+        (:func:`cortical.kernels.descent_run`)."""
+        return None
+
     @abstractmethod
     def samples(self, cmap: CorticalMap, index: np.ndarray, ctx: Context) -> np.ndarray:
         """Samples e_i of the field at the elements ``index`` (any shape), same shape."""

@@ -17,6 +17,9 @@ loads them). Nothing is compiled at install. Each is the array form of a piece o
   such as the obstacle clearance) summed with the terms of the other fields (computed in
   Python and passed in), and the semi-implicit Euler step of eq. 5 with its step cap, box and
   gain control.
+* :func:`descent_run`: a target's whole descent (:func:`planner_step` at every step, the
+  virtual target and the posture field's posture given per step, the hand sensed on the joint
+  chain by :func:`chain_frame`, the hold's stopping rules), so no Python runs between steps.
 * :func:`cover_centers` and :func:`pair_gaps`: the robot's sphere cover at one posture (the
   chain's forward kinematics, the sphere centres, the gaps of its self pairs), the cheap part
   of the self-collision field at every step; :func:`cover_centers_many` and
@@ -41,10 +44,11 @@ import numpy as np
 from numba import njit
 
 __all__ = ["walk_nearest", "local_activation", "population_code", "forward_jacobian", "field_terms",
-           "descent_step", "planner_step", "planner_step_many", "map_step", "code_forward",
-           "rotation_jacobian", "hand_into", "hand_observables", "cover_centers",
-           "cover_centers_many", "chain_point_jacobian", "grouped_gaps", "pair_gaps",
-           "place_in_chain", "primitive_distances", "thin_samples", "entry", "LOGIT_FLOOR"]
+           "descent_step", "planner_step", "planner_step_many", "descent_run", "map_step",
+           "code_forward", "rotation_jacobian", "hand_into", "hand_observables",
+           "cover_centers", "cover_centers_many", "chain_point_jacobian", "chain_frame",
+           "grouped_gaps", "pair_gaps", "place_in_chain", "primitive_distances", "thin_samples",
+           "entry", "LOGIT_FLOOR"]
 
 LOGIT_FLOOR = -80.0
 # a walk's bubble is trusted out to its BUBBLE_TRUST k-th nearest element (_keep_bubble): on
@@ -639,6 +643,182 @@ def planner_step(metric, walk_scaled, order, rank, motor, affine, sensory, first
 
 
 @njit(cache=True)
+def descent_run(metric, walk_scaled, order, rank, motor, affine, sensory, first_order, gscale,
+                variance, indptr, indices, k, ef, mark, buf, layout, active, flags, static_e,
+                parent, rotation, translation, prismatic, axis, column, neutral, hand_joint,
+                hand_rotation, hand_translation, R, t, targets, rotations, has_rotation,
+                postures, has_posture, first, n_move, walks, walk_first, stamp, dt, time0,
+                settle, on_target, goal, goal_rotation, tolerance, orientation_tolerance,
+                stall, errors, out_mu, out_value, out_time, stats, gate_self, gate_scene,
+                cover_parent, cover_rotation, cover_translation, cover_prismatic, cover_axis,
+                cover_column, cover_neutral, sphere_joint, sphere_local, sphere_radius, pairs,
+                reach, kinds, shape, obstacle_rotation, obstacle_position, scene_reach, cover_R,
+                cover_t, centers, gaps, distances, extra_at, extra_value):
+    """Steps first ... of one target's descent (:meth:`cortical.planner.Planner.descent`) in
+    one call: :func:`planner_step` at every step, with the virtual target, the hand sensed on
+    the chain and the stopping rules of the descent, so no Python runs between steps.
+
+    The arguments up to ``static_e`` are :func:`planner_step`'s (``buf`` holds the posture,
+    gain, damping and previous step the descent starts from, and the plan's configuration;
+    ``state`` and the target parts are written here per step). The hand chain (``parent`` ...
+    ``neutral``: :func:`cortical.chain.chain_arrays`; the hand frame on joint ``hand_joint`` at
+    (hand_rotation, hand_translation); R (J, 3, 3), t (J, 3) scratch) senses the hand
+    (:func:`chain_frame`, when ``config[5]``, the hand frame) and measures the target error
+    (``on_target``). Per step i (0-based; n = targets.shape[0] steps in all): the virtual
+    target targets[i] (3,) [m], its rotation rotations[i] (9,) when has_rotation[i], the
+    posture field's posture postures[i] (N,) when has_posture[i]; the walk's stamp
+    ``stamp + i``; the walk when ``walks`` (the first step: when ``walk_first``, else the
+    given ``active`` and ``d2``).
+
+    After step i: time time0 + dt (i + 1 - first) accumulated as the descent does [s], the new
+    posture, potential and time written into out_mu[i] (N,), out_value[i], out_time[i].
+    Past the move (i + 1 > n_move) the descent stops when the largest joint step is below
+    ``settle`` [rad] or, with ``on_target``, when the hand's error in units of the tolerances
+    (position [m] / ``tolerance``, angle to ``goal_rotation`` (3, 3) / orientation_tolerance
+    when that is given (its [0, 0] finite)) is <= 1 or has fallen by less than 1 over the last
+    ``stall`` steps (errors (n - n_move,) holds the hold's errors, kept across calls).
+
+    Fields evaluated in Python with a quiet rule (:meth:`cortical.fields.Field.quiet_gate`)
+    add nothing while, on the sphere cover (its chain ``cover_parent`` ... ``cover_neutral``,
+    spheres on joints sphere_joint (P,) at sphere_local (P, 3) with radii sphere_radius (P,)),
+    every self pair ``pairs`` (Q, 2) is at least ``reach`` [m] apart (``gate_self``) and every
+    sphere at least ``scene_reach`` [m] from every primitive obstacle (``gate_scene``; the
+    obstacles as :func:`primitive_distances` takes them: kinds, shape, obstacle_rotation,
+    obstacle_position). Scratch: cover_R, cover_t, centers (1, P, 3), gaps (Q,), distances
+    (1, P, O). The run checks the rules before each step and stops where one fails; the
+    caller then puts the fields' terms in the buffer's extra_grad and extra_h and calls again
+    from that step with ``extra_at`` = the step and ``extra_value`` their value (other steps:
+    -1; their extra terms are zeroed).
+
+    Returns (next, status): status 0 when the descent of this target is over after ``next``
+    steps; 1 when the walk at step ``next`` found fewer than k elements (nothing of that step
+    is written: the caller puts the KD-tree's elements in ``active`` and ``d2`` and calls again
+    from there with ``walk_first`` off); 2 when the quiet rule fails at step ``next`` (nothing
+    of it is written). ``stats`` (3,) int64 += walked steps, new walks, elements the walks
+    visited."""
+    N = metric.shape[0]
+    n = targets.shape[0]
+    mu = _part(buf, layout, 0)
+    state = _part(buf, layout, 1)
+    config = _part(buf, layout, 2)
+    J6 = _part(buf, layout, 7).reshape((6, N))
+    H = _part(buf, layout, 8).reshape((4, 4))
+    target = _part(buf, layout, 10)
+    rot = _part(buf, layout, 11)
+    posture = _part(buf, layout, 16)
+    previous = _part(buf, layout, 21)
+    new_mu = _part(buf, layout, 22)
+    applied = _part(buf, layout, 23)
+    out = _part(buf, layout, 26)
+    frame = config[5] != 0.0
+    smooth = config[4] != 0.0
+    with_angle = math.isfinite(goal_rotation[0, 0])
+    sensed_here = False  # J6, H hold the hand at mu (the last step's error check)
+    clock = time0
+    extra_grad = _part(buf, layout, 17)
+    extra_h = _part(buf, layout, 18)
+    for i in range(first, n):
+        added = 0.0
+        if i == extra_at:
+            added = extra_value
+        else:
+            if gate_self or gate_scene:
+                cover_centers(mu, cover_parent, cover_rotation, cover_translation,
+                              cover_prismatic, cover_axis, cover_column, cover_neutral,
+                              sphere_joint, sphere_local, cover_R, cover_t, centers[0])
+            if gate_self:
+                pair_gaps(centers[0], sphere_radius, pairs, gaps)
+                for q in range(gaps.shape[0]):
+                    if gaps[q] < reach:
+                        return i, 2
+            if gate_scene:
+                primitive_distances(centers, sphere_radius, kinds, shape, obstacle_rotation,
+                                    obstacle_position, distances)
+                for p in range(distances.shape[1]):
+                    for o in range(distances.shape[2]):
+                        if distances[0, p, o] < scene_reach:
+                            return i, 2
+            for a in range(extra_grad.shape[0]):
+                extra_grad[a] = 0.0
+            for a in range(extra_h.shape[0]):
+                extra_h[a] = 0.0
+        if frame and not sensed_here:
+            chain_frame(mu, parent, rotation, translation, prismatic, axis, column, neutral,
+                        hand_joint, hand_rotation, hand_translation, R, t, J6, H)
+        walked = walks and (i > first or walk_first)
+        state[0] = 1.0 if walked else 0.0
+        state[1] = float(stamp + i)
+        for a in range(3):
+            target[a] = targets[i, a]
+        flags[0] = has_rotation[i]
+        if has_rotation[i]:
+            for a in range(9):
+                rot[a] = rotations[i, a]
+        flags[2] = has_posture[i]
+        if has_posture[i]:
+            for a in range(N):
+                posture[a] = postures[i, a]
+        planner_step(metric, walk_scaled, order, rank, motor, affine, sensory, first_order,
+                     gscale, variance, indptr, indices, k, ef, mark, buf, layout, active, flags,
+                     static_e)
+        if out[3] != 1.0:
+            return i, 1
+        if walked:
+            stats[0] += 1
+            if out[2] > 0:
+                stats[1] += 1
+                stats[2] += np.int64(out[2])
+        state[3] = out[1]
+        peak = 0.0
+        for a in range(N):
+            if smooth:
+                previous[a] = applied[a]
+            peak = max(peak, abs(applied[a]))
+            mu[a] = new_mu[a]
+            out_mu[i, a] = new_mu[a]
+        if smooth:
+            state[4] = 1.0
+        clock += dt
+        out_time[i] = clock
+        out_value[i] = out[0] + added
+        sensed_here = False
+        if i + 1 > n_move:
+            if peak < settle:
+                return i + 1, 0
+            if on_target:
+                chain_frame(mu, parent, rotation, translation, prismatic, axis, column,
+                            neutral, hand_joint, hand_rotation, hand_translation, R, t, J6, H)
+                sensed_here = True
+                d2 = 0.0
+                for a in range(3):
+                    d2 += (H[a, 3] - goal[a]) ** 2
+                err = math.sqrt(d2) / tolerance
+                if with_angle:
+                    # the angle of R^T R_goal, as |log3| (atan2: accurate near 0 and pi)
+                    tr = 0.0
+                    for a in range(3):
+                        tr += (H[0, a] * goal_rotation[0, a] + H[1, a] * goal_rotation[1, a]
+                               + H[2, a] * goal_rotation[2, a])
+                    # E = R^T G: E[b, c] = sum_a R[a, b] G[a, c]
+                    e21 = e12 = e02 = e20 = e10 = e01 = 0.0
+                    for a in range(3):
+                        e21 += H[a, 2] * goal_rotation[a, 1]
+                        e12 += H[a, 1] * goal_rotation[a, 2]
+                        e02 += H[a, 0] * goal_rotation[a, 2]
+                        e20 += H[a, 2] * goal_rotation[a, 0]
+                        e10 += H[a, 1] * goal_rotation[a, 0]
+                        e01 += H[a, 0] * goal_rotation[a, 1]
+                    v0, v1, v2 = 0.5 * (e21 - e12), 0.5 * (e02 - e20), 0.5 * (e10 - e01)
+                    angle = math.atan2(math.sqrt(v0 * v0 + v1 * v1 + v2 * v2), 0.5 * (tr - 1.0))
+                    err = max(err, angle / orientation_tolerance)
+                e = i - n_move
+                errors[e] = err
+                if err <= 1.0 or (e >= stall and err > errors[e - stall] - 1.0):
+                    return i + 1, 0
+    return n, 0
+
+
+@njit(cache=True)
 def planner_step_many(metric, walk_scaled, order, rank, motor, affine, sensory, first_order,
                       gscale, variance, indptr, indices, k, ef, mark, statics, static_index,
                       buf, layout, active, flags, rows):
@@ -967,6 +1147,41 @@ def chain_point_jacobian(R, t, parent, prismatic, axis, column, joint, point, J)
                 J[0, col] += z1 * r2 - z2 * r1
                 J[1, col] += z2 * r0 - z0 * r2
                 J[2, col] += z0 * r1 - z1 * r0
+        k = parent[k]
+
+
+@njit(cache=True)
+def chain_frame(mu, parent, rotation, translation, prismatic, axis, column, neutral, joint,
+                frame_rotation, frame_translation, R, t, J6, H):
+    """A frame's Jacobian and placement on the chain, as Pinocchio's
+    ``computeFrameJacobian(..., LOCAL_WORLD_ALIGNED)`` and ``oMf`` give them: the chain's
+    forward kinematics at mu (N,) [rad] (:func:`cover_centers`, into R (J, 3, 3), t (J, 3)),
+    the frame attached to joint ``joint`` at (frame_rotation (3, 3), frame_translation (3,))
+    in its frame; writes H (4, 4) (homogeneous placement [m]) and J6 (6, N): the linear rows
+    of :func:`chain_point_jacobian` at the frame's origin [m/rad], the angular rows the world
+    axes of its revolute ancestors."""
+    cover_centers(mu, parent, rotation, translation, prismatic, axis, column, neutral,
+                  np.zeros(0, np.int64), np.zeros((0, 3)), R, t, np.zeros((0, 3)))
+    Rf = np.empty((3, 3))
+    tf = np.empty(3)
+    _compose(R[joint], t[joint], frame_rotation, frame_translation, Rf, tf)
+    for a in range(3):
+        for b in range(3):
+            H[a, b] = Rf[a, b]
+        H[a, 3] = tf[a]
+        H[3, a] = 0.0
+    H[3, 3] = 1.0
+    chain_point_jacobian(R, t, parent, prismatic, axis, column, joint, tf, J6[:3])
+    for a in range(3, 6):
+        for j in range(J6.shape[1]):
+            J6[a, j] = 0.0
+    k = joint
+    while k > 0:
+        col = column[k]
+        if col >= 0 and not prismatic[k]:
+            for a in range(3):
+                J6[3 + a, col] += (R[k, a, 0] * axis[k, 0] + R[k, a, 1] * axis[k, 1]
+                                   + R[k, a, 2] * axis[k, 2])
         k = parent[k]
 
 

@@ -407,6 +407,16 @@ class CorticalMap:
         self._stamp += 1
         return self._stamp
 
+    def reserve_stamps(self, n: int) -> int:
+        """The first of ``n`` fresh consecutive stamps for walks over :meth:`walk_marks` (a
+        compiled descent run takes one per step)."""
+        if self._mark is None or self._stamp + n >= 2**62:
+            self.walk_marks().fill(-1)
+            self._stamp = 0
+        first = self._stamp + 1
+        self._stamp += n
+        return first
+
     def walked(self, z: np.ndarray, active: np.ndarray, radius: float) -> None:
         """Record a walk's result: the new bubble (its point, active elements, radius)."""
         self.activation_stats["walk"] += 1

@@ -520,6 +520,20 @@ class SphereObstacleField(_SphereField):
         super().__init__(cover, weight, margin)
         self.scene = scene
 
+    def quiet_gate(self):
+        """("scene", cover, twice the margin, the obstacles as
+        :func:`cortical.kernels.primitive_distances` takes them): :meth:`terms` is zero where
+        no sphere comes within twice the margin of an obstacle. None without the cover's
+        compiled chain or with a mesh obstacle (its distances are python-fcl's)."""
+        from .clearance import _primitives
+
+        if self.cover._kin is None or any(ob.type == "mesh" for ob in self.scene.obstacles):
+            return None
+        if len(self.scene) == 0:
+            none = (np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros((0, 3, 3)), np.zeros((0, 3)))
+            return ("scene", self.cover, 2 * self.margin, none)
+        return ("scene", self.cover, 2 * self.margin, _primitives(self.scene))
+
     def _pair_terms(self, mu, pair):
         from .geometry import pair_distance
 
@@ -576,6 +590,11 @@ class SelfCollisionField(_SphereField):
     def _pair_reach(self, pair: tuple[int, int]) -> np.ndarray:
         reach = self.cover.geometry.reach
         return reach[pair[0]] + reach[pair[1]]
+
+    def quiet_gate(self):
+        """("self", cover, twice the margin): :meth:`terms` is zero where no self pair of
+        spheres comes within twice the margin (None without the cover's compiled chain)."""
+        return ("self", self.cover, 2 * self.margin) if self.cover._kin is not None else None
 
     def pair_margin(self, g: int, h: int) -> float:
         """The margin of the object pair (g, h) [m]: the field's, or half the pair's resting

@@ -49,7 +49,7 @@ from .fields import (
 from .inverse import refine
 from .map import CorticalMap
 from .navigation import NoPathError, RouteTarget
-from .step import CompiledStep, compiles
+from .step import CompiledStep, Segment, compiles
 from .task import GRADIENT_FORMS, HAND_MODES, TargetSpec, Task
 from .timing import Limits, TimingSettings, kinematic_report, parameterize, path_length, retime
 from .trajectory import Trajectory
@@ -529,6 +529,9 @@ class Planner:
             for f in self.fields:
                 f.prepare(cmap)
         self._compiled = None
+        # a target's steps in one compiled call where that applies (_runs); off: a kernel
+        # call per step (the same steps: tested)
+        self.segment_runs = True
         if settings.compiled and compiles(cmap, settings.hand):
             self._compiled = CompiledStep(robot, cmap, self.fields, hand=settings.hand,
                                           gradient=settings.gradient, smooth=settings.smooth,
@@ -787,6 +790,10 @@ class Planner:
             # otherwise drift along its null space)
             positions, rotations, postures = vt.track(local if route is None else
                                                       local[:n_move])
+            if self._runs:  # all the steps of this target in one compiled call
+                mu, t = self._run_segment(d, mu, ctx, target, route, goal, n_move, n_max, t,
+                                          positions, rotations, postures, on_target)
+                continue
             errors = []  # the hold's target errors (on_target)
             for k in range(1, n_max + 1):
                 ctx.t, ctx.mu = local[k - 1], mu
@@ -815,6 +822,58 @@ class Planner:
         d.seconds = time.perf_counter() - t0
         d.cpu_seconds = time.process_time() - c0
         return d
+
+    @property
+    def _runs(self) -> bool:
+        """Whether a target's descent runs in one compiled call
+        (:meth:`cortical.step.CompiledStep.run_segment`): the compiled step, every field
+        compiled and the hand the map's or sensed on the compiled chain."""
+        return self._compiled is not None and self._compiled.runs and self.segment_runs
+
+    def _run_segment(self, d: Descent, mu: np.ndarray, ctx: Context, target: TargetSpec,
+                     route, goal: np.ndarray, n_move: int, n_max: int, t: float,
+                     positions: np.ndarray, rotations: np.ndarray | None,
+                     postures: np.ndarray | None, on_target: bool) -> tuple[np.ndarray, float]:
+        """One target's steps in one compiled call, recorded into ``d`` as the step loop of
+        :meth:`descent` records them; returns the last posture and the clock [s]."""
+        s = self.settings
+        N = len(mu)
+        targets = np.empty((n_max, 3))
+        rots = np.zeros((n_max, 9))
+        has_rot = np.zeros(n_max, np.int64)
+        posts = np.zeros((n_max, N))
+        has_post = np.zeros(n_max, np.int64)
+        m = len(positions)
+        targets[:m] = positions
+        if rotations is not None:
+            rots[:m] = np.reshape(rotations, (m, 9))
+            has_rot[:m] = 1
+        if postures is not None:
+            posts[:m] = postures
+            has_post[:m] = 1
+        if route is not None:  # the last stretch: the hand target and the route's goal posture
+            targets[m:] = goal
+            if target.rotation is not None:
+                rots[m:] = np.reshape(target.rotation, 9)
+                has_rot[m:] = 1
+            posts[m:] = route.goal
+            has_post[m:] = 1
+        goal_rot = (np.full((3, 3), np.nan) if target.rotation is None
+                    else np.ascontiguousarray(target.rotation, float))
+        seg = Segment(targets, rots, has_rot, posts, has_post, n_move, s.dt, t, s.settle,
+                      on_target, np.ascontiguousarray(goal, float), goal_rot, s.tolerance,
+                      s.orientation_tolerance, STALL_STEPS)
+        run = self._compiled.run_segment(mu, ctx, self.gain * s.dt, self._damping,
+                                         self._previous, seg)
+        self._damping, self._previous = run.damping, run.previous
+        d.steps += run.steps
+        d.times.extend(run.times.tolist())
+        d.postures.extend(run.postures)  # rows of one new array, never written to
+        d.virtual_targets.extend(targets[:run.steps])
+        d.potentials.extend(run.potentials.tolist())
+        if run.steps:
+            return run.postures[-1], float(run.times[-1])
+        return mu, t
 
     def refine_tail(self, d: Descent, last: TargetSpec) -> dict:
         """The refinement on the exact body (:func:`cortical.inverse.refine`, with the map's

@@ -826,6 +826,20 @@ class Robot:
         observables and their Jacobian follow from :meth:`hand_frame` alone."""
         return self._hand_sensors is not None
 
+    @property
+    def hand_sensor_frame(self) -> int | None:
+        """The frame id of the sensed hand (:attr:`senses_hand_frame`), else None."""
+        return self._hand_sensors
+
+    @cached_property
+    def hand_chain(self):
+        """The sensed hand frame on the compiled joint chain
+        (:class:`cortical.chain.HandChain`, checked against :meth:`hand_frame`), or None when
+        it does not apply; built on first use."""
+        from .chain import hand_chain
+
+        return hand_chain(self)
+
     def hand_frame(self, mu: np.ndarray, out: tuple[np.ndarray, np.ndarray] | None = None
                    ) -> tuple[np.ndarray, np.ndarray]:
         """The sensed hand frame at posture mu (N,) [rad], for :meth:`senses_hand_frame`

@@ -12,11 +12,20 @@ fallback of the local activation, and the fields without a compiled form (the st
 fields), whose terms are added to the kernel's. The result equals the numpy step
 (:meth:`cortical.planner.Planner.step` with ``compiled: false``) to rounding.
 
+When every field has a compiled form and the hand is the map's or sensed on the compiled joint
+chain (:attr:`cortical.robot.Robot.hand_chain`, checked against Pinocchio's frame to 1e-12),
+:meth:`CompiledStep.run_segment` runs all the steps of one target in one call
+(:func:`cortical.kernels.descent_run`: the same :func:`cortical.kernels.planner_step` at each
+step, the virtual target given as arrays, the descent's stopping rules in the kernel); Python
+runs only where a walk fails (the KD-tree fallback), and between targets.
+
 :func:`step_many` runs the steps of many descents on one map in one kernel call
 (:func:`cortical.kernels.planner_step_many`), with the same arithmetic.
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -24,7 +33,7 @@ from . import kernels
 from .fields import Context, Field, FieldPack
 from .map import WALK_FACTOR, CorticalMap
 
-__all__ = ["CompiledStep", "compiles", "step_many"]
+__all__ = ["CompiledStep", "Segment", "SegmentRun", "compiles", "step_many"]
 
 _OUTPUTS = ("out_mu", "out_applied", "out_code", "out_map", "out")
 # state: walk, stamp, gain dt, damping, has_previous; config: sensed, paper, margin, max_step,
@@ -82,9 +91,20 @@ class CompiledStep:
         flags[3], flags[4] = int(pack.limits_on_posture), int(smooth)
         self.paper = gradient == "paper"
         # the sensed hand from its frame's Jacobian and placement, turned into observables in
-        # the kernel (when no field in Python reads the sensed observables before it runs)
+        # the kernel (when no field in Python reads the sensed observables before it runs:
+        # the stiff fields read the posture only), the frame on the compiled joint chain
+        # (robot.hand_chain: Pinocchio's to 1e-12) when it applies, else Pinocchio's
         self._frame = (hand == "sensed" and robot.senses_hand_frame
-                       and not self.python_fields)
+                       and all(f.stiff for f in self.python_fields))
+        self.chain = robot.hand_chain if self._frame else None
+        # the compiled descent run (run_segment): every field compiled, or one stiff field in
+        # Python with a quiet rule the kernel checks (the self-collision field); the hand the
+        # map's or sensed on the chain
+        rules = [f.quiet_gate() if f.stiff else None for f in self.python_fields]
+        self._gate = _gate_args(rules) if self.python_fields else _NO_GATE
+        self.runs = self._gate is not None and (hand == "map" or self.chain is not None)
+        J = 1 if self.chain is None else self.chain.arrays[0].shape[0]
+        self._chain_scratch = (np.empty((J, 3, 3)), np.empty((J, 3)))
         # the per-descent arguments (cortical.kernels.planner_step), updated in place: the
         # float arrays are views on one buffer (kernels.STEP_BUFFERS)
         E = 2 + N + WALK_FACTOR * k * (N + 1)
@@ -131,6 +151,7 @@ class CompiledStep:
                       self.pack.static)
         # the buffers prepare() fills at every step (the rotations as (3, 3) views)
         self._frame_buffers = (views["J6"], views["placement"])
+        self._chain_call = None  # the compiled chain_frame on these buffers (first use)
         self._beta_s, self._J_s, self._target = views["beta_s"], views["J_s"], views["target"]
         self._rotation = views["rotation"].reshape(3, 3)
         self._start_rotation = views["start_rotation"].reshape(3, 3)
@@ -153,7 +174,10 @@ class CompiledStep:
         state = self.state
         self.mu[:] = mu
         if self._frame:  # the kernel makes the observables (into beta_s, J_s)
-            self.robot.hand_frame(mu, self._frame_buffers)
+            if self.chain is not None:
+                self._sense_on_chain()
+            else:
+                self.robot.hand_frame(mu, self._frame_buffers)
             ctx.sensed, ctx.sensed_jacobian = self._beta_s, self._J_s
         elif self.hand == "sensed":
             beta, J = self.robot.observe_jacobian(mu)
@@ -175,20 +199,13 @@ class CompiledStep:
             self._python_terms(mu, ctx, code)
         self._target[:] = ctx.virtual_target
         flags = self._flags
-        rot, start = ctx.target_rotation, ctx.start_rotation
+        rot = ctx.target_rotation
         if rot is not None:
             flags[0] = 1
             self._rotation[:] = rot
         else:
             flags[0] = 0
-        if start is not self._start_seen or ctx.start is not self._start_mu:
-            self._start_seen, self._start_mu = start, ctx.start  # the same within a descent
-            if start is None:
-                flags[1] = 1
-                a["start_rotation"][0] = float(np.sum(ctx.start))
-            else:
-                flags[1] = 0
-                self._start_rotation[:] = start
+        self._set_start(ctx)
         vp = ctx.virtual_posture
         if vp is not None:
             flags[2] = 1
@@ -202,6 +219,95 @@ class CompiledStep:
             self._previous[:] = previous
         else:
             state[HAS_PREVIOUS] = 0.0
+
+    def _sense_on_chain(self) -> None:
+        """The hand frame at self.mu on the chain (:func:`cortical.kernels.chain_frame`), into
+        the J6 and placement buffers: what the compiled run computes in its kernel."""
+        call = self._chain_call
+        if call is None:
+            c = self.chain
+            args = (self.mu, *c.arrays, c.joint, c.rotation, c.translation,
+                    *self._chain_scratch, *self._frame_buffers)
+            call = self._chain_call = (kernels.entry(kernels.chain_frame, args), args)
+        call[0](*call[1])
+
+    def _set_start(self, ctx: Context) -> None:
+        """The parallelism field's start (the initial hand rotation, or for the planar field
+        the initial sum of joint angles), written when it changes (once per descent)."""
+        start = ctx.start_rotation
+        if start is not self._start_seen or ctx.start is not self._start_mu:
+            self._start_seen, self._start_mu = start, ctx.start  # the same within a descent
+            if start is None:
+                self._flags[1] = 1
+                self.args["start_rotation"][0] = float(np.sum(ctx.start))
+            else:
+                self._flags[1] = 0
+                self._start_rotation[:] = start
+
+    # ------------------------------------------------------------------ a run of steps
+    def run_segment(self, mu: np.ndarray, ctx: Context, gain_dt: float, damping: float,
+                    previous: np.ndarray | None, segment: Segment) -> SegmentRun:
+        """The steps of one target's descent in one kernel call
+        (:func:`cortical.kernels.descent_run`; only when :attr:`runs`): from posture mu (N,)
+        with the gain control's state (damping, previous step or None), through
+        ``segment``'s virtual targets, until its stopping rules end it. The same steps as
+        :meth:`prepare`, :meth:`run` and :meth:`finish` at each step, with the hand sensed on
+        the chain (:attr:`cortical.robot.Robot.hand_chain`, Pinocchio's frame to 1e-12)."""
+        n = segment.targets.shape[0]
+        N = mu.shape[0]
+        self.mu[:] = mu
+        self._set_start(ctx)
+        state = self.state
+        state[GAIN_DT] = gain_dt
+        state[DAMPING] = damping
+        if previous is not None:
+            state[HAS_PREVIOUS] = 1.0
+            self._previous[:] = previous
+        else:
+            state[HAS_PREVIOUS] = 0.0
+        walk_first = self.walks and self._started
+        if not walk_first:
+            self._tree()
+        out_mu, out_value, out_time = np.empty((n, N)), np.empty(n), np.empty(n)
+        errors = np.empty(max(n - segment.n_move, 0))
+        stats = np.zeros(3, np.int64)
+        stamp = self.cmap.reserve_stamps(n) if self.walks else 0
+        chain = _NO_CHAIN if self.chain is None else (
+            *self.chain.arrays, self.chain.joint, self.chain.rotation, self.chain.translation)
+        R, t = self._chain_scratch
+        config = self.args["config"]
+        config[5] = float(self.chain is not None)  # the hand sensed on the chain, in the kernel
+        first, clock = 0, segment.time
+        extra_at, extra_value = -1, 0.0
+        while True:
+            nxt, status = kernels.descent_run(
+                *self._call, *chain, R, t, segment.targets, segment.rotations,
+                segment.has_rotation, segment.postures, segment.has_posture, first,
+                segment.n_move, self.walks, walk_first, stamp, segment.dt, clock,
+                segment.settle, segment.on_target, segment.goal, segment.goal_rotation,
+                segment.tolerance, segment.orientation_tolerance, segment.stall, errors, out_mu,
+                out_value, out_time, stats, *self._gate, extra_at, extra_value)
+            if status == 0:
+                break
+            if status == 1:  # the walk failed at step nxt (self.mu): the KD-tree's k nearest
+                self._tree()
+                walk_first = False
+            else:  # the quiet rule failed at step nxt: the field's terms, from Python
+                self._python_terms(self.mu.copy(), ctx, None)
+                extra_at, extra_value = nxt, self._python_value
+                walk_first = walk_first if nxt == first else True
+            first = nxt
+            clock = out_time[nxt - 1] if nxt > 0 else segment.time
+        config[5] = float(self._frame)
+        st = self.stats
+        st["walk"] += int(stats[0])
+        st["walks"] += int(stats[1])
+        st["visited"] += int(stats[2])
+        if nxt > 0:
+            self._started = True
+        return SegmentRun(nxt, out_mu[:nxt], out_value[:nxt], out_time[:nxt],
+                          float(state[DAMPING]),
+                          self._previous.copy() if state[HAS_PREVIOUS] else None)
 
     def _python_terms(self, mu: np.ndarray, ctx: Context, code) -> None:
         """The terms of the fields without a compiled form, into the kernel's extra_grad and
@@ -266,6 +372,93 @@ class CompiledStep:
         """Whether the last step's k nearest came from the local activation (not the
         KD-tree)."""
         return bool(self.state[WALK])
+
+
+@dataclass(frozen=True)
+class Segment:
+    """One target's stretch of the descent for :meth:`CompiledStep.run_segment`.
+
+    Attributes:
+        targets: (n, 3) the virtual target at each of the n steps at most [m];
+        rotations: (n, 9) its rotation (row-major) where has_rotation (n,) int64 is 1;
+        postures: (n, N) the posture field's posture where has_posture (n,) int64 is 1;
+        n_move: the steps of the move (the hold follows); dt [s]; time: the descent's clock
+            before the first step [s]; settle [rad]: the hold ends when the largest joint step
+            is below it; on_target: the hold also ends on the target (the hand's error in
+            tolerances <= 1) or when that error stalls over ``stall`` steps; goal (3,) [m],
+            goal_rotation (3, 3) (NaN: none), tolerance [m], orientation_tolerance [rad].
+    """
+
+    targets: np.ndarray
+    rotations: np.ndarray
+    has_rotation: np.ndarray
+    postures: np.ndarray
+    has_posture: np.ndarray
+    n_move: int
+    dt: float
+    time: float
+    settle: float
+    on_target: bool
+    goal: np.ndarray
+    goal_rotation: np.ndarray
+    tolerance: float
+    orientation_tolerance: float
+    stall: int
+
+
+@dataclass(frozen=True)
+class SegmentRun:
+    """What :meth:`CompiledStep.run_segment` did: ``steps`` steps, their postures (steps, N)
+    [rad], potentials (steps,) and times (steps,) [s], and the gain control's state after them
+    (damping, previous step (N,) or None)."""
+
+    steps: int
+    postures: np.ndarray
+    potentials: np.ndarray
+    times: np.ndarray
+    damping: float
+    previous: np.ndarray | None
+
+
+# the chain arguments of kernels.descent_run when the hand is not sensed on a chain
+_NO_CHAIN = (np.zeros(1, np.int64), np.eye(3)[None], np.zeros((1, 3)), np.zeros(1, np.bool_),
+             np.zeros((1, 3)), np.full(1, -1, np.int64), np.zeros(1), 0, np.eye(3), np.zeros(3))
+
+
+def _gate_args(rules: list) -> tuple | None:
+    """The quiet rules' arguments of :func:`cortical.kernels.descent_run` (the cover's chain,
+    spheres and self pairs, the primitive obstacles, the reaches and the scratch arrays) for
+    the Python fields' rules (:meth:`cortical.fields.Field.quiet_gate`), or None when a field
+    has none, two rules of a kind or two covers meet (then the descent steps in Python)."""
+    if any(r is None for r in rules) or len({id(r[1]) for r in rules}) != 1:
+        return None
+    kinds = [r[0] for r in rules]
+    if len(set(kinds)) != len(kinds):
+        return None
+    cover = rules[0][1]
+    by = {r[0]: r for r in rules}
+    J = cover._kin[0].shape[0]
+    pairs = np.ascontiguousarray(cover.self_pairs, np.int64).reshape(-1, 2)
+    self_rule, scene_rule = by.get("self"), by.get("scene")
+    prims = scene_rule[3] if scene_rule is not None else _NO_GATE[14:18]
+    return (self_rule is not None, scene_rule is not None, *cover._kin,
+            np.ascontiguousarray(cover.joint, np.int64),
+            np.ascontiguousarray(cover.local, float), np.ascontiguousarray(cover.radius, float),
+            pairs, float(self_rule[2]) if self_rule else 0.0, *prims,
+            float(scene_rule[2]) if scene_rule else 0.0, np.empty((J, 3, 3)), np.empty((J, 3)),
+            np.empty((1, cover.size, 3)), np.empty(len(pairs)),
+            np.empty((1, cover.size, len(prims[0]))))
+
+
+# the quiet rules' arguments without any (never checked)
+_NO_GATE = (False, False, *_NO_CHAIN[:7], np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros(0),
+            np.zeros((0, 2), np.int64), 0.0, np.zeros(0, np.int64), np.zeros((0, 3)),
+            np.zeros((0, 3, 3)), np.zeros((0, 3)), 0.0, np.empty((1, 3, 3)), np.empty((1, 3)),
+            np.empty((1, 0, 3)), np.empty(0), np.empty((1, 0, 0)))
+# read-only as the real chains and covers are, so the kernel has one compiled form for all
+for _a in (*_NO_CHAIN, *_NO_GATE[9:13]):
+    if isinstance(_a, np.ndarray):
+        _a.setflags(write=False)
 
 
 def _batch(steps: list[CompiledStep]) -> None:
