@@ -197,7 +197,7 @@ def _plan_steps(robot, cmap, probs, fields_fn, compiled, hand="sensed", runs=Tru
     from cortical.task import TargetSpec
 
     steps = sec = 0.0
-    walk = {"walk": 0, "tree": 0, "same": 0}
+    walk = {"walk": 0, "tree": 0, "same": 0, "python": 0, "steps": 0}
     for p in probs:
         pl = Planner(robot, cmap, fields_fn(), PlannerSettings(hand=hand, compiled=compiled,
                                                                 refine=False))
@@ -208,6 +208,8 @@ def _plan_steps(robot, cmap, probs, fields_fn, compiled, hand="sensed", runs=Tru
         if pl._compiled is not None:
             walk["walk"] += pl._compiled.stats["walk"]
             walk["tree"] += pl._compiled.stats["tree"]
+            walk["python"] += pl._compiled.stats["python"]
+        walk["steps"] += d.steps
     return sec / steps, walk
 
 
@@ -290,9 +292,11 @@ def part_planner_step(robot, out, count):
         frac = walk["walk"] / max(walk["walk"] + walk["tree"], 1)
         print(f"| {name} | {c * 1e6:.1f} | {s * 1e6:.1f} | {n * 1e6:.1f} | {n / c:.1f} | "
               f"{c / exact['observe_jacobian']:.2f} | {100 * frac:.1f} % |")
-    print("\n(compiled: a target's steps in one kernel call where every field has a compiled "
-          "form, cortical.kernels.descent_run; the self-collision field is evaluated in Python, "
-          "so its row takes a kernel call per step in both columns)")
+    w = rows["sensed hand, target + self-collision field (a task's default)"][3]
+    print(f"\n(compiled: a target's steps in one kernel call, cortical.kernels.descent_run; the "
+          f"self-collision field's quiet rule is checked in the kernel and its python-fcl terms "
+          f"computed in Python where a self pair of spheres comes within twice its margin: on "
+          f"{100 * w['python'] / max(w['steps'], 1):.1f} % of these steps)")
     print(f"\n(the obstacle samples of all {cmap.size:,} elements: {prep:.1f} s once per scene, "
           f"{field.stats.get('near')} elements within the margin)")
     pos = problems(robot, count, seed=1, kind="position")

@@ -131,8 +131,9 @@ def hand_chain(robot) -> HandChain | None:
     if arrays is None:
         return None
     f = robot.model.frames[robot.frame_id]
-    chain = HandChain(arrays, int(f.parentJoint), np.array(f.placement.rotation),
-                      np.array(f.placement.translation))
+    chain = HandChain(arrays, int(f.parentJoint),
+                      np.ascontiguousarray(f.placement.rotation, float),
+                      np.ascontiguousarray(f.placement.translation, float))
     for a in (chain.rotation, chain.translation):
         a.setflags(write=False)
     for mu in _test_postures(robot):

@@ -85,7 +85,6 @@ import fcl
 import numpy as np
 import pinocchio as pin
 
-from .chain import chain_arrays
 from .errors import RobotError
 from .geometry import RobotGeometry, _hull, pair_distance
 from .scene import Obstacle, Scene
@@ -489,8 +488,7 @@ class SphereCover:
         for name in ("joint", "local", "radius", "obj", "self_pairs", "excess"):
             getattr(self, name).setflags(write=False)
         object.__setattr__(self, "_data", self.geometry.model.createData())
-        object.__setattr__(self, "_kin", chain_arrays(self.geometry.model,
-                                                        self.geometry.robot))
+        object.__setattr__(self, "_kin", self.geometry.chain)
 
     @property
     def size(self) -> int:

@@ -430,6 +430,15 @@ class RobotGeometry:
                 out[g, n] = arm + float(np.linalg.norm(self.centers[g])) + self.radii[g]
         return out
 
+    @functools.cached_property
+    def chain(self) -> tuple | None:
+        """The joint chain of ``model`` as the compiled kernels take it
+        (:func:`cortical.chain.chain_arrays`; None when they do not model a joint), built and
+        checked against Pinocchio once per geometry."""
+        from .chain import chain_arrays
+
+        return chain_arrays(self.model, self.robot)
+
     def resting_distance(self, g: int, h: int, samples: int = RESTING_SAMPLES) -> float:
         """The median python-fcl distance [m] of objects g and h over ``samples`` postures
         drawn uniformly in the joint box (numpy default_rng(0)): how close the two parts sit

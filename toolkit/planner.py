@@ -858,11 +858,12 @@ class Planner:
                 has_rot[m:] = 1
             posts[m:] = route.goal
             has_post[m:] = 1
+        # fresh writable arrays: the kernel has one compiled form for all of them
         goal_rot = (np.full((3, 3), np.nan) if target.rotation is None
-                    else np.ascontiguousarray(target.rotation, float))
-        seg = Segment(targets, rots, has_rot, posts, has_post, n_move, s.dt, t, s.settle,
-                      on_target, np.ascontiguousarray(goal, float), goal_rot, s.tolerance,
-                      s.orientation_tolerance, STALL_STEPS)
+                    else np.array(target.rotation, float))
+        seg = Segment(targets, rots, has_rot, posts, has_post, int(n_move), float(s.dt),
+                      float(t), float(s.settle), bool(on_target), np.array(goal, float),
+                      goal_rot, float(s.tolerance), float(s.orientation_tolerance), STALL_STEPS)
         run = self._compiled.run_segment(mu, ctx, self.gain * s.dt, self._damping,
                                          self._previous, seg)
         self._damping, self._previous = run.damping, run.previous
@@ -1029,16 +1030,14 @@ def summarize(robot, traj: Trajectory, targets, segments, start_rotation, *,
     out["straight_length"] = straight
     out["path_ratio"] = path / straight if straight > 1e-9 else float("nan")
     # sideways deviation from the segment a->b, over the whole path (nearest segment)
-    dev = 0.0
-    for p in hand:
-        best = np.inf
-        for a, b in segments:
-            ab = b - a
-            L2 = float(ab @ ab)
-            s = 0.0 if L2 < 1e-12 else float(np.clip((p - a) @ ab / L2, 0, 1))
-            best = min(best, float(np.linalg.norm(p - (a + s * ab))))
-        dev = max(dev, best)
-    out["deviation"] = dev
+    best = np.full(len(hand), np.inf)
+    for a, b in segments:
+        ab = np.asarray(b, float) - a
+        L2 = float(ab @ ab)
+        s = (np.zeros(len(hand)) if L2 < 1e-12
+             else np.clip((hand - a) @ ab / L2, 0.0, 1.0))
+        best = np.minimum(best, np.linalg.norm(hand - (a + s[:, None] * ab), axis=1))
+    out["deviation"] = float(best.max()) if len(hand) else 0.0
     if start_rotation is not None:
         drift = 0.0
         stride = max(1, len(traj) // 200)

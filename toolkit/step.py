@@ -60,7 +60,8 @@ class CompiledStep:
         python_fields: the fields evaluated in Python (no compiled form).
         stats: {"walk": steps whose k nearest came from the local activation (the last walk's
             bubble or a new walk), "walks": new walks among them, "tree": steps that queried
-            the KD-tree, "visited": elements the walks looked at}.
+            the KD-tree, "visited": elements the walks looked at, "python": steps whose
+            Python fields' terms were computed}.
     """
 
     def __init__(self, robot, cmap: CorticalMap, fields: list[Field], *, hand: str,
@@ -118,7 +119,7 @@ class CompiledStep:
         # step_many's shared arrays and this step's row in them: ((buffers (B, F), active
         # (B, k), flags (B, 5), statics (G, M), static_index (B,)), row), or None
         self.batch = None
-        self.stats = {"walk": 0, "walks": 0, "tree": 0, "visited": 0}
+        self.stats = {"walk": 0, "walks": 0, "tree": 0, "visited": 0, "python": 0}
         self._kernel = None  # kernels.planner_step for these arguments' types (first run)
         self._bind(np.zeros(int(self.layout[-1])), np.zeros(k, np.int64), flags)
         views = self.args
@@ -313,6 +314,7 @@ class CompiledStep:
         """The terms of the fields without a compiled form, into the kernel's extra_grad and
         extra_h (their value is added to the kernel's in :meth:`finish`)."""
         a = self.args
+        self.stats["python"] += 1
         value = 0.0
         grad, H = a["extra_grad"], a["extra_h"]
         grad[:] = 0.0
@@ -425,6 +427,13 @@ _NO_CHAIN = (np.zeros(1, np.int64), np.eye(3)[None], np.zeros((1, 3)), np.zeros(
              np.zeros((1, 3)), np.full(1, -1, np.int64), np.zeros(1), 0, np.eye(3), np.zeros(3))
 
 
+def _frozen(a, dtype) -> np.ndarray:
+    """A read-only contiguous copy of ``a`` (the kernel's arguments keep one type)."""
+    out = np.array(a, dtype)
+    out.setflags(write=False)
+    return out
+
+
 def _gate_args(rules: list) -> tuple | None:
     """The quiet rules' arguments of :func:`cortical.kernels.descent_run` (the cover's chain,
     spheres and self pairs, the primitive obstacles, the reaches and the scratch arrays) for
@@ -438,13 +447,13 @@ def _gate_args(rules: list) -> tuple | None:
     cover = rules[0][1]
     by = {r[0]: r for r in rules}
     J = cover._kin[0].shape[0]
-    pairs = np.ascontiguousarray(cover.self_pairs, np.int64).reshape(-1, 2)
+    pairs = _frozen(np.reshape(cover.self_pairs, (-1, 2)), np.int64)
     self_rule, scene_rule = by.get("self"), by.get("scene")
     prims = scene_rule[3] if scene_rule is not None else _NO_GATE[14:18]
     return (self_rule is not None, scene_rule is not None, *cover._kin,
-            np.ascontiguousarray(cover.joint, np.int64),
-            np.ascontiguousarray(cover.local, float), np.ascontiguousarray(cover.radius, float),
-            pairs, float(self_rule[2]) if self_rule else 0.0, *prims,
+            _frozen(cover.joint, np.int64), _frozen(cover.local, float),
+            _frozen(cover.radius, float), pairs, float(self_rule[2]) if self_rule else 0.0,
+            *(np.array(a) for a in prims),
             float(scene_rule[2]) if scene_rule else 0.0, np.empty((J, 3, 3)), np.empty((J, 3)),
             np.empty((1, cover.size, 3)), np.empty(len(pairs)),
             np.empty((1, cover.size, len(prims[0]))))
