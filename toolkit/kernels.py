@@ -210,18 +210,20 @@ def population_code(idx, d2, motor, variance):
 def forward_jacobian(mu, idx, U, mbar, motor, affine, sensory, first_order, gscale):
     """The map's forward model beta_hat (S,) and its derivative (S, N) at mu (N,).
 
-    First order: each element's affine model A_i = [beta_i - J_i mu_i | J_i] ((S, N + 1) rows
-    of ``affine`` (M, S (N + 1))), so beta_hat = sum_i U_i A_i [1, mu] and d beta_hat / d mu =
-    sum_i U_i J_i + sum_i (A_i [1, mu]) (U_i w^2 (mu_i - mu_bar) / sigma^2)^T; zero order:
-    ``sensory`` (M, S) in place of the affine models. ``gscale`` (N,) = w^2 / sigma^2.
+    First order: each element's affine model A_i = [beta_i - J_i mu_i | J_i] (S, N + 1),
+    stored by columns (row i of ``affine`` (M, (N + 1) S) is A_i^T row-major:
+    :attr:`cortical.map.CorticalMap.affine`, so every inner loop runs over the S observables,
+    contiguous), beta_hat = sum_i U_i A_i [1, mu] and d beta_hat / d mu = sum_i U_i J_i +
+    sum_i (A_i [1, mu]) (U_i w^2 (mu_i - mu_bar) / sigma^2)^T; zero order: ``sensory``
+    (M, S) in place of the affine models. ``gscale`` (N,) = w^2 / sigma^2.
     """
     k = idx.shape[0]
     N = mu.shape[0]
     S = sensory.shape[1]
     W = N + 1
     beta = np.zeros(S)
-    J = np.zeros((S, N))
-    UA = np.zeros(S * W)
+    JT = np.zeros((N, S))
+    UA = np.zeros(W * S)
     local = np.empty(S)
     v = np.empty(N)
     for j in range(k):
@@ -230,26 +232,30 @@ def forward_jacobian(mu, idx, U, mbar, motor, affine, sensory, first_order, gsca
         for n in range(N):
             v[n] = u * (motor[row, n] - mbar[n]) * gscale[n]
         if first_order:
+            a = affine[row]
             for s in range(S):
-                base = s * W
-                acc = affine[row, base]
-                for n in range(N):
-                    acc += affine[row, base + 1 + n] * mu[n]
-                local[s] = acc
-            for c in range(S * W):
-                UA[c] += u * affine[row, c]
+                local[s] = a[s]
+                UA[s] += u * a[s]
+            for n in range(N):
+                m = mu[n]
+                base = (n + 1) * S
+                for s in range(S):
+                    x = a[base + s]
+                    local[s] += x * m
+                    UA[base + s] += u * x
         else:
             for s in range(S):
                 local[s] = sensory[row, s]
         for s in range(S):
-            ls = local[s]
-            beta[s] += u * ls
-            for n in range(N):
-                J[s, n] += ls * v[n]
-    if first_order:
-        for s in range(S):
-            for n in range(N):
-                J[s, n] += UA[s * W + 1 + n]
+            beta[s] += u * local[s]
+        for n in range(N):
+            vn = v[n]
+            for s in range(S):
+                JT[n, s] += local[s] * vn
+    J = np.empty((S, N))
+    for s in range(S):
+        for n in range(N):
+            J[s, n] = JT[n, s] + UA[(n + 1) * S + s] if first_order else JT[n, s]
     return beta, J
 
 

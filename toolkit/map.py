@@ -254,15 +254,18 @@ class CorticalMap:
 
     @property
     def affine(self) -> np.ndarray:
-        """(M, S * (N + 1)) each element's affine model [beta_i - J_i mu_i | J_i], row-major,
-        so that beta_i + J_i (mu - mu_i) = A_i @ [1, mu] (first-order maps)."""
+        """(M, (N + 1) * S) each element's affine model A_i = [beta_i - J_i mu_i | J_i]
+        (S, N + 1), so that beta_i + J_i (mu - mu_i) = A_i @ [1, mu] (first-order maps),
+        stored by columns: row i is A_i^T row-major (its first S entries beta_i - J_i mu_i,
+        then column n of J_i), the layout the compiled forward model reads contiguously."""
         if self._affine is None:
             if self.jacobian is None:
                 raise MapError("the map is not first-order (it has no Jacobians)")
             M, S, N = self.jacobian.shape
             c0 = self.sensory - np.einsum("msn,mn->ms", self.jacobian, self.motor)
-            self._affine = np.ascontiguousarray(
-                np.concatenate([c0[:, :, None], self.jacobian], axis=2).reshape(M, S * (N + 1)))
+            self._affine = np.ascontiguousarray(np.concatenate(
+                [c0[:, None, :], self.jacobian.transpose(0, 2, 1)], axis=1).reshape(
+                    M, (N + 1) * S))
         return self._affine
 
     def nbytes(self) -> dict:
@@ -526,10 +529,10 @@ class CorticalMap:
         if self.jacobian is None:
             local = self.sensory[idx]
             return U @ local, ((local.T * U) @ P) * self._gscale
-        A = self.affine[idx]  # (k, S (N + 1))
+        A = self.affine[idx]  # (k, (N + 1) S): the A_i^T
         x = np.concatenate((_ONE, mu))
-        local = (A.reshape(-1, N + 1) @ x).reshape(len(idx), S)
-        UA = (U @ A).reshape(S, N + 1)
+        local = np.einsum("kws,w->ks", A.reshape(len(idx), N + 1, S), x)
+        UA = (U @ A).reshape(N + 1, S).T  # (S, N + 1)
         return UA @ x, UA[:, 1:] + ((local.T * U) @ P) * self._gscale
 
     # ------------------------------------------------------------------ files
