@@ -148,6 +148,45 @@ class MapStep:
             self.same += set(self.active.tolist()) == set(ref.tolist())
 
 
+def _run_loop():
+    """A numba loop of map steps along a path (no Python between steps, as in the compiled
+    descent run): the map step's cost without its Python call."""
+    from numba import njit
+
+    @njit
+    def loop(path, mu, metric, ws, order, rank, motor, affine, sensory, first_order, gscale,
+             variance, indptr, indices, k, ef, mark, stamp, active, d2, bubble, code, out_map):
+        ok_all = 0
+        for i in range(path.shape[0]):
+            for n in range(path.shape[1]):
+                mu[n] = path[i, n]
+            _, ok = kernels.map_step(mu, metric, ws, order, rank, motor, affine, sensory,
+                                     first_order, gscale, variance, indptr, indices, k, ef, mark,
+                                     stamp + i, active, d2, bubble, code, out_map)
+            ok_all += ok
+        return ok_all
+
+    return loop
+
+
+def in_run(step, path, repeats=5):
+    """Seconds per map step of ``step`` (a :class:`MapStep`) along ``path`` inside one numba
+    loop, best of ``repeats``, each from the path's first posture's bubble."""
+    loop = _run_loop()
+    c = step.cmap
+    best = math.inf
+    for _ in range(repeats + 1):  # the first compiles
+        step.bubble[0] = 0.0
+        step(path[0])
+        stamp = c.reserve_stamps(len(path))
+        t0 = time.perf_counter()
+        ok = loop(path[1:], *step.head[:16], np.int64(stamp), *step.tail)
+        best = min(best, time.perf_counter() - t0)
+        if ok != len(path) - 1:  # a walk failed: the Python step's KD-tree fallback is needed
+            return math.nan
+    return best / (len(path) - 1)
+
+
 def part_map_step(robot, sizes, out):
     path = smooth_path(robot, 2000, seed=3)
     exact = exact_cost(robot, path[:500])
@@ -155,9 +194,9 @@ def part_map_step(robot, sizes, out):
           "call; 2,000-step smooth path, best of 5 per 25-step chunk, one core)")
     print(f"Pinocchio in this process: FK + Jacobian {exact['fk_jac'] * 1e6:.1f} us, the "
           f"toolkit's observe_jacobian {exact['observe_jacobian'] * 1e6:.1f} us\n")
-    print("| M | map step us | numpy step us | numpy / map | map / Pinocchio FK+J | "
-          "same k nearest as the KD-tree | new walks | KD-tree queries |")
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("| M | map step us | in a compiled run us | numpy step us | numpy / map | map / "
+          "Pinocchio FK+J | same k nearest as the KD-tree | new walks | KD-tree queries |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     rows = []
     for M in sizes:
         cmap = speed_map(robot, M)
@@ -166,6 +205,7 @@ def part_map_step(robot, sizes, out):
         step = MapStep(cmap)
         step(path[0])
         sec = best_per_call(step, path)
+        run_sec = in_run(step, path)
         numpy_sec = best_per_call(lambda mu, c=cmap: plain_step(c, mu), path[:500])
         check = MapStep(cmap, check=True)
         for mu in path:
@@ -173,14 +213,17 @@ def part_map_step(robot, sizes, out):
         same = check.same / check.steps
         fallback = check.trees / len(path)
         walks = check.walks / len(path)
-        rows.append({"M": M, "map_step": sec, "numpy_step": numpy_sec, "same": same,
-                     "fallback": fallback, "walks": walks})
-        print(f"| {M:,} | {sec * 1e6:.2f} | {numpy_sec * 1e6:.1f} | {numpy_sec / sec:.1f} | "
+        rows.append({"M": M, "map_step": sec, "in_run": run_sec, "numpy_step": numpy_sec,
+                     "same": same, "fallback": fallback, "walks": walks})
+        print(f"| {M:,} | {sec * 1e6:.2f} | {run_sec * 1e6:.2f} | {numpy_sec * 1e6:.1f} | "
+              f"{numpy_sec / sec:.1f} | "
               f"{sec / exact['fk_jac']:.2f} | {100 * same:.2f} % | {100 * walks:.1f} % | "
               f"{100 * fallback:.2f} % |", flush=True)
     flat = max(r["map_step"] for r in rows) / min(r["map_step"] for r in rows)
-    print(f"\nslowest / fastest map step over the sizes: {flat:.2f}x")
-    out["map_step"] = {"rows": rows, "exact": exact, "flat": flat}
+    flat_run = max(r["in_run"] for r in rows) / min(r["in_run"] for r in rows)
+    print(f"\nslowest / fastest map step over the sizes: {flat:.2f}x ({flat_run:.2f}x in a "
+          "compiled run)")
+    out["map_step"] = {"rows": rows, "exact": exact, "flat": flat, "flat_in_run": flat_run}
 
 
 def bench_map(robot):
