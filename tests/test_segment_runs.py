@@ -4,6 +4,8 @@ Pinocchio's."""
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from test_clearance import SLIDER
@@ -216,6 +218,39 @@ def test_no_run_with_a_mesh_obstacle(panda, panda_map, tmp_path):
     assert pl._compiled is not None and not pl._runs
 
 
+def test_run_along_a_navigation_route(panda, panda_map, tmp_path):
+    """A task with a thin box on the hand's straight way: the virtual target follows the
+    navigation field's route (the posture field along it, then the route's goal posture for
+    the hold) with the sphere obstacle and self-collision fields on. The same plan in a
+    compiled run per target as with a kernel call per step."""
+    import yaml
+
+    from cortical.planner import task_planner
+    from cortical.task import load_task
+
+    panda_map.save(tmp_path / "panda.npz")
+    x0 = panda.hand_position(panda.posture("ready"))
+    goal = x0 + np.array([0.0, 0.36, 0.0])
+    mid = 0.5 * (x0 + goal)
+    doc = {"robot": str(Path(__file__).resolve().parents[1] / "robots" / "panda.yaml"),
+           "map": str(tmp_path / "panda.npz"), "start": "ready",
+           "target": {"position": goal.tolist()}, "duration": 2.0, "dt": 0.01,
+           "obstacles": [{"type": "box", "size": [0.12, 0.02, 0.12],
+                          "position": mid.tolist()}]}
+    (tmp_path / "task.yaml").write_text(yaml.safe_dump(doc))
+    task = load_task(tmp_path / "task.yaml")
+    out = {}
+    for runs in (True, False):
+        planner, start, _ = task_planner(task, panda, panda_map)
+        planner.segment_runs = runs
+        assert planner._runs == runs
+        out[runs] = planner.plan(start, task.targets)
+    a, b = out[True], out[False]
+    assert len(a.routes) == 1 and a.reached  # along the route, to the target
+    assert np.array_equal(a.planned.postures, b.planned.postures)
+    assert np.array_equal(a.trajectory.postures, b.trajectory.postures)
+
+
 ROBOTS = ["panda", "ur5", "kinova", "so100", "planar2"]
 
 
@@ -224,8 +259,6 @@ def test_hand_chain_is_pinocchio_hand_frame(name, rng):
     """The chain's hand frame (placement and world-aligned Jacobian) is Pinocchio's at random
     postures (Kinova: continuous joints), and its Jacobian the finite difference of its
     placement."""
-    from pathlib import Path
-
     robot = Robot.from_file(Path(__file__).resolve().parents[1] / "robots" / f"{name}.yaml")
     chain = robot.hand_chain
     assert chain is not None

@@ -847,9 +847,13 @@ def _warm_hit(z, bubble, k, active, d2):
 
     ``bubble`` (2 + N + ef (N + 1),): valid flag, radius R, the point z0 of the walk, then per
     kept element its index and weighted prototype. The walk kept the ef elements nearest to
-    z0 it found, all within R; at z (|z - z0| = delta) the k nearest of them are the k nearest
-    of the walk's view when their largest distance is at most R - delta. Fills active, d2
-    (ascending) and returns True then."""
+    z0 it found, ascending; R is the distance of the BUBBLE_TRUST k-th. At z (|z - z0| =
+    delta) the k nearest of them are the k nearest of the walk's view when their largest
+    distance is at most R - delta. Fills active, d2 (ascending) and returns True then.
+
+    Only the first BUBBLE_TRUST k kept elements are scanned: every later one is at least R
+    from z0, so at least R - delta from z, never nearer than the k-th when the test passes
+    (the triangle inequality), so the answer is the one of scanning them all."""
     if bubble[0] != 1.0:
         return False
     N = z.shape[0]
@@ -863,7 +867,7 @@ def _warm_hit(z, bubble, k, active, d2):
     bd = np.empty(k)
     bi = np.empty(k, np.int64)
     m = 0
-    for e in range(ef):
+    for e in range(min(ef, BUBBLE_TRUST * k)):
         base = 2 + N + e * (N + 1)
         item = int(bubble[base])
         if item < 0:
