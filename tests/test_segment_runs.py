@@ -135,9 +135,9 @@ def test_run_with_the_self_collision_field(panda, panda_map, monkeypatch):
     calls = {"n": 0}
     terms = SelfCollisionField.terms
 
-    def counted(self, mu):
+    def counted(self, mu, **kw):
         calls["n"] += 1
-        return terms(self, mu)
+        return terms(self, mu, **kw)
 
     monkeypatch.setattr(SelfCollisionField, "terms", counted)
     evaluated = {True: 0, False: 0}
@@ -171,9 +171,9 @@ def test_run_with_sphere_obstacles_and_self_collision(panda, panda_map, monkeypa
     calls = {"n": 0}
     terms = SphereObstacleField.terms
 
-    def counted(self, mu):
+    def counted(self, mu, **kw):
         calls["n"] += 1
-        return terms(self, mu)
+        return terms(self, mu, **kw)
 
     monkeypatch.setattr(SphereObstacleField, "terms", counted)
     probs = problems(panda, 3, seed=25, kind="position")

@@ -435,11 +435,13 @@ class _SphereField(Field):
         raise CorticalError(f"the {self.name} field is evaluated on the body, not sampled")
 
     def exact(self, robot, mu, ctx):
-        v, g, _ = self.terms(mu)
+        v, g, _ = self.terms(mu, curvature=False)
         return v, g
 
-    def terms(self, mu: np.ndarray) -> tuple[float, np.ndarray, np.ndarray]:
-        """Value, gradient (N,) and Gauss-Newton Hessian (N, N) at mu (unweighted).
+    def terms(self, mu: np.ndarray, curvature: bool = True
+              ) -> tuple[float, np.ndarray, np.ndarray]:
+        """Value, gradient (N,) and Gauss-Newton Hessian (N, N) at mu (unweighted; without
+        ``curvature`` the Hessian is left zero).
 
         The spheres are a conservative cover (their distances are lower bounds) and only
         choose the candidates: every pair of a robot object and an obstacle (or another robot
@@ -477,7 +479,8 @@ class _SphereField(Field):
                 self._far[key] = (mu.copy(), dk)
             if dk >= 2 * m or gk is None:
                 continue
-            H += np.outer(gk, gk) / m**2
+            if curvature:
+                H += np.outer(gk, gk) / m**2
             if dk < m:
                 e, slope = repulsion(dk, m)
                 value += float(e)

@@ -157,7 +157,8 @@ class PlannerSettings:
         correction blended into the descent's last stretch (one continuous path); False: the
         explicit step and the correction appended as its own joint-space segment (the
         behaviour before both, kept for comparisons).
-        compiled: the compiled step (:mod:`cortical.step`, one numba call per step) where it
+        compiled: the compiled descent (:mod:`cortical.step`: a target's steps in one numba
+            call, or one call per step where a field needs Python at every step) where it
             applies (a k-nearest map, hand map or sensed); False: the numpy step, the
             reference (both agree to rounding).
         timing: :class:`cortical.timing.TimingSettings`, how the planned path is timed
@@ -507,6 +508,12 @@ class Planner:
         navigator: None for the straight virtual target, or a callable (mu, target, lower,
             upper) -> :class:`cortical.navigation.Route` (the navigation field's way there),
             which the virtual target then follows.
+
+    Attributes:
+        segment_runs: with the compiled step, run each target's steps in one kernel call
+            where that applies (:meth:`cortical.step.CompiledStep.run_segment`; default
+            True); False: a kernel call per step. Both take the same steps (tested); the
+            switch is for benchmarks and tests.
     """
 
     def __init__(self, robot, cmap: CorticalMap | None, fields: list[Field],
