@@ -56,6 +56,13 @@ LOGIT_FLOOR = -80.0
 # 2k (99.92 % / 99.82 % of 120 position / pose descents' walked steps, against 99.93 % /
 # 99.82 %) with 38 % fewer walks; at 4k position descents fall to 98.6 %
 BUBBLE_TRUST = 3
+# a new walk is made ahead of the posture, at z + WALK_LEAD (z - z0) (z0 the last walk's
+# point: the way the posture went since), so the bubble it leaves is crossed by the path
+# instead of left from its middle: on a 2,000-step smooth Panda path 5.1 % new walks instead
+# of 7.5 % at 50,000 elements (6.6 % against 9.5 % at 200,000), the walk's k nearest the
+# KD-tree's at 100.00 % of the steps (99.90 %); 0.3, 0.4, 0.6 and 0.7 gave 5.9, 5.4, 4.9 and
+# 4.7 % (99.80 % at 200,000 from 0.6), 1.0 10.8 % (the hit at z then fails too often)
+WALK_LEAD = 0.5
 
 
 @njit(cache=True)
@@ -511,12 +518,30 @@ def local_activation(z, walk_scaled, order, rank, indptr, indices, k, ef, mark, 
     """The local activation: the k nearest elements of z (weighted coordinates) from the last
     walk's ``bubble`` when it provably holds them (:func:`_warm_hit`), else by a new
     :func:`walk_nearest` from the bubble (or the last step's ``active``), which refreshes the
-    bubble. Writes ``active`` (k,) and ``d2`` (k,) (ascending). Returns (visited, ok); ok is
-    False when the walk found fewer than k elements (then nothing is written)."""
+    bubble. The new walk is made ahead, at z + WALK_LEAD (z - z0) (z0 the bubble's point), and
+    its bubble serves z when it provably holds z's k nearest; else a walk at z itself (with
+    the stamp -stamp - 1, unused by any other walk). Writes ``active`` (k,) and ``d2`` (k,)
+    (ascending). Returns (visited, ok); ok is False when the walk found fewer than k elements
+    (then ``active`` and ``d2`` are not written)."""
     if _warm_hit(z, bubble, k, active, d2):
         return 0, True
-    seeds = _seeds(bubble, active, rank, z.shape[0])
-    w, dd, visited = walk_nearest(z, walk_scaled, indptr, indices, seeds, 0, ef, mark, stamp)
+    N = z.shape[0]
+    visited = 0
+    if bubble[0] == 1.0:
+        ahead = np.empty(N)
+        for n in range(N):
+            ahead[n] = z[n] + WALK_LEAD * (z[n] - bubble[2 + n])
+        seeds = _seeds(bubble, active, rank, N)
+        w, dd, visited = walk_nearest(ahead, walk_scaled, indptr, indices, seeds, 0, ef, mark,
+                                      stamp)
+        if w.shape[0] >= k:
+            _keep_bubble(ahead, walk_scaled, order, w, dd, bubble, k)
+            if _warm_hit(z, bubble, k, active, d2):
+                return visited, True
+        stamp = -stamp - 1
+    seeds = _seeds(bubble, active, rank, N)
+    w, dd, seen = walk_nearest(z, walk_scaled, indptr, indices, seeds, 0, ef, mark, stamp)
+    visited += seen
     if w.shape[0] < k:
         return visited, False
     for j in range(k):
