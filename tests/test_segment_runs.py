@@ -40,7 +40,8 @@ def _same(a, b, atol=1e-9):
     assert np.array_equal(pa.times, pb.times)
     assert np.allclose(pa.postures, pb.postures, rtol=0, atol=atol)
     assert np.allclose(pa.virtual_target, pb.virtual_target, rtol=0, atol=atol)
-    assert np.allclose(pa.potential[1:], pb.potential[1:], rtol=1e-9, atol=1e-12)
+    assert np.allclose(pa.potential[1:], pb.potential[1:], rtol=1e-9, atol=1e-12,
+                       equal_nan=True)  # NaN: the refinement segment of smooth: false
     assert a.status == b.status
 
 
@@ -60,6 +61,18 @@ def test_run_takes_the_steps_of_a_kernel_call_per_step(panda, panda_map, hand, k
         _same(a, b)
         assert pa._compiled.stats["walk"] == pb._compiled.stats["walk"] > 0
         assert pa._compiled.stats["tree"] == pb._compiled.stats["tree"]
+
+
+@pytest.mark.parametrize("settings", [{"smooth": False}, {"gradient": "paper"},
+                                      {"profile": "linear", "hand": "map"}])
+def test_run_under_other_settings(panda, panda_map, settings):
+    """The explicit step (no gain control, no previous step), the paper's gradient (eq. 6)
+    and the linear virtual target with the map's hand: the same steps as a kernel call per
+    step."""
+    probs = problems(panda, 2, seed=26, kind="pose")
+    for (a, _), (b, _) in _plans(panda, panda_map, probs,
+                                 lambda p: [TargetField(1.0, 0.05)], **settings):
+        _same(a, b)
 
 
 def test_run_with_parallelism_and_a_waypoint(planar3, planar3_map):
