@@ -264,6 +264,32 @@ def test_run_along_a_navigation_route(panda, panda_map, tmp_path):
     assert np.array_equal(a.trajectory.postures, b.trajectory.postures)
 
 
+@pytest.mark.parametrize("name", ["kinova", "ur5"])
+def test_run_equals_the_numpy_step_on_other_arms(name):
+    """Robots the defaults were not tuned on: the Kinova (continuous joints, whose angle the
+    chain takes from mu) and the UR5. A compiled run (the hand sensed on the chain, the
+    local activation by walks) against the numpy step (Pinocchio's hand, the KD-tree's k
+    nearest): the same plans to 1e-9 rad."""
+    from cortical.training import train
+
+    robot = Robot.from_file(Path(__file__).resolve().parents[1] / "robots" / f"{name}.yaml")
+    s = robot.map_settings.model_copy(update={"elements": 2000, "postures": 20000, "epochs": 2,
+                                              "batch": 1024, "neighbours": 16})
+    cmap = train(robot, s)
+    start = list(robot.posture(next(iter(robot.postures))))
+    for p in problems(robot, 3, seed=3, kind="position", start=start):
+        out = []
+        for compiled in (True, False):
+            fields = [TargetField(1.0), JointLimitField(robot.lower, robot.upper, 1.0, 0.1)]
+            pl = Planner(robot, cmap, fields, PlannerSettings(compiled=compiled))
+            assert pl._runs == compiled
+            out.append(pl.plan(p.start, [TargetSpec(p.position, None)]))
+        a, b = out
+        assert a.planned.postures.shape == b.planned.postures.shape
+        assert np.allclose(a.planned.postures, b.planned.postures, rtol=0, atol=1e-9)
+        assert a.status == b.status
+
+
 ROBOTS = ["panda", "ur5", "kinova", "so100", "planar2"]
 
 
