@@ -33,6 +33,19 @@ def _plans(robot, cmap, probs, fields, **settings):
     return out
 
 
+def _count_terms(monkeypatch, cls) -> dict:
+    """Count the calls of ``cls.terms`` (a Python field's terms) in ``calls["n"]``."""
+    calls = {"n": 0}
+    terms = cls.terms
+
+    def counted(self, mu, **kw):
+        calls["n"] += 1
+        return terms(self, mu, **kw)
+
+    monkeypatch.setattr(cls, "terms", counted)
+    return calls
+
+
 def _same(a, b, atol=1e-9):
     """The same descent (to rounding: the run senses the hand on the chain) and plan."""
     pa, pb = a.planned, b.planned
@@ -145,14 +158,7 @@ def test_run_with_the_self_collision_field(panda, panda_map, monkeypatch):
     from cortical.obstacles import SelfCollisionField
 
     cover = sphere_cover(panda.collision_geometry)
-    calls = {"n": 0}
-    terms = SelfCollisionField.terms
-
-    def counted(self, mu, **kw):
-        calls["n"] += 1
-        return terms(self, mu, **kw)
-
-    monkeypatch.setattr(SelfCollisionField, "terms", counted)
+    calls = _count_terms(monkeypatch, SelfCollisionField)
     evaluated = {True: 0, False: 0}
     for p in problems(panda, 4, seed=24, kind="pose"):
         pair = []
@@ -181,14 +187,7 @@ def test_run_with_sphere_obstacles_and_self_collision(panda, panda_map, monkeypa
     from cortical.scene import Scene, parse_obstacles
 
     cover = sphere_cover(panda.collision_geometry)
-    calls = {"n": 0}
-    terms = SphereObstacleField.terms
-
-    def counted(self, mu, **kw):
-        calls["n"] += 1
-        return terms(self, mu, **kw)
-
-    monkeypatch.setattr(SphereObstacleField, "terms", counted)
+    calls = _count_terms(monkeypatch, SphereObstacleField)
     probs = problems(panda, 3, seed=25, kind="position")
     evaluated = {True: 0, False: 0}
     for p in probs:

@@ -834,7 +834,8 @@ class Planner:
     def _runs(self) -> bool:
         """Whether a target's descent runs in one compiled call
         (:meth:`cortical.step.CompiledStep.run_segment`): the compiled step, every field
-        compiled and the hand the map's or sensed on the compiled chain."""
+        compiled or with a quiet rule (:meth:`cortical.fields.Field.quiet_gate`), and the hand
+        the map's or sensed on the compiled chain."""
         return self._compiled is not None and self._compiled.runs and self.segment_runs
 
     def _run_segment(self, d: Descent, mu: np.ndarray, ctx: Context, target: TargetSpec,

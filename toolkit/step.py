@@ -1,4 +1,6 @@
-"""The planner's compiled descent step: one call of :func:`cortical.kernels.planner_step`.
+"""The planner's compiled descent: a target's steps in one call of
+:func:`cortical.kernels.descent_run`, or one call of :func:`cortical.kernels.planner_step` per
+step.
 
 :class:`CompiledStep` packs, once per plan, the fields that have a compiled form (each field's
 :meth:`cortical.fields.Field.pack`: target, parallelism, joint limits, repulsion, posture, the
@@ -6,18 +8,20 @@ obstacle clearance sampled once per scene) and keeps the buffers of the step and
 own active bubble (the local activation: the walk over the lateral connections starts from the
 last step's active elements). The float buffers are views on one array (``buffer``, laid out
 as :data:`cortical.kernels.STEP_BUFFERS` says), so the kernel unboxes 20 arguments per call
-rather than 45. Per step, Python does only what the kernel cannot: the sensed
-hand (Pinocchio's forward kinematics and Jacobian, the robot's proprioception), the KD-tree
-fallback of the local activation, and the fields without a compiled form (the stiff sphere
-fields), whose terms are added to the kernel's. The result equals the numpy step
+rather than 45. The sensed hand (the robot's proprioception) comes from the compiled joint
+chain (:attr:`cortical.robot.Robot.hand_chain`, checked against Pinocchio's frame to 1e-12)
+where it applies, else from Pinocchio. The result equals the numpy step
 (:meth:`cortical.planner.Planner.step` with ``compiled: false``) to rounding.
 
-When every field has a compiled form and the hand is the map's or sensed on the compiled joint
-chain (:attr:`cortical.robot.Robot.hand_chain`, checked against Pinocchio's frame to 1e-12),
-:meth:`CompiledStep.run_segment` runs all the steps of one target in one call
-(:func:`cortical.kernels.descent_run`: the same :func:`cortical.kernels.planner_step` at each
-step, the virtual target given as arrays, the descent's stopping rules in the kernel); Python
-runs only where a walk fails (the KD-tree fallback), and between targets.
+:meth:`CompiledStep.run_segment` runs all the steps of one target in one call (the same
+:func:`cortical.kernels.planner_step` at each step, the virtual target given as arrays, the
+descent's stopping rules in the kernel) when every field has a compiled form or a quiet rule
+the kernel checks (:meth:`cortical.fields.Field.quiet_gate`: the self-collision and primitive
+sphere-obstacle fields, whose terms Python adds only at the steps where the rule fails), and
+the hand is the map's or sensed on the chain. Python runs only there, where a walk fails (the
+KD-tree fallback), and between targets. Otherwise the planner calls :meth:`CompiledStep.prepare`,
+:meth:`CompiledStep.run` and :meth:`CompiledStep.finish` at each step, Python adding the
+terms of the fields without a compiled form.
 
 :func:`step_many` runs the steps of many descents on one map in one kernel call
 (:func:`cortical.kernels.planner_step_many`), with the same arithmetic.
@@ -58,6 +62,10 @@ class CompiledStep:
 
     Attributes:
         python_fields: the fields evaluated in Python (no compiled form).
+        chain: the sensed hand's :class:`cortical.chain.HandChain`, or None (the map's hand,
+            or Pinocchio's frame).
+        runs: whether :meth:`run_segment` applies (every field compiled or with a quiet
+            rule, the hand the map's or on the chain).
         stats: {"walk": steps whose k nearest came from the local activation (the last walk's
             bubble or a new walk), "walks": new walks among them, "tree": steps that queried
             the KD-tree, "visited": elements the walks looked at, "python": steps whose
@@ -213,6 +221,12 @@ class CompiledStep:
             self._posture[:] = vp
         else:
             flags[2] = 0
+        self._set_gain(gain_dt, damping, previous)
+
+    def _set_gain(self, gain_dt: float, damping: float, previous: np.ndarray | None) -> None:
+        """The gain control's state for the next step: gain dt, damping and the previous
+        step (N,) or None."""
+        state = self.state
         state[GAIN_DT] = gain_dt
         state[DAMPING] = damping
         if previous is not None:
@@ -258,14 +272,8 @@ class CompiledStep:
         N = mu.shape[0]
         self.mu[:] = mu
         self._set_start(ctx)
+        self._set_gain(gain_dt, damping, previous)
         state = self.state
-        state[GAIN_DT] = gain_dt
-        state[DAMPING] = damping
-        if previous is not None:
-            state[HAS_PREVIOUS] = 1.0
-            self._previous[:] = previous
-        else:
-            state[HAS_PREVIOUS] = 0.0
         walk_first = self.walks and self._started
         if not walk_first:
             self._tree()
