@@ -194,9 +194,10 @@ def part_map_step(robot, sizes, out):
           "call; 2,000-step smooth path, best of 5 per 25-step chunk, one core)")
     print(f"Pinocchio in this process: FK + Jacobian {exact['fk_jac'] * 1e6:.1f} us, the "
           f"toolkit's observe_jacobian {exact['observe_jacobian'] * 1e6:.1f} us\n")
-    print("| M | map step us | in a compiled run us | numpy step us | numpy / map | map / "
-          "Pinocchio FK+J | same k nearest as the KD-tree | new walks | KD-tree queries |")
-    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
+    print("| M | map step us | in a compiled run us | without new walks us | per new walk us | "
+          "numpy step us | numpy / map | map / Pinocchio FK+J | same k nearest as the KD-tree | "
+          "new walks | KD-tree queries |")
+    print("|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|")
     rows = []
     for M in sizes:
         cmap = speed_map(robot, M)
@@ -206,6 +207,8 @@ def part_map_step(robot, sizes, out):
         step(path[0])
         sec = best_per_call(step, path)
         run_sec = in_run(step, path)
+        # the same steps at one posture: every step a warm hit of the first step's bubble
+        still_sec = in_run(step, np.repeat(path[:1], len(path), axis=0))
         numpy_sec = best_per_call(lambda mu, c=cmap: plain_step(c, mu), path[:500])
         check = MapStep(cmap, check=True)
         for mu in path:
@@ -213,17 +216,26 @@ def part_map_step(robot, sizes, out):
         same = check.same / check.steps
         fallback = check.trees / len(path)
         walks = check.walks / len(path)
-        rows.append({"M": M, "map_step": sec, "in_run": run_sec, "numpy_step": numpy_sec,
+        per_walk = (run_sec - still_sec) / max(walks, 1e-9)
+        rows.append({"M": M, "map_step": sec, "in_run": run_sec, "still": still_sec,
+                     "per_walk": per_walk, "numpy_step": numpy_sec,
                      "same": same, "fallback": fallback, "walks": walks})
-        print(f"| {M:,} | {sec * 1e6:.2f} | {run_sec * 1e6:.2f} | {numpy_sec * 1e6:.1f} | "
+        print(f"| {M:,} | {sec * 1e6:.2f} | {run_sec * 1e6:.2f} | {still_sec * 1e6:.2f} | "
+              f"{per_walk * 1e6:.0f} | {numpy_sec * 1e6:.1f} | "
               f"{numpy_sec / sec:.1f} | "
               f"{sec / exact['fk_jac']:.2f} | {100 * same:.2f} % | {100 * walks:.1f} % | "
               f"{100 * fallback:.2f} % |", flush=True)
     flat = max(r["map_step"] for r in rows) / min(r["map_step"] for r in rows)
     flat_run = max(r["in_run"] for r in rows) / min(r["in_run"] for r in rows)
+    flat_still = max(r["still"] for r in rows) / min(r["still"] for r in rows)
+    walks = [r["walks"] for r in rows]
     print(f"\nslowest / fastest map step over the sizes: {flat:.2f}x ({flat_run:.2f}x in a "
-          "compiled run)")
-    out["map_step"] = {"rows": rows, "exact": exact, "flat": flat, "flat_in_run": flat_run}
+          f"compiled run, {flat_still:.2f}x without new walks). What grows is how often a new "
+          f"walk is needed ({100 * min(walks):.1f} % to {100 * max(walks):.1f} % of the steps): "
+          "the bubble of a fixed number of elements shrinks in joint space as M grows (its "
+          "radius as M^(-1/N)), so a path of a given length leaves it more often")
+    out["map_step"] = {"rows": rows, "exact": exact, "flat": flat, "flat_in_run": flat_run,
+                       "flat_without_walks": flat_still}
 
 
 def bench_map(robot):

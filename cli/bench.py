@@ -77,12 +77,11 @@ def _map(args, robot):
     from ..accuracy import accuracy_summary, evaluate
     from ..map import CorticalMap
     from ..training import train
+    from .train import settings_from_args
 
     if args.map is not None and args.map.is_file():
         return CorticalMap.load(args.map, robot=robot)
-    s = robot.map_settings
-    if args.elements:
-        s = s.model_copy(update={"elements": args.elements})
+    s = settings_from_args(robot, args)
     print(f"training a map of {robot.name} (M={s.elements}, {MAP_OPTIONS}) ...", flush=True)
     cmap = train(robot, s, **MAP_OPTIONS)
     ev = evaluate(cmap, robot, 2000, seed=s.seed + 1)
@@ -120,6 +119,9 @@ def run(args: argparse.Namespace) -> int:
             raise SpecError(f"pink needs the bench extra (pip install .[bench]): {exc}",
                             key="--solvers") from None
     robot = default_robot() if args.robot is None else Robot.from_file(args.robot)
+    if "ready" not in robot.postures:
+        raise SpecError("the bench starts every problem from the posture 'ready': add it to "
+                        "the robot file's postures", file=robot.source, key="postures")
     cmap = _map(args, robot)
     progress = None
     if not args.quiet:

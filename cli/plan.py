@@ -10,7 +10,7 @@ import argparse
 import math
 from pathlib import Path
 
-from ..errors import MapError, TrajectoryError
+from ..errors import CorticalError, MapError, SpecError, TrajectoryError
 from ..files import check_output_path
 from ..trajectory import FORMATS
 from .common import Progress, use_geometry_cache, write_geometry_cache
@@ -27,8 +27,9 @@ def add_parser(sub) -> None:
     p.add_argument("-o", "--output", type=Path,
                    help="trajectory file, format from the suffix (default out/<task>.npz); "
                    "with several tasks a folder (default out/)")
-    p.add_argument("--format", choices=sorted(f.lstrip(".") for f in FORMATS), default="npz",
-                   help="trajectory format with several tasks (default npz)")
+    p.add_argument("--format", choices=sorted(f.lstrip(".") for f in FORMATS), default=None,
+                   help="trajectory format with several tasks (default npz); one task's is "
+                   "its -o file's suffix")
     p.add_argument("--train", action="store_true",
                    help="train the task's map first when its file does not exist")
     p.add_argument("--hand", choices=("map", "sensed", "exact"), help="override the task's hand")
@@ -72,6 +73,10 @@ def print_summary(result, out: Path) -> None:
           f"{s['final_error'] * 1000:.3f} mm (tolerance {s['tolerance'] * 1000:.3g} mm, exact FK)")
     if "orientation_error" in s:
         print(f"  orientation error   {math.degrees(s['orientation_error']):.3f} deg")
+    for i, w in enumerate(s.get("waypoint_errors") or ()):
+        rot = (f", {math.degrees(w['orientation']):.3f} deg" if "orientation" in w else "")
+        print(f"  waypoint {i + 1:<10} {'passed' if w['reached'] else 'MISSED'}: closest "
+              f"{w['position'] * 1000:.3f} mm{rot} at t = {w['time']:.2f} s")
     print(f"  hand path           {s['path_length']:.4f} m, {s['path_ratio']:.3f} x the "
           "straight line")
     print(f"  sideways deviation  {s['deviation'] * 1000:.2f} mm")
@@ -106,6 +111,11 @@ def print_summary(result, out: Path) -> None:
               f"{nav['length']:.2f} rad after shortcuts, {nav['goals']} goal postures, "
               f"{100 * nav['free_fraction']:.0f} % of the elements free, {nav['repairs']} "
               f"repairs, {nav['grown']} elements added, {nav['seconds'] * 1000:.0f} ms")
+        bridge = nav.get("bridge")
+        if bridge:  # the map's free graph did not join start and goal: a sampled bridge did
+            print(f"    the free graph did not join start and goal: a random-tree bridge of "
+                  f"{bridge['nodes']} postures {'joined' if bridge['joined'] else 'did not join'}"
+                  " them (its postures are on the graph path)")
         if nav.get("lateral") == "computed on load":
             print("  note: the map file has no lateral connections; they were computed on "
                   "load (retrain the map to store them)")
@@ -150,7 +160,6 @@ def collision_check(task, robot, traj):
 def task_files(paths: list[Path]) -> list[Path]:
     """The task files named, a folder standing for its *.yaml files (sorted); a missing path
     or an empty folder is an error naming it."""
-    from ..errors import SpecError
 
     files = []
     for p in paths:
@@ -183,19 +192,27 @@ def run_many(args: argparse.Namespace, files: list[Path]) -> int:
     """Several tasks: all loaded and checked first (a bad file stops the batch before any
     planning), then planned in lockstep; one trajectory and one summary line per task."""
     from ..batch import plan_many
-    from ..errors import SpecError
     from ..task import load_task
 
     for flag in ("plots", "replay", "train"):
         if getattr(args, flag):
             raise SpecError(f"--{flag} plans one task; name a single task file", key=f"--{flag}")
-    tasks = [load_task(f) for f in files]
+    tasks, problems = [], []
+    for f in files:  # every bad file reported, one line each
+        try:
+            tasks.append(load_task(f))
+        except CorticalError as exc:
+            problems += getattr(exc, "problems", None) or [exc]
+    if problems:
+        problems[0].problems = problems
+        raise problems[0]
+    fmt = args.format or "npz"
     out_dir = args.output or Path("out")
     if out_dir.suffix.lower() in FORMATS:
         raise SpecError("with several tasks, -o names a folder (each task's trajectory is "
-                        f"<folder>/<task name>.{args.format})", key="-o", got=str(out_dir))
+                        f"<folder>/<task name>.{fmt})", key="-o", got=str(out_dir))
     out_dir.mkdir(parents=True, exist_ok=True)
-    outs = [out_dir / f"{f.stem}.{args.format}" for f in files]
+    outs = [out_dir / f"{f.stem}.{fmt}" for f in files]
     for o in outs:
         check_output_path(o)
     for task in tasks:
@@ -228,7 +245,12 @@ def run_one(args: argparse.Namespace) -> int:
     from ..task import load_task
 
     task = load_task(args.task)
-    out = args.output or Path("out") / f"{args.task.stem}.npz"
+    if args.format and args.output is not None and \
+            args.output.suffix.lower().lstrip(".") != args.format:
+        raise SpecError(f"conflicts with -o {args.output}: one task's format is the output "
+                        "file's suffix (--format is for several tasks)", key="--format",
+                        got=args.format)
+    out = args.output or Path("out") / f"{args.task.stem}.{args.format or 'npz'}"
     if args.output is None:
         out.parent.mkdir(parents=True, exist_ok=True)
     check_output_path(out)
@@ -236,7 +258,9 @@ def run_one(args: argparse.Namespace) -> int:
         raise TrajectoryError(f"unknown trajectory format '{out.suffix}'; expected one of "
                               f"{', '.join(FORMATS)}", file=out)
     if args.plots is not None:
-        args.plots.mkdir(parents=True, exist_ok=True)
+        from .train import _make_folder
+
+        _make_folder(args.plots, "--plots folder")
     robot = Robot.from_file(task.robot_file)
     if task.map_file is not None and task.map_file.is_file():
         use_geometry_cache(robot, task.map_file)

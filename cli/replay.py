@@ -54,12 +54,20 @@ def add_parser(subparsers) -> argparse.ArgumentParser:
 
 
 def run(args) -> int:
+    from ..errors import TrajectoryError
     from ..replay import export_html, robot_for, serve
     from ..scene import obstacles_of
     from ..trajectory import Trajectory
 
     trajectory = Trajectory.load(args.trajectory)
-    robot = robot_for(trajectory, robot_file=args.robot)
+    try:
+        robot = robot_for(trajectory, robot_file=args.robot)
+    except TrajectoryError as exc:  # about the trajectory: name it, and the robot file used
+        if exc.file is not None:
+            raise
+        source = args.robot or trajectory.meta.get("robot_file")
+        used = f" (robot file {source})" if source else ""
+        raise TrajectoryError(exc.message + used, file=args.trajectory) from None
     obstacles = obstacles_of(trajectory)  # parsed once, here
     if args.html is not None:
         if args.html.suffix.lower() not in (".html", ".htm"):

@@ -14,6 +14,9 @@ if TYPE_CHECKING:
     from ..spec import MapSettings
 
 
+HALF_WIDTH = 0.3  # --half-width's default [rad]: the library's (cortical.accuracy.task_region)
+
+
 def add_parser(sub) -> None:
     p = sub.add_parser("train", help="learn a cortical map of a robot (eqs. 1-3)",
                        description="Learn a map by self-supervised soft competitive learning on "
@@ -34,8 +37,9 @@ def add_parser(sub) -> None:
                    help="with a task file: train a regional map of the postures the task needs "
                    "(joint box around the start and an exact solution of each target, +- "
                    "--half-width; hand box around the start and targets + 0.1 m)")
-    p.add_argument("--half-width", type=float, default=0.3,
-                   help="joint half-width of the region [rad] (default 0.3)")
+    p.add_argument("--half-width", type=float, default=None,
+                   help=f"joint half-width of the region [rad] (default {HALF_WIDTH}; with "
+                   "--region)")
     p.add_argument("--quiet", action="store_true", help="no progress line")
     p.set_defaults(func=run)
 
@@ -47,6 +51,14 @@ def resolve(args) -> tuple[object, Path, dict]:
     from ..files import load_yaml
     from ..robot import Robot
 
+    if args.half_width is not None and not args.region:
+        raise SpecError("applies to the region of --region only", key="--half-width",
+                        got=args.half_width)
+    if args.half_width is None:
+        args.half_width = HALF_WIDTH
+    if args.output is not None and args.output.suffix.lower() != ".npz":
+        raise SpecError("expected a map file name ending in .npz", key="-o",
+                        got=str(args.output))
     data, _ = load_yaml(args.robot, kind="robot or task file")
     region: dict = {}
     if "urdf" in data:
@@ -106,7 +118,7 @@ def settings_from_args(robot, args) -> MapSettings:
     from ..spec import MapSettings, validate
 
     overrides = {k: getattr(args, k) for k in ("elements", "postures", "epochs", "seed")
-                 if getattr(args, k) is not None}
+                 if getattr(args, k, None) is not None}
     data = {**robot.map_settings.model_dump(), **overrides}
     try:
         return validate(MapSettings, data)

@@ -497,7 +497,7 @@ def test_bad_option_is_one_line(ws, capsys):
         "(see 'cortical train --help')"
     (err,), _ = run(capsys, ["train", ws / "robots/planar2.yaml", "-o", ws / "m.npz",
                              "--elements", "0"])
-    assert "--elements: expected a number greater than or equal to 1; got 0" in err
+    assert "--elements: expected a number greater than or equal to 2; got 0" in err
     (err,), _ = run(capsys, ["train", ws / "robots/planar2.yaml", "-o", ws / "m.npz",
                              "--holdout", "0"])
     assert "--holdout: expected a number of postures >= 1" in err
@@ -608,3 +608,38 @@ def test_posture_errors_name_the_task_file(ws, capsys):
     (err,), _ = run(capsys, ["plan", p, "-o", ws / "o.npz"])
     assert err == (f"cortical plan: error: {p}: start: start posture is outside the joint "
                    "limits: joint1 = 4, limits [-3.14159, 3.14159]")
+
+
+def test_options_that_would_be_ignored_or_misread(ws, capsys):
+    """Options that do nothing or contradict each other are errors naming the option, before
+    any work: a map name without .npz, --half-width without --region, --format against -o's
+    suffix, --plots naming a file; bench's --elements as train's."""
+    robot, task = ws / "robots/planar2.yaml", ws / "tasks/planar2_reach.yaml"
+    (err,), _ = run(capsys, ["train", robot, "-o", ws / "m1.txt"])
+    assert "-o: expected a map file name ending in .npz" in err
+    assert not (ws / "m1.txt").exists()
+    (err,), _ = run(capsys, ["train", task, "--half-width", "0.5", "-o", ws / "hw.npz"])
+    assert "--half-width: applies to the region of --region only" in err
+    (err,), _ = run(capsys, ["plan", task, "-o", ws / "o.csv", "--format", "json"])
+    assert "--format: conflicts with -o" in err and not (ws / "o.csv").exists()
+    (ws / "afile").write_text("x")
+    (err,), _ = run(capsys, ["plan", task, "-o", ws / "o.csv", "--plots", ws / "afile"])
+    assert "--plots folder" in err and "is not a folder" in err
+    (err,), _ = run(capsys, ["bench", "--map", ws / "none.npz", "--elements", "0", "--count",
+                             "1", "--quiet"])
+    assert "--elements: expected a number greater than or equal to 2; got 0" in err
+    assert not (ws / "none.npz").exists()
+
+
+def test_every_bad_task_of_a_folder_is_reported(ws, capsys):
+    """A folder of tasks with two bad files: one line each, nothing planned."""
+    folder = ws / "mixed"
+    folder.mkdir()
+    good = (ws / "tasks/planar2_reach.yaml").read_text()
+    (folder / "a.yaml").write_text(good)
+    (folder / "b.yaml").write_text(good.replace("target:", "targte:"))
+    (folder / "c.yaml").write_text(good + "dt: -1\n")
+    err, _ = run(capsys, ["plan", folder, "-o", ws / "mixout"], lines=None)
+    assert len(err) == 2, err
+    assert "b.yaml" in err[0] and "c.yaml" in err[1]
+    assert not (ws / "mixout" / "a.npz").exists()

@@ -81,7 +81,7 @@ def test_lower_bound_is_a_lower_bound_for_every_type(tmp_path):
         {"type": "box", "size": [0.3, 0.2, 0.1], "position": [0.5, 0, 0], "rpy": [0.3, 0.2, 1]},
         {"type": "sphere", "radius": 0.1, "position": [0, 0.5, 0]},
         {"type": "cylinder", "radius": 0.1, "length": 0.4, "position": [0, 0, 0.5],
-         "quaternion": [0.3, 0.1, 0, 0.9]},
+         "quaternion": [0.3145, 0.1048, 0.0, 0.9435]},
         {"type": "capsule", "radius": 0.05, "length": 0.3, "position": [-0.5, 0, 0]},
         {"type": "mesh", "file": "ball.stl", "position": [0, -0.5, 0], "convex": True},
     ]

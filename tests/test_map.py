@@ -229,13 +229,12 @@ def test_task_region_spans_start_and_targets(planar2):
 
 def test_task_region_default_half_width_is_the_documented_one(planar2):
     """The library's default region is the one ``cortical train --region`` documents (0.3)."""
-    from cortical.cli.main import build_parser
+    from cortical.cli.train import HALF_WIDTH
 
-    args = build_parser().parse_args(["train", "t.yaml", "--region"])
     start = planar2.postures["home"]
     opts = task_region(planar2, start, np.array([[1.2, 0.8, 0.0]]))
-    want_lo = np.maximum(planar2.limits_lower, start - args.half_width)
-    assert args.half_width == 0.3 and np.allclose(opts["lower"], want_lo)
+    want_lo = np.maximum(planar2.limits_lower, start - HALF_WIDTH)
+    assert HALF_WIDTH == 0.3 and np.allclose(opts["lower"], want_lo)
 
 
 def test_batched_knn_training_does_not_lose_accuracy(planar2):
@@ -331,3 +330,18 @@ def test_zip_without_npy_members(tmp_path):
         z.writestr("readme.txt", "hi")
     with pytest.raises(MapError, match="lacks arrays"):
         CorticalMap.load(path)
+
+
+def test_tiny_maps_train_or_fail_clearly(planar2):
+    """Two elements with a refinement fraction that rounds to none added, and three with the
+    least-squares fit (whose long solve diverged there, 1e11 mm): a map comes out; one is a
+    SpecError naming the robot file's map.elements."""
+    s = planar2.map_settings.model_copy(update={"elements": 2, "postures": 200, "epochs": 1})
+    cmap = train(planar2, s, refine=0.2)
+    assert cmap.size == 2
+    s3 = s.model_copy(update={"elements": 3})
+    ls = train(planar2, s3, fit="lstsq", select_variance=True, refine=0.3, metric="pose")
+    err = evaluate(ls, planar2, 500, seed=1)["median"]
+    assert err < 2.0  # [m]: a two-element map is coarse, not diverged (reach 2 m)
+    with pytest.raises(SpecError, match=r"planar2.yaml: map.elements: expected at least 2"):
+        train(planar2, s.model_copy(update={"elements": 1}))

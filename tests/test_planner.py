@@ -337,3 +337,34 @@ def test_hold_ends_where_the_error_stalls(panda, panda_map):
     stalled = [k >= STALL_STEPS and hold[k] > hold[k - STALL_STEPS] - 1.0
                for k in range(len(hold))]
     assert stalled[-1] and not any(stalled[:-1])
+
+
+def test_visits_pass_points_in_order():
+    """The waypoint check's sample assignment: in order, the largest distance smallest; a
+    point visited twice (out and back) is matched to the visit its order allows."""
+    from cortical.planner import _visits
+
+    t = np.linspace(0.0, 1.0, 101)
+    hand = np.c_[np.r_[t, 1.0 - t], np.zeros(202), np.zeros(202)]  # 0 -> 1 -> 0 along x
+    x = [np.array([v, 0.0, 0.0]) for v in (0.0, 1.0, 0.5)]
+    assert _visits(hand, x[:2]) == [0, 100]
+    assert _visits(hand, [x[1], x[0]]) == [100, 201]
+    assert _visits(hand, x) == [0, 100, 151]  # 0.5 on the way back, after the far end
+    far = _visits(hand, [np.array([0.5, 0.3, 0.0])])
+    assert far[0] in (50, 151)
+
+
+def test_missed_waypoint_is_not_reached(planar3, planar3_map):
+    """A plan that ends on its last target but never comes near an earlier waypoint (out of
+    reach) is not reached, and the summary says which waypoint and by how much."""
+    start = planar3.posture("home")
+    wps = [TargetSpec(np.array([0.0, 3.6, 0.0])), TargetSpec(np.array([1.6, 1.2, 0.0]))]
+    res = Planner(planar3, planar3_map, [TargetField(1.0)],
+                  PlannerSettings(duration=1.5)).plan(start, wps)
+    s = res.summary
+    assert s["final_error"] <= s["tolerance"]
+    (w,) = s["waypoint_errors"]
+    assert not w["reached"] and w["position"] > 0.5
+    d = np.linalg.norm(res.trajectory.hand - wps[0].position, axis=1)
+    assert w["position"] == pytest.approx(d.min(), abs=1e-3)
+    assert not res.reached

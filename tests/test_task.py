@@ -108,3 +108,19 @@ def test_rpy_convention():
     import pinocchio as pin
 
     assert np.allclose(R, pin.rpy.rpyToMatrix(0.1, -0.2, 0.3))
+
+
+@pytest.mark.parametrize("where, text", [
+    ("target", "target: {position: [0, 1, 0], orientation: {quaternion: [0, 0, 0, 7]}}\n"),
+    ("obstacles[0]", "target: {position: [0, 1, 0]}\nobstacles:\n"
+     "  - {type: sphere, radius: 0.1, position: [1, 1, 0], quaternion: [0, 0, 0.5, 0.5]}\n"),
+])
+def test_non_unit_quaternion_rejected(tmp_path, where, text):
+    """A quaternion far from unit norm is a mistake, not a rotation: the error names the key
+    and the norm; one within 1e-2 (rounded values) is normalized."""
+    base = MINIMAL.replace("target: {position: [0.2, 1.6, 0.0]}\n", "")
+    with pytest.raises(SpecError, match=r"quaternion.*norm (7|0\.707107)"):
+        load_task(write(tmp_path, base + text))
+    ok = text.replace("[0, 0, 0, 7]", "[0, 0, 0.7071, 0.7071]").replace(
+        "[0, 0, 0.5, 0.5]", "[0, 0, 0.7071, 0.7071]")
+    load_task(write(tmp_path, base + ok))

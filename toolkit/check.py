@@ -26,7 +26,7 @@ from .scene import Scene
 from .trajectory import Trajectory
 
 __all__ = ["CollisionReport", "check_trajectory", "check_postures", "densify", "thin",
-           "align_postures", "self_touching"]
+           "align_postures", "self_touching", "PositionReport", "position_report"]
 
 
 @dataclass(frozen=True)
@@ -112,6 +112,87 @@ class CollisionReport:
         return "\n".join(lines)
 
 
+@dataclass(frozen=True)
+class PositionReport:
+    """A trajectory's joint positions against the robot's position limits.
+
+    Attributes:
+        joint_names: (N,) in the robot's order.
+        lower, upper: (N,) the limits [rad or m]: the robot's ``limits_lower``,
+            ``limits_upper`` (the URDF's, or the robot file's ``position_limits``; [-pi, pi]
+            for a continuous joint), those the planner and the timing keep to.
+        worst: (N,) per joint the sample value nearest to (or farthest beyond) a limit.
+        times: (N,) when it occurs [s] (the first such sample).
+        margin: (N,) its distance inside the limits [rad or m], negative when outside.
+        tolerance: a joint counts as outside beyond this margin [rad or m].
+    """
+
+    joint_names: tuple[str, ...]
+    lower: np.ndarray
+    upper: np.ndarray
+    worst: np.ndarray
+    times: np.ndarray
+    margin: np.ndarray
+    tolerance: float = 1e-9
+
+    @property
+    def ok(self) -> bool:
+        """Every joint within its limits (to ``tolerance``) at every sample."""
+        return bool(np.all(self.margin >= -self.tolerance))
+
+    def violations(self) -> list[tuple[str, float, float, float, float]]:
+        """(joint, worst value, lower, upper, time [s]) of every joint outside its limits."""
+        return [(name, float(self.worst[j]), float(self.lower[j]), float(self.upper[j]),
+                 float(self.times[j]))
+                for j, name in enumerate(self.joint_names) if self.margin[j] < -self.tolerance]
+
+    def to_dict(self) -> dict:
+        """JSON-ready mapping (infinite limits and margins as None)."""
+        def nums(x):
+            return [float(v) if math.isfinite(v) else None for v in np.asarray(x, float)]
+
+        return {"ok": self.ok, "joints": list(self.joint_names),
+                "lower": nums(self.lower), "upper": nums(self.upper),
+                "worst": nums(self.worst), "time": nums(self.times),
+                "margin": nums(self.margin), "tolerance": self.tolerance,
+                "violations": [[j, v, *nums([lo, hi]), t]
+                               for j, v, lo, hi, t in self.violations()]}
+
+    def summary(self) -> str:
+        """A table for the terminal: per joint the limits, the worst value, its margin, when."""
+        status = "within limits" if self.ok else "EXCEEDS LIMITS"
+        lines = [f"joint position limits: {status}",
+                 f"  {'joint':<22}{'lower':>10}{'upper':>10}{'worst':>12}{'margin':>12}"
+                 f"{'time':>10}"]
+        for j, name in enumerate(self.joint_names):
+            mark = "!" if self.margin[j] < -self.tolerance else " "
+            lines.append(f"  {name:<22}{self.lower[j]:>10.4g}{self.upper[j]:>10.4g}"
+                         f"{self.worst[j]:>12.6g}{self.margin[j]:>11.3g}{mark}"
+                         f"{self.times[j]:>9.3f}s")
+        lines.append("  (limits, worst value and its margin inside them [rad or m], time of "
+                     "the worst value)")
+        return "\n".join(lines)
+
+
+def position_report(trajectory: Trajectory, robot, tolerance: float = 1e-9) -> PositionReport:
+    """Check every sample's joint positions against the robot's position limits.
+
+    Args:
+        trajectory: its joints must be the robot's, in any order (:func:`align_postures`).
+        robot: a :class:`cortical.robot.Robot` (its ``joint_names``, ``limits_lower`` and
+            ``limits_upper``).
+        tolerance: allowed excess beyond a limit [rad or m].
+    """
+    q = align_postures(trajectory, robot.joint_names)                   # (T, N)
+    lower = np.asarray(robot.limits_lower, float)
+    upper = np.asarray(robot.limits_upper, float)
+    margins = np.minimum(q - lower, upper - q)                          # (T, N)
+    k = np.argmin(margins, axis=0)                                      # first smallest
+    cols = np.arange(q.shape[1])
+    return PositionReport(tuple(robot.joint_names), lower.copy(), upper.copy(), q[k, cols],
+                          trajectory.times[k], margins[k, cols], float(tolerance))
+
+
 def align_postures(trajectory: Trajectory, joint_names) -> np.ndarray:
     """The trajectory's postures (T, N) reordered to ``joint_names`` (the robot's mu order).
 
@@ -139,10 +220,7 @@ def densify(geometry: RobotGeometry, times: np.ndarray, postures: np.ndarray,
     Returns:
         (C,) times and (C, N) postures, the samples included, C >= T.
     """
-    for name, v in (("max_link_step", max_link_step), ("max_joint_step", max_joint_step)):
-        if not (v > 0) or math.isnan(v):
-            raise SpecError(f"expected a positive {name}, got {v}", key=name, expected="> 0",
-                            got=v)
+    _check_steps(max_link_step, max_joint_step)
     times, postures = np.asarray(times, float), np.asarray(postures, float)
     dq = np.diff(postures, axis=0)                                     # (T-1, N)
     if not len(dq):
@@ -158,6 +236,21 @@ def densify(geometry: RobotGeometry, times: np.ndarray, postures: np.ndarray,
     ts = times[step] + s * (times[step + 1] - times[step])
     qs = postures[step] + s[:, None] * dq[step]
     return np.r_[times[:1], ts], np.vstack([postures[:1], qs])
+
+
+def _check_steps(max_link_step: float, max_joint_step: float) -> None:
+    """Raise SpecError unless max_link_step is a positive finite number [m] and max_joint_step
+    a positive number [rad] (inf: no bound on the joints' steps)."""
+    for name, v, finite in (("max_link_step", max_link_step, True),
+                            ("max_joint_step", max_joint_step, False)):
+        try:
+            x = float(v)
+        except (TypeError, ValueError):
+            x = math.nan
+        if not x > 0 or (finite and not math.isfinite(x)):
+            what = "positive finite" if finite else "positive"
+            raise SpecError(f"expected a {what} {name}, got {v}", key=name,
+                            expected="> 0, finite" if finite else "> 0", got=v)
 
 
 def thin(geometry: RobotGeometry, postures: np.ndarray, max_link_step: float,
@@ -452,6 +545,7 @@ def check_trajectory(geometry: RobotGeometry, scene: Scene | None, trajectory: T
         from .clearance import known_cover
 
         cover = known_cover(geometry)
+    _check_steps(max_link_step, max_joint_step)
     t0 = time.perf_counter()
     postures = align_postures(trajectory, geometry.robot.joint_names)
     keep = thin(geometry, postures, max_link_step, max_joint_step)

@@ -310,9 +310,14 @@ def _goals_in(robot, target, geometry, scene, checker: _Checker, lower, upper, s
             continue
         if geometry.collides(q, scene):  # in contact: rarely worth clearing
             continue
-        q = _clearer(robot, q, target, repel, lower, upper, checker)
-        if any(np.max(np.abs(q - g)) < 0.2 for g in out) or \
-                not checker.clear(q, goal_clearance)[0]:
+        cleared = _clearer(robot, q, target, repel, lower, upper, checker)
+        # the cleared posture, or the converged one when the clearing made it worse (its
+        # null-space steps follow the sphere fields' gradients, which can lead into contact)
+        if checker.clear(cleared, goal_clearance)[0]:
+            q = cleared
+        elif not checker.clear(q, goal_clearance)[0]:
+            continue
+        if any(np.max(np.abs(q - g)) < 0.2 for g in out):
             continue
         out.append(q)
         if len(out) >= count:

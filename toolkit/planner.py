@@ -208,12 +208,15 @@ class PlanSummary(Mapping):
     Attributes:
         reached: within the tolerance(s), the joint limits and the motion limits.
         final_error: hand position error at the end [m]; orientation_error [rad] or None.
+        waypoint_errors: with several targets, per waypoint before the last its closest
+            approach ({position [m], orientation [rad], time [s], reached}), or None.
         path_length [m], straight_length [m], path_ratio: the hand's path against the
             straight segments through the targets; deviation: largest sideways distance [m];
         orientation_drift [rad]; limit_margin [rad] (negative: outside); within_limits.
         tolerance [m]; duration [s] of the executed trajectory; planned_duration [s].
         steps, descent_seconds, plan_seconds (descent + refinement, wall), plan_cpu_seconds,
-        step_seconds (per descent step), gain, hand_mode, gradient, compiled,
+        step_seconds (per descent step, the navigation's route searches excluded), gain,
+        hand_mode, gradient, compiled,
         virtual_target ("straight" or "navigation").
         refine, timing, kinematics, planned_peaks: the records of the refinement, the
         timing, the motion-limit check and the descent's own peaks (mappings); navigation:
@@ -244,6 +247,7 @@ class PlanSummary(Mapping):
     planned_duration: float = 0.0
     within_motion_limits: bool = True
     orientation_error: float | None = None
+    waypoint_errors: list | None = None
     refine: dict | None = None
     timing: dict | None = None
     kinematics: dict | None = None
@@ -252,8 +256,8 @@ class PlanSummary(Mapping):
     message: str | None = None
     batched: int | None = None
 
-    _OPTIONAL: ClassVar[tuple[str, ...]] = ("orientation_error", "navigation", "message",
-                                            "batched")
+    _OPTIONAL: ClassVar[tuple[str, ...]] = ("orientation_error", "waypoint_errors",
+                                            "navigation", "message", "batched")
 
     @classmethod
     def from_dict(cls, d: Mapping) -> PlanSummary:
@@ -948,10 +952,14 @@ class Planner:
         summary = summarize(robot, traj, targets, d.segments, d.start_rotation,
                             tolerance=s.tolerance, orientation_tolerance=s.orientation_tolerance)
         refine_seconds = d.refine.get("seconds", 0.0) if d.refine else 0.0
+        # the descent's steps alone: the navigation's route searches (inside the descent's
+        # time) are in the routes' records
+        nav_seconds = sum(r.get("seconds", 0.0) for r in d.routes)
         summary.update(steps=d.steps, descent_seconds=d.seconds,
                        plan_seconds=d.seconds + refine_seconds,
                        plan_cpu_seconds=d.cpu_seconds + d.refine_cpu_seconds,
-                       step_seconds=d.seconds / max(d.steps, 1), gain=self.gain,
+                       step_seconds=max(d.seconds - nav_seconds, 0.0) / max(d.steps, 1),
+                       gain=self.gain,
                        hand_mode=s.hand, gradient=s.gradient, refine=d.refine or None,
                        compiled=self._compiled is not None,
                        virtual_target="navigation" if self.navigator is not None else "straight")
@@ -1015,7 +1023,10 @@ def summarize(robot, traj: Trajectory, targets, segments, start_rotation, *,
               tolerance: float, orientation_tolerance: float) -> dict:
     """Quality of a planned motion, measured with exact forward kinematics.
 
-    final_error [m]; orientation_error [rad] (when the target has one); path_length [m];
+    final_error [m]; orientation_error [rad] (when the target has one); waypoint_errors
+    (with several targets: per waypoint before the last, the hand's closest approach in order,
+    {position [m], orientation [rad] when asked, time [s], reached}: a plan is reached only when
+    every waypoint is, within the same tolerances); path_length [m];
     path_ratio (hand path length / straight-line length through the targets); deviation [m]
     (largest sideways distance of the hand from the straight segments); orientation_drift
     [rad] (largest rotation of the hand from its initial orientation; planar arms: of the sum
@@ -1056,13 +1067,52 @@ def summarize(robot, traj: Trajectory, targets, segments, start_rotation, *,
     else:
         sums = traj.postures.sum(1)
         out["orientation_drift"] = float(np.max(np.abs(sums - sums[0])))
+    # the waypoints before the last target: the hand's closest approach to each, in order
+    # (the samples i_1 <= i_2 <= ... that make the largest of the distances smallest), with
+    # the orientation there when one is asked
+    via_ok = True
+    if len(targets) > 1:
+        errors = []
+        for tg, i in zip(targets[:-1], _visits(hand, [t.position for t in targets[:-1]]),
+                         strict=True):
+            err = {"position": float(np.linalg.norm(hand[i] - tg.position)),
+                   "time": float(traj.times[i])}
+            ok = err["position"] <= tolerance
+            if tg.rotation is not None:
+                R = robot.hand_pose(traj.postures[i]).rotation
+                err["orientation"] = float(np.linalg.norm(pin.log3(tg.rotation @ R.T)))
+                ok = ok and err["orientation"] <= orientation_tolerance
+            err["reached"] = bool(ok)
+            via_ok &= ok
+            errors.append(err)
+        out["waypoint_errors"] = errors
     margin = np.minimum(traj.postures - robot.limits_lower, robot.limits_upper - traj.postures)
     out["limit_margin"] = float(margin.min())
     out["within_limits"] = bool(margin.min() >= -1e-9)
-    out["reached"] = bool(final_error <= tolerance and rot_ok and out["within_limits"])
+    out["reached"] = bool(final_error <= tolerance and rot_ok and via_ok
+                          and out["within_limits"])
     out["tolerance"] = tolerance
     out["duration"] = float(traj.times[-1])
     return out
+
+
+def _visits(hand: np.ndarray, points: list) -> list[int]:
+    """Sample indices i_1 <= ... <= i_n of the path ``hand`` (T, 3) at which it passes the
+    points (n,) in order: those that minimize the largest distance |hand[i_j] - points[j]|
+    (a bottleneck dynamic programme over the samples, O(n T))."""
+    T = len(hand)
+    best_prev = np.zeros(T)  # the best bottleneck of the previous points with i_{j-1} <= i
+    arg_prev = []
+    for p in points:
+        cost = np.maximum(np.linalg.norm(hand - p, axis=1), best_prev)
+        run = np.minimum.accumulate(cost)
+        new = np.r_[True, run[1:] < run[:-1]]
+        arg_prev.append(np.maximum.accumulate(np.where(new, np.arange(T), 0)))  # argmin so far
+        best_prev = run
+    out = [int(arg_prev[-1][T - 1])]
+    for arg in arg_prev[-2::-1]:
+        out.append(int(arg[out[-1]]))
+    return out[::-1]
 
 
 def _plain(value):

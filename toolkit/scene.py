@@ -60,6 +60,9 @@ OBSTACLE_TYPES: dict[str, tuple[tuple[str, ...], tuple[str, ...]]] = {
     "mesh": (("file",), ("scale", "convex")),
 }
 _POSE_KEYS = ("position", "rpy", "quaternion")
+# a quaternion's norm may differ from 1 by this much (values rounded to 3 decimals are within
+# 2e-3); it is normalized
+QUATERNION_TOLERANCE = 1e-2
 
 
 # ---------------------------------------------------------------------------- obstacles
@@ -155,9 +158,11 @@ def _parse_pose(raw: dict, where: str, file) -> tuple[np.ndarray, np.ndarray, tu
     if "quaternion" in raw:
         q = _vector(raw["quaternion"], 4, f"{where}.quaternion", file)
         nq = float(np.linalg.norm(q))
-        if nq < 1e-9:
-            raise SpecError("quaternion [x, y, z, w] must not be zero", key=f"{where}.quaternion",
-                            file=file, got=raw["quaternion"])
+        if abs(nq - 1.0) > QUATERNION_TOLERANCE:
+            raise SpecError(f"expected a unit quaternion [x, y, z, w] (norm 1 within "
+                            f"{QUATERNION_TOLERANCE:g}; it is then normalized), got norm "
+                            f"{nq:.6g}", key=f"{where}.quaternion", file=file,
+                            got=raw["quaternion"])
         q = q / nq
         return position, quaternion_to_matrix(q), ("quaternion", tuple(q))
     rpy = _vector(raw.get("rpy", [0.0, 0.0, 0.0]), 3, f"{where}.rpy", file)

@@ -66,7 +66,7 @@ class MapSettings(Strict):
     presented 10 times, learning rates 0.3 -> 0.05, softmax variance 0.2 -> 0.004 [rad^2].
     """
 
-    elements: Int = Field(200, ge=1, description="M, number of processing elements")
+    elements: Int = Field(200, ge=2, description="M, number of processing elements")
     postures: Int = Field(4000, ge=1, description="training postures drawn per epoch set")
     epochs: Int = Field(10, ge=1, description="presentations of the training set")
     rate: tuple[PositiveFloat, PositiveFloat] = Field(

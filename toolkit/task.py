@@ -44,8 +44,13 @@ class OrientationSpec(Strict):
         if self.quaternion is not None:
             if len(self.quaternion) != 4:
                 raise ValueError(f"'quaternion' needs 4 numbers, got {len(self.quaternion)}")
-            if np.linalg.norm(self.quaternion) < 1e-9:
-                raise ValueError("'quaternion' must not be zero")
+            from .scene import QUATERNION_TOLERANCE
+
+            nq = float(np.linalg.norm(self.quaternion))
+            if abs(nq - 1.0) > QUATERNION_TOLERANCE:
+                raise ValueError(f"'quaternion' must be a unit quaternion (norm 1 within "
+                                 f"{QUATERNION_TOLERANCE:g}; it is then normalized), got norm "
+                                 f"{nq:.6g}")
         return self
 
 

@@ -652,7 +652,8 @@ class KinematicReport:
         """A table for the terminal: per joint peak, ratio to the limit and when."""
         status = "within limits" if self.ok else "EXCEEDS LIMITS"
         rate = "" if self.rate is None else f", {self.rate:.0f} Hz samples"
-        lines = [f"joint limits: {status} (peaks by finite differences of the positions{rate})",
+        lines = [f"joint velocity, acceleration and jerk limits: {status} (peaks by finite "
+                 f"differences of the positions{rate})",
                  f"  {'joint':<22}" + "".join(f"{k:>28}" for k in _KINDS)]
         for j, name in enumerate(self.joint_names):
             cells = []

@@ -270,6 +270,36 @@ def _predict(codes: _Codes, U: np.ndarray, values: np.ndarray) -> np.ndarray:
     return np.einsum("kj,kjc->kc", U, local)
 
 
+
+def _checked(robot, s: MapSettings, options: dict) -> tuple:
+    """The training options resolved and checked before any work: (options, lower, upper,
+    workspace, fit, refine, metric, metric name); a SpecError names the setting."""
+    opt = _options(s, options)
+    if s.elements < 2:
+        raise SpecError("expected at least 2 elements", key="elements", got=s.elements)
+    lo = robot.lower if opt["lower"] is None else np.asarray(opt["lower"], float)
+    hi = robot.upper if opt["upper"] is None else np.asarray(opt["upper"], float)
+    if lo.shape != (robot.nq,) or hi.shape != (robot.nq,) or not np.all(lo < hi):
+        raise SpecError(f"expected a joint box of {robot.nq} lower < upper values",
+                        key="range", got=[lo.tolist(), hi.tolist()])
+    lo, hi = np.maximum(lo, robot.limits_lower), np.minimum(hi, robot.limits_upper)
+    workspace = opt["workspace"]
+    if workspace is not None:
+        workspace = [np.asarray(v, float).tolist() for v in workspace]
+        if len(workspace) != 2 or any(len(v) != 3 for v in workspace) or not np.all(
+                np.less(workspace[0], workspace[1])):
+            raise SpecError("expected a hand box [[x, y, z], [x, y, z]] with lower < upper [m]",
+                            key="workspace", got=workspace)
+    fit = opt["fit"] or ("taylor" if s.order == 1 else "average")
+    if fit not in FITS:
+        raise SpecError(f"expected one of {FITS}", key="fit", got=fit)
+    refine = float(opt["refine"])
+    if not 0.0 <= refine < 1.0:
+        raise SpecError("expected a fraction in [0, 1)", key="refine", got=refine)
+    metric, metric_name = _resolve_metric(opt["metric"], robot, lo, hi)
+    return opt, lo, hi, workspace, fit, refine, metric, metric_name
+
+
 def train(
     robot,
     settings: MapSettings | None = None,
@@ -301,29 +331,17 @@ def train(
             without them gets them computed when a plan first needs them.
     """
     s = settings or robot.map_settings
-    opt = _options(s, options)
+    try:
+        opt, lo, hi, workspace, fit, refine, metric, metric_name = _checked(robot, s, options)
+    except SpecError as exc:  # a setting of the robot file's map block: name file and block
+        key = exc.key
+        if (exc.file is None and key is not None and key != "range" and key not in options
+                and getattr(robot, "source", None) is not None):
+            exc.file, exc.key = str(robot.source), f"map.{key}"
+            exc.args = (str(exc),)
+        raise
     rng = np.random.default_rng(s.seed)
     t0 = time.perf_counter()
-    lo = robot.lower if opt["lower"] is None else np.asarray(opt["lower"], float)
-    hi = robot.upper if opt["upper"] is None else np.asarray(opt["upper"], float)
-    if lo.shape != (robot.nq,) or hi.shape != (robot.nq,) or not np.all(lo < hi):
-        raise SpecError(f"expected a joint box of {robot.nq} lower < upper values",
-                        key="range", got=[lo.tolist(), hi.tolist()])
-    lo, hi = np.maximum(lo, robot.limits_lower), np.minimum(hi, robot.limits_upper)
-    workspace = opt["workspace"]
-    if workspace is not None:
-        workspace = [np.asarray(v, float).tolist() for v in workspace]
-        if len(workspace) != 2 or any(len(v) != 3 for v in workspace) or not np.all(
-                np.less(workspace[0], workspace[1])):
-            raise SpecError("expected a hand box [[x, y, z], [x, y, z]] with lower < upper [m]",
-                            key="workspace", got=workspace)
-    fit = opt["fit"] or ("taylor" if s.order == 1 else "average")
-    if fit not in FITS:
-        raise SpecError(f"expected one of {FITS}", key="fit", got=fit)
-    refine = float(opt["refine"])
-    if not 0.0 <= refine < 1.0:
-        raise SpecError("expected a fraction in [0, 1)", key="refine", got=refine)
-    metric, metric_name = _resolve_metric(opt["metric"], robot, lo, hi)
 
     def draw(n):
         return sample_region(robot, n, rng, lo, hi, workspace)
@@ -393,7 +411,7 @@ def train(
         variant.update(fit_postures=len(mu_fit), holdout=len(mu_val))
     if fit == "lstsq":
         variant.update(iterations=int(opt["iterations"]), fit_columns=cols)
-    if refine > 0:
+    if M > M0:
         # error-driven placement: the fresh postures where the map of M0 elements errs most
         ck = _codes(mu_fit, motor, jacobian, metric, min(k, 8, M0), cols)
         est = _predict(ck, softmax_logits(-ck.d2 / (2 * variance)), sensory[:, cols])
@@ -451,8 +469,10 @@ def train(
                     if trial[0] >= best[0]:
                         break
                     best = trial
-        if fit == "lstsq":  # the chosen variance's fit, to convergence
-            best = score(best[1], n_iter - short, best[2])
+        if fit == "lstsq":  # the chosen variance's fit, to convergence (unless it diverged,
+            # as a fit of very few elements can: more than twice the held-out error)
+            final = score(best[1], n_iter - short, best[2])
+            best = final if final[0] <= 2.0 * best[0] else best
         _, variance, fitted = best
         variant["heldout_median"] = scores
     sensory = fitted

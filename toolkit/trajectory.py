@@ -26,6 +26,10 @@ NPZ: arrays ``times`` (T,), ``postures`` (T, N), ``joint_names`` (N,), and when 
 ``velocities``, ``accelerations`` (T, N), ``hand``, ``virtual_target`` (T, 3), ``potential``,
 ``planned_times`` (T,), and ``meta`` (a JSON string with the task and map fingerprints, the
 seed, the status and the summary).
+
+Reading checks what every format needs: times that strictly increase (an error names the row),
+CSV rows with one value per header column and each column named once, JointTrajectory
+``time_from_start`` with whole ``sec`` >= 0 and ``nanosec`` in 0..999999999.
 """
 
 from __future__ import annotations
@@ -40,8 +44,8 @@ from pathlib import Path
 
 import numpy as np
 
-from .errors import TrajectoryError
-from .files import atomic_output
+from .errors import OutputError, TrajectoryError
+from .files import atomic_output, check_output_path
 
 __all__ = ["Trajectory", "FORMATS", "meta_path", "META_SUFFIX"]
 
@@ -49,6 +53,7 @@ FORMATS = (".csv", ".json", ".npz")
 
 
 META_SUFFIX = ".meta.json"  # the CSV's sidecar: <name>.csv.meta.json
+_FOLDER = f"is a folder, expected a trajectory file ({', '.join(FORMATS)})"
 _ARRAYS = ("hand", "virtual_target", "potential", "velocities", "accelerations",
            "planned_times")
 
@@ -64,7 +69,8 @@ class Trajectory:
     """A planned (or imported) motion.
 
     Attributes:
-        times: (T,) [s], non-decreasing.
+        times: (T,) [s], non-decreasing (a file that is read must have them strictly
+            increasing: :meth:`load`).
         postures: (T, N) motor vectors [rad] in ``joint_names`` order.
         joint_names: (N,) joint names, as in the URDF.
         hand: (T, 3) hand position [m] (exact forward kinematics), or None.
@@ -97,6 +103,9 @@ class Trajectory:
         if q.shape[1] != len(self.joint_names):
             raise TrajectoryError(f"postures have {q.shape[1]} columns for "
                                   f"{len(self.joint_names)} joint names")
+        twice = _repeated(str(j) for j in self.joint_names)
+        if twice is not None:
+            raise TrajectoryError(f"duplicate joint name {twice}; each joint must appear once")
         if len(t) == 0:
             raise TrajectoryError("trajectory has no samples")
         if not isinstance(self.meta, dict):
@@ -150,10 +159,13 @@ class Trajectory:
         """Write atomically; the format follows the suffix (.csv, .json, .npz). A CSV also
         writes its metadata sidecar (:func:`meta_path`)."""
         path = Path(path)
+        if path.is_dir():
+            raise OutputError(f"output path {_FOLDER}", file=path)
         suffix = path.suffix.lower()
         if suffix not in FORMATS:
             raise TrajectoryError(f"unknown trajectory format '{suffix}'; expected one of "
                                   f"{', '.join(FORMATS)}", file=path)
+        check_output_path(path)  # a folder that cannot be written: named by the file asked for
         meta_text = json.dumps(self.meta, sort_keys=True, default=_jsonable)
         if suffix == ".npz":
             arrays = {"times": self.times, "postures": self.postures,
@@ -183,8 +195,13 @@ class Trajectory:
             w.writerow(header)
             for row in np.hstack(cols).astype(float).tolist():  # Python floats: repr as is
                 w.writerow([repr(v) for v in row])
-            with atomic_output(meta_path(path), "w") as f:
-                f.write(meta_text + "\n")
+            side = meta_path(path)
+            try:
+                with atomic_output(side, "w") as f:
+                    f.write(meta_text + "\n")
+            except OutputError as exc:  # about the sidecar: name the file the caller asked for
+                raise OutputError(f"cannot write its metadata sidecar '{side.name}': "
+                                  f"{exc.message}", file=path) from None
             with atomic_output(path, "w") as f:
                 f.write(buf.getvalue())
         return path
@@ -217,6 +234,8 @@ class Trajectory:
     def load(cls, path: str | Path) -> Trajectory:
         """Read a trajectory file (.csv, .json or .npz); raise TrajectoryError if malformed."""
         path = Path(path)
+        if path.is_dir():
+            raise TrajectoryError(_FOLDER, file=path)
         if not path.is_file():
             raise TrajectoryError("trajectory file not found", file=path)
         suffix = path.suffix.lower()
@@ -231,8 +250,9 @@ class Trajectory:
             if exc.file is None:
                 raise TrajectoryError(exc.message, file=path) from None
             raise
+        # zipfile raises EOFError and NotImplementedError for damaged archives
         except (ValueError, KeyError, TypeError, OSError, EOFError, zipfile.BadZipFile,
-                NotImplementedError) as exc:  # zipfile raises these two for damaged archives
+                NotImplementedError, csv.Error) as exc:
             raise TrajectoryError(f"cannot read trajectory ({type(exc).__name__}: {exc})",
                                   file=path) from None
         raise TrajectoryError(f"unknown trajectory format '{suffix}'; expected one of "
@@ -250,7 +270,9 @@ class Trajectory:
                     raise TrajectoryError(f"trajectory file lacks array '{k}'", file=path)
             extra = {k: z[k] for k in _ARRAYS if k in z.files}
             meta = json.loads(str(z["meta"])) if "meta" in z.files else {}
-            return cls(z["times"], z["postures"], tuple(str(n) for n in z["joint_names"]),
+            times = z["times"]
+            _strictly_increasing(times, path, lambda i: f"row {i + 1}, times[{i}]")
+            return cls(times, z["postures"], tuple(str(n) for n in z["joint_names"]),
                        meta=meta, **extra)
 
     @classmethod
@@ -264,7 +286,9 @@ class Trajectory:
             if k not in doc:
                 raise TrajectoryError(f"trajectory file lacks key '{k}' (or 'joint_names' and "
                                       "'points' of a JointTrajectory)", file=path)
-        return cls(np.asarray(doc["times"], float), np.asarray(doc["postures"], float),
+        times = np.asarray(doc["times"], float)
+        _strictly_increasing(times, path, lambda i: f"row {i + 1}, times[{i}]")
+        return cls(times, np.asarray(doc["postures"], float),
                    tuple(doc["joint_names"]), _opt(doc.get("hand")),
                    _opt(doc.get("virtual_target")), _opt(doc.get("potential")),
                    doc.get("meta") or {})
@@ -277,16 +301,32 @@ class Trajectory:
         if not isinstance(points, list) or not points:
             raise TrajectoryError("JointTrajectory has no points", file=path)
         extra = doc.get("cortical") or {}
+        if not isinstance(extra, dict):
+            raise TrajectoryError(f"expected a JSON object, got {type(extra).__name__}",
+                                  key="cortical", file=path)
+        n = len(doc["joint_names"]) if isinstance(doc["joint_names"], list) else None
         times = []
         for i, p in enumerate(points):
+            if not isinstance(p, dict):
+                raise TrajectoryError(f"expected a JSON object, got {type(p).__name__}",
+                                      key=f"points[{i}]", file=path)
             d = p.get("time_from_start")
             if not isinstance(d, dict):
                 raise TrajectoryError(f"point {i} lacks 'time_from_start'", file=path)
-            sec = d.get("sec", d.get("secs", 0))
-            nsec = d.get("nanosec", d.get("nsecs", 0))
-            times.append(float(sec) + 1e-9 * float(nsec))
+            times.append(_duration(d, f"points[{i}].time_from_start", path))
+            if "positions" not in p:
+                raise TrajectoryError(f"point {i} lacks 'positions'", file=path)
+            if n is not None and (not isinstance(p["positions"], list)
+                                  or len(p["positions"]) != n):
+                got = (len(p["positions"]) if isinstance(p["positions"], list)
+                       else type(p["positions"]).__name__)
+                raise TrajectoryError(f"expected {n} values (one per joint name), got {got}",
+                                      key=f"points[{i}].positions", file=path)
+        label = "points"
         if extra.get("times") is not None and len(extra["times"]) == len(points):
-            times = extra["times"]  # the exact floats
+            times, label = extra["times"], "cortical.times"  # the exact floats
+        times = np.asarray(times, float)
+        _strictly_increasing(times, path, lambda i: f"row {i + 1}, {label}[{i}]")
         q = np.asarray([p["positions"] for p in points], float)
         arrays = {}
         for key, name in (("velocities", "velocities"), ("accelerations", "accelerations")):
@@ -296,19 +336,19 @@ class Trajectory:
         for name in ("hand", "virtual_target", "potential", "planned_times"):
             if extra.get(name) is not None:
                 arrays[name] = np.asarray(extra[name], float)
-        return cls(np.asarray(times, float), q, tuple(doc["joint_names"]),
-                   meta=extra.get("meta") or {}, **arrays)
+        return cls(times, q, tuple(doc["joint_names"]), meta=extra.get("meta") or {}, **arrays)
 
     @classmethod
     def _load_csv(cls, path):
         text = Path(path).read_text()
         meta = {}
-        rows = []
-        for line in text.splitlines():
+        rows, lines = [], []  # the header and data lines, and their 1-based line numbers
+        for number, line in enumerate(text.splitlines(), 1):
             if line.startswith("# cortical:"):
                 meta = json.loads(line[len("# cortical:"):])
             elif line.strip() and not line.startswith("#"):
                 rows.append(line)
+                lines.append(number)
         side = meta_path(path)
         if side.is_file():
             try:
@@ -322,17 +362,35 @@ class Trajectory:
         header = [h.strip() for h in reader[0]]
         if not header or header[0] != "t":
             raise TrajectoryError(f"CSV header must start with 't', got {header[:1]}", file=path)
+        for k, h in enumerate(header):
+            if not h:
+                raise TrajectoryError(f"line {lines[0]}: column {k + 1} of the header has no "
+                                      "name", file=path)
+            if h in header[:k]:
+                raise TrajectoryError(f"line {lines[0]}: duplicate column {h} (columns "
+                                      f"{header.index(h) + 1} and {k + 1}); each column must "
+                                      "appear once", file=path)
         special = {"hand_x", "hand_y", "hand_z", "planned_t"}
         joints = [h for h in header[1:] if h not in special
                   and not h.startswith(("vel_", "acc_"))]
         if not joints:
             raise TrajectoryError("CSV has no joint columns", file=path)
-        try:
-            data = np.array([[float(v) for v in r] for r in reader[1:]], dtype=float)
-        except ValueError as exc:
-            raise TrajectoryError(f"CSV holds a non-number ({exc})", file=path) from None
-        if data.ndim != 2 or data.shape[1] != len(header):
-            raise TrajectoryError(f"CSV rows must have {len(header)} values", file=path)
+        if len(reader) == 1:
+            raise TrajectoryError(f"no samples: the CSV has its header (line {lines[0]}) but no "
+                                  "data rows", file=path)
+        data = np.empty((len(reader) - 1, len(header)))
+        for i, (r, number) in enumerate(zip(reader[1:], lines[1:], strict=True)):
+            if len(r) != len(header):
+                raise TrajectoryError(f"line {number}: expected {len(header)} values (one per "
+                                      f"header column), got {len(r)}", file=path)
+            for k, v in enumerate(r):
+                try:
+                    data[i, k] = float(v)
+                except ValueError:
+                    raise TrajectoryError(f"line {number}: CSV holds a non-number in column "
+                                          f"{header[k]}: {v.strip()!r}, expected a number",
+                                          file=path) from None
+        _strictly_increasing(data[:, 0], path, lambda i: f"row {i + 1}, line {lines[i + 1]}")
         col = {h: i for i, h in enumerate(header)}
         arrays = {}
         hand_cols = [c for c in ("hand_x", "hand_y", "hand_z") if c in col]
@@ -345,6 +403,52 @@ class Trajectory:
             arrays["planned_times"] = data[:, col["planned_t"]]
         return cls(data[:, 0], data[:, [col[j] for j in joints]], tuple(joints), meta=meta,
                    **arrays)
+
+
+def _strictly_increasing(times, path, where) -> None:
+    """Raise TrajectoryError unless the times read from ``path`` strictly increase; ``where(i)``
+    names sample i (0-based) in the file (``row 3, line 4``). NaN and infinite times are left
+    to the constructor's check, shapes too."""
+    t = np.asarray(times, float)
+    if t.ndim != 1:
+        return
+    with np.errstate(invalid="ignore"):
+        bad = np.flatnonzero(np.diff(t) <= 0)  # NaN compares False: not reported here
+    if len(bad):
+        i = int(bad[0]) + 1
+        a, b = float(t[i - 1]), float(t[i])
+        what = (f"t = {b!r} s repeats the previous row's time" if a == b else
+                f"t = {b!r} s comes after t = {a!r} s; times must not decrease")
+        raise TrajectoryError(f"times must strictly increase ({where(i)}: {what})", file=path)
+
+
+def _duration(d: dict, key: str, path) -> float:
+    """Seconds of a ROS ``builtin_interfaces/Duration`` mapping (``sec``, ``nanosec``; ROS 1's
+    ``secs``, ``nsecs``): whole numbers, sec >= 0 and nanosec in 0..999999999."""
+    sec_key = "sec" if "sec" in d or "secs" not in d else "secs"
+    nsec_key = "nanosec" if "nanosec" in d or "nsecs" not in d else "nsecs"
+    sec, nsec = d.get(sec_key, 0), d.get(nsec_key, 0)
+    for name, v in ((sec_key, sec), (nsec_key, nsec)):
+        if isinstance(v, bool) or not isinstance(v, int | float) or not float(v).is_integer():
+            raise TrajectoryError(f"expected a whole number, got {v!r}", key=f"{key}.{name}",
+                                  file=path)
+    if sec < 0:
+        raise TrajectoryError(f"negative seconds ({sec!r}): a time from the start must be "
+                              f"{sec_key} >= 0", key=f"{key}.{sec_key}", file=path)
+    if not 0 <= nsec <= 999_999_999:
+        raise TrajectoryError(f"{nsec_key} must be in 0..999999999, got {nsec!r}",
+                              key=f"{key}.{nsec_key}", file=path)
+    return float(sec) + 1e-9 * float(nsec)
+
+
+def _repeated(names) -> str | None:
+    """The first name that occurs twice, or None."""
+    seen = set()
+    for n in names:
+        if n in seen:
+            return n
+        seen.add(n)
+    return None
 
 
 def _opt(v):
