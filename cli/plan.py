@@ -82,8 +82,9 @@ def print_summary(result, out: Path) -> None:
     print(f"  sideways deviation  {s['deviation'] * 1000:.2f} mm")
     print(f"  orientation drift   {math.degrees(s['orientation_drift']):.2f} deg")
     print(f"  joint-limit margin  {s['limit_margin']:.4f} rad")
+    per_step = f"{s['step_seconds'] * 1e6:.0f} us/step" if s["steps"] else "no steps"
     print(f"  steps               {s['steps']} descent steps, {s['plan_seconds'] * 1000:.1f} ms "
-          f"({s['step_seconds'] * 1e6:.0f} us/step), hand: {s['hand_mode']}, "
+          f"({per_step}), hand: {s['hand_mode']}, "
           f"gradient: {s['gradient']}")
     timing = s.get("timing")
     if timing:
@@ -121,6 +122,10 @@ def print_summary(result, out: Path) -> None:
                   "load (retrain the map to store them)")
     if s.get("message"):
         print(f"  {s['message']}")
+    static = result.trajectory.meta.get("static_contacts")
+    if static:
+        print(f"  note: {', '.join(static)} in contact: left out of every collision query "
+              "(the robot's base, which no posture moves)")
     col = result.trajectory.meta.get("collision")
     if col:
         def mm(v):

@@ -262,8 +262,8 @@ def test_scene_clearance_is_a_lower_bound_of_fcl_and_close_to_it(bodies, name):
     for _ in range(12):
         scene = Scene(parse_obstacles(random_obstacles(rng, 4)))
         mu = robot.sample(12, rng)
-        sc = scene_clearance(cover.centers(mu), cover.radius, scene)
-        for k, m in enumerate(mu):
+        sc = scene_clearance(cover.centers(mu), cover.scene_radius, scene)  # no base: as
+        for k, m in enumerate(mu):                                            # python-fcl's
             d = geom.scene_distance(m, scene).distance
             if d >= 0:
                 assert sc[k] <= d + 1e-6
@@ -366,7 +366,7 @@ def test_element_clearance_equals_the_dense_clearance(bodies, tmp_path):
     dense_c = cover.centers(mu)
     for obstacles in (raw[:10], raw):
         scene = Scene(parse_obstacles(obstacles))
-        dense = scene_clearance(dense_c, cover.radius, scene)
+        dense = scene_clearance(dense_c, cover.scene_radius, scene)  # the base left out
         exact = ec.scene(scene, cutoff=math.inf)
         assert np.max(np.abs(exact - dense)) < 1e-5
         assert np.all(exact <= dense + 1e-9)  # the float32 guard keeps it a lower bound

@@ -354,7 +354,7 @@ def _cover_bounds(geometry: RobotGeometry, cover, scene: Scene, R: np.ndarray, t
     starts = _cover_blocks(cover)
     lb_scene = np.zeros((K, 0))
     if len(scene):
-        d = sphere_distances(c, cover.radius, scene, cutoff=-math.inf)  # (K, P, O)
+        d = sphere_distances(c, cover.scene_radius, scene, cutoff=-math.inf)  # (K, P, O)
         lb_scene = np.minimum.reduceat(d, starts, axis=1).reshape(K, -1)
     pairs = geometry.self_pairs if self_collision else []
     lb_self = np.full((K, len(pairs)), -math.inf)

@@ -495,6 +495,17 @@ class SphereCover:
         """P, the number of spheres."""
         return len(self.radius)
 
+    @property
+    def scene_radius(self) -> np.ndarray:
+        """(P,) the radii for distances to the scene [m]: -inf on the universe joint (the
+        base, :attr:`cortical.geometry.RobotGeometry.static`: no posture moves it), so its
+        spheres are infinitely far from every obstacle."""
+        r = self._cache.get("scene_radius")
+        if r is None:
+            r = self._cache["scene_radius"] = np.where(self.joint == 0, -np.inf, self.radius)
+            r.setflags(write=False)
+        return r
+
     def joint_poses(self, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Joint placements at postures mu (K, N) [rad]: rotations (K, J, 3, 3), translations
         (K, J, 3) [m], J = ``geometry.model.njoints``.
@@ -1121,14 +1132,18 @@ class ElementClearance:
         R, t = cover.joint_poses(motor)
         self._c = _place_soa(R, t, cover.joint, cover.local)          # (3, P, M) float32
         self._flat = self._c.reshape(3, -1)                            # (3, P * M)
-        self._r = (cover.radius + FLOAT32_GUARD).astype(np.float32)   # (P,)
+        self._r = (cover.scene_radius + FLOAT32_GUARD).astype(np.float32)   # (P,), scene
+        self._r_self = (cover.radius + FLOAT32_GUARD).astype(np.float32)    # (P,), self
         if "groups" not in cover._cache:
             groups = _sphere_groups(cover)
             cover._cache["groups"] = (groups, _group_balls(cover, groups), cover.object_balls())
         self._groups, (gj, gc, gr, gd), (ob_c, ob_r) = cover._cache["groups"]
         self._gc = _place_soa(R, t, gj, gc)                            # (3, Gn, M)
-        self._g_radius = (gr + FLOAT32_GUARD).astype(np.float32)[:, None]
-        self._g_delta = (gd - FLOAT32_GUARD).astype(np.float32)[:, None]
+        # the groups on the universe joint (the base) never near the scene (scene_radius)
+        self._g_radius = np.where(gj == 0, -np.inf, gr + FLOAT32_GUARD).astype(
+            np.float32)[:, None]
+        self._g_delta = np.where(gj == 0, np.inf, gd - FLOAT32_GUARD).astype(
+            np.float32)[:, None]  # (no upper bound from the base either)
         self._oc = _place_soa(R, t, cover.geometry.joints, ob_c)      # (3, G, M)
         self._o_radius = ob_r
         self._o_delta = np.array([float(np.min(np.linalg.norm(
@@ -1200,7 +1215,7 @@ class ElementClearance:
         """Least distance of spheres s (S,) at elements k (n,) to mesh obstacle o, by FCL for
         the spheres whose bound is below thr[k] (else that bound), (n,) [m]."""
         pts = self._gather(s, k).transpose(1, 2, 0).astype(float)             # (S, n, 3)
-        r = (self.cover.radius[s] + FLOAT32_GUARD)[:, None]
+        r = (self.cover.scene_radius[s] + FLOAT32_GUARD)[:, None]
         d = scene.lower_bound(pts)[..., o] - r
         near = np.nonzero(d <= thr[k][None, :])
         if len(near[0]):
@@ -1231,7 +1246,7 @@ class ElementClearance:
                 sg, sh = spheres[g], spheres[h]
                 A, B = self._gather(sg, k), self._gather(sh, k)               # (3, S, n)
                 d = np.sqrt(np.sum((A[:, :, None] - B[:, None, :]) ** 2, axis=0))
-                d -= (self._r[sg][:, None] + self._r[sh][None, :])[:, :, None]
+                d -= (self._r_self[sg][:, None] + self._r_self[sh][None, :])[:, :, None]
                 out[k] = np.minimum(out[k], d.min(axis=(0, 1)))
         out.setflags(write=False)
         self._self = out

@@ -299,6 +299,11 @@ class RobotGeometry:
         links: (G,) link name of each object.
         objects: (G,) python-fcl CollisionObjects (placed by :meth:`place`).
         joints: (G,) parent joint id of each object in ``robot.model``.
+        static: (G,) bool, the objects on the universe joint (the base and what is locked to
+            it): no posture moves them, so the scene queries (:meth:`scene_distance`,
+            :meth:`collides` with a scene, the sphere cover's :attr:`scene_radius`) leave them
+            out, and a robot standing on its table is not in collision at every posture
+            (:meth:`static_contacts` lists such contacts, which a plan reports).
         centers: (G, 3) bounding-sphere centres in the parent joint frame [m].
         radii: (G,) bounding-sphere radii [m].
         self_pairs: list of (g, h) object pairs checked for self-collision.
@@ -366,6 +371,9 @@ class RobotGeometry:
         if not self.objects:
             raise RobotError("the URDF has no <collision> elements", file=file)
         self.joints = np.array(joints, int)
+        # objects no motor joint moves (the base, and what is locked to it): their distance to
+        # the scene is the same at every posture, so scene queries leave them out
+        self.static = self.joints == 0
         self._rot = np.array([p.rotation for p in placements])      # (G, 3, 3) joint -> object
         self._trans = np.array([p.translation for p in placements])  # (G, 3)
         self.centers = np.array(centers)
@@ -526,6 +534,7 @@ class RobotGeometry:
             return DistanceResult(math.inf)
         self.place(mu)
         lb = scene.lower_bound(self._centers_world()) - self.radii[:, None]  # (G, O)
+        lb[self.static] = np.inf  # no posture moves them (see ``static``)
         order = np.argsort(lb, axis=None)
         low = float(lb.min())
         best = DistanceResult(low if math.isinf(cutoff) else max(low, cutoff))
@@ -575,6 +584,7 @@ class RobotGeometry:
         req = fcl.CollisionRequest()
         if scene is not None and len(scene):
             lb = scene.lower_bound(c) - self.radii[:, None]
+            lb[self.static] = np.inf  # no posture moves them (see ``static``)
             for g, o in zip(*np.nonzero(lb <= 0.0), strict=True):
                 if fcl.collide(self.objects[g], scene.objects[o], req, fcl.CollisionResult()):
                     pair = (self.links[g], scene.label(int(o)))
@@ -588,6 +598,24 @@ class RobotGeometry:
                     pair = (self.links[g], self.links[h])
                     if pair not in out:
                         out.append(pair)
+        return out
+
+    def static_contacts(self, scene: Scene) -> list[tuple[str, str]]:
+        """(link, obstacle) pairs in contact between the :attr:`static` objects and the scene
+        (the same at every posture; the scene queries leave them out)."""
+        if scene is None or not len(scene) or not self.static.any():
+            return []
+        self.place(0.5 * (self.robot.lower + self.robot.upper))  # any posture: they stay
+        c = self._centers_world()
+        lb = scene.lower_bound(c) - self.radii[:, None]
+        req = fcl.CollisionRequest()
+        out: list[tuple[str, str]] = []
+        for g, o in zip(*np.nonzero(lb <= 0.0), strict=True):
+            if self.static[g] and fcl.collide(self.objects[g], scene.objects[o], req,
+                                              fcl.CollisionResult()):
+                pair = (self.links[g], scene.label(int(o)))
+                if pair not in out:
+                    out.append(pair)
         return out
 
     def _centers_world(self) -> np.ndarray:

@@ -766,6 +766,8 @@ def descent_run(metric, walk_scaled, order, rank, motor, affine, sensory, first_
                 primitive_distances(centers, sphere_radius, kinds, shape, obstacle_rotation,
                                     obstacle_position, distances)
                 for p in range(distances.shape[1]):
+                    if sphere_joint[p] == 0:  # the base: no posture moves it (scene_radius)
+                        continue
                     for o in range(distances.shape[2]):
                         if distances[0, p, o] < scene_reach:
                             return i, 2

@@ -178,7 +178,7 @@ class _Checker:
         if len(self.scene):
             need = self.clearance if clearance is None else clearance
             # (K, P, O), at least ``need`` where a mesh's cheap bound is: the same answer
-            d = sphere_distances(c, self.cover.radius, self.scene, cutoff=need)
+            d = sphere_distances(c, self.cover.scene_radius, self.scene, cutoff=need)
             ok = d.reshape(len(mu), -1).min(axis=1) >= need
             if exact and not ok.all():
                 idx = np.nonzero(~ok)[0]

@@ -556,7 +556,7 @@ class SphereObstacleField(_SphereField):
 
         if len(self.scene) == 0:
             return None, None, None
-        r = self.cover.radius
+        r = self.cover.scene_radius  # the base's spheres are never near (no posture moves it)
         d = sphere_distances(c[None], r, self.scene)[0]          # (P, O)
         p, o = np.nonzero(d < reach)
         if not len(p):

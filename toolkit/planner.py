@@ -1228,6 +1228,12 @@ def task_planner(task: Task, robot=None, cmap: CorticalMap | None = None,
         "settings": {k: _plain(getattr(settings, k)) for k in settings.__dataclass_fields__},
         "fields": [{"name": f.name, "weight": f.weight} for f in fields],
     }
+    if task.obstacles:  # the base touching the scene (a robot on its table): left out
+        from .scene import Scene
+
+        contacts = robot.collision_geometry.static_contacts(Scene(task.obstacles))
+        if contacts:
+            meta["static_contacts"] = [f"{a} - {b}" for a, b in contacts]
     return planner, start, meta
 
 
