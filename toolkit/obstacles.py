@@ -78,7 +78,7 @@ __all__ = ["ObstacleField", "SphereObstacleField", "SelfCollisionField", "repuls
            "first_order_value_and_gradient", "auto_variance",
            "map_hash", "CACHE_VERSION"]
 
-CACHE_VERSION = 2
+CACHE_VERSION = 3  # 3: the base (RobotGeometry.static) left out of the scene distances
 
 
 #: rho(d) = 1/2 ((d0 - d)/d0)^2 for d < d0 else 0, and rho'(d); d [m] any shape, d0 [m]: the
