@@ -368,3 +368,23 @@ def test_missed_waypoint_is_not_reached(planar3, planar3_map):
     d = np.linalg.norm(res.trajectory.hand - wps[0].position, axis=1)
     assert w["position"] == pytest.approx(d.min(), abs=1e-3)
     assert not res.reached
+
+
+def test_a_waypoint_held_off_by_a_field_is_finished_by_the_refinement(planar3, planar3_map):
+    """The parallelism field holds the hand off the first waypoint (its hold stalls there):
+    with the refinement on, the exact body finishes the waypoint before the next target, so
+    the plan passes both; without it the summary reports the waypoint missed."""
+    from cortical.fields import ParallelismField
+
+    start = planar3.posture("home")
+    wps = [TargetSpec(planar3.hand_position(np.array([0.5, 1.2, 1.0]))),
+           TargetSpec(planar3.hand_position(np.array([1.2, 0.8, 1.5])))]
+    out = {}
+    for refine in (True, False):
+        fields = [TargetField(1.0), ParallelismField(1.0)]
+        out[refine] = Planner(planar3, planar3_map, fields,
+                              PlannerSettings(refine=refine)).plan(start, wps)
+    (w_off,) = out[False].summary["waypoint_errors"]
+    assert not w_off["reached"] and w_off["position"] > 2 * out[False].summary["tolerance"]
+    (w_on,) = out[True].summary["waypoint_errors"]
+    assert w_on["reached"] and out[True].reached

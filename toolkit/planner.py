@@ -311,7 +311,8 @@ class Descent:
     lists; segments: (start, goal) hand positions per target; routes / route_objects: the
     navigation's routes (records and objects); no_path: the navigation's message when it found
     none; stretch: index of the first sample of the last target's stretch; steps; seconds
-    (wall) and cpu_seconds of the descent; refine: what the refinement tail did.
+    (wall) and cpu_seconds of the descent; refine: what the refinement tail did;
+    waypoint_refines: what it did at each waypoint whose hold ended off it.
     """
 
     start_rotation: np.ndarray | None
@@ -329,6 +330,7 @@ class Descent:
     cpu_seconds: float = 0.0
     refine: dict = field(default_factory=dict)
     refine_cpu_seconds: float = 0.0
+    waypoint_refines: list = field(default_factory=list)
 
 
 # auto_gain's factor: the explicit step's (stable below 2) and the semi-implicit step's
@@ -760,7 +762,9 @@ class Planner:
         # the target within the tolerances; the open loop (the map's hand) holds until it
         # settles
         on_target = s.refine and s.hand != "map"
-        for target in targets:
+        for index, target in enumerate(targets):
+            if index and on_target:  # the waypoint before: the exact body finishes it
+                mu, t = self._pass_waypoint(d, targets[index - 1], mu, t)
             d.stretch = len(d.postures) - 1
             x0 = self.hand_estimate(mu)
             goal = np.asarray(target.position, float)
@@ -887,6 +891,21 @@ class Planner:
         if run.steps:
             return run.postures[-1], float(run.times[-1])
         return mu, t
+
+    def _pass_waypoint(self, d: Descent, target: TargetSpec, mu: np.ndarray, t: float
+                       ) -> tuple[np.ndarray, float]:
+        """A waypoint whose hold ended off the target (a field held the hand off it, or the
+        descent stalled): the refinement tail on it (:meth:`refine_tail`, kept in
+        ``d.waypoint_refines``), so the plan passes it; the next target starts from there.
+        Returns the posture and time to go on from."""
+        if d.no_path is not None or self._target_error(mu, target) <= 1.0:
+            return mu, t
+        cpu = d.refine_cpu_seconds
+        info = self.refine_tail(d, target)
+        d.waypoint_refines.append(info)
+        d.refine, d.refine_cpu_seconds = {}, cpu + d.refine_cpu_seconds
+        self._previous = None  # the posture may have moved: no step to smooth against
+        return d.postures[-1], float(d.times[-1])
 
     def refine_tail(self, d: Descent, last: TargetSpec) -> dict:
         """The refinement on the exact body (:func:`cortical.inverse.refine`, with the map's
