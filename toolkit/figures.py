@@ -222,9 +222,31 @@ def plot_map(cmap, robot, path: str | Path, *, title: str | None = None) -> Path
             fig.colorbar(sc, ax=ax, label=f"{AXIS_NAMES[k]} [m]", shrink=0.8)
         ax.plot([0], [0], "s", color="0.3", ms=6)
         _workspace_axes(ax, i, j, adjustable="box" if len(panels) == 1 else "datalim")
+        if len(panels) > 1:
+            _robust_view(ax, xy, np.zeros((1, 2)))
     fig.suptitle(title or f"Cortical map of {robot.name} ({M} elements): each at its hand "
                  "position β_i, with its posture μ_i", fontsize=10)
     return _save(fig, path)
+
+
+def _robust_view(ax, xy: np.ndarray, also: np.ndarray | None = None) -> int:
+    """Limit the axes to where the elements' points xy (M, 2) [m] are (their 1st-99th
+    percentiles, padded, and the points ``also`` (K, 2): the hand's path, targets) when a few
+    lie far outside (a least-squares map's sensory prototypes are fitted values, not all
+    hand positions: some land metres beyond the reach); notes how many are not shown.
+    Returns that number."""
+    lo, hi = np.percentile(xy, 1, axis=0), np.percentile(xy, 99, axis=0)
+    if also is not None and len(also):
+        lo, hi = np.minimum(lo, also.min(axis=0)), np.maximum(hi, also.max(axis=0))
+    pad = 0.15 * np.maximum(hi - lo, 1e-3)
+    lo, hi = lo - pad, hi + pad
+    out = int(np.sum(np.any((xy < lo) | (xy > hi), axis=1)))
+    if out:
+        ax.set_xlim(lo[0], hi[0])
+        ax.set_ylim(lo[1], hi[1])
+        ax.text(0.01, 0.01, f"{out} elements outside the view", transform=ax.transAxes,
+                fontsize=7, color="0.3", va="bottom")
+    return out
 
 
 def _spacing(xy: np.ndarray) -> float:
@@ -397,8 +419,8 @@ def plot_field(cmap, snapshots: Sequence, path: str | Path, trajectory=None, *,
         snaps.append((float(t), samples, xv))
     xy = cmap.sensory[:, :2]
     allv = np.concatenate([s for _, s, _ in snaps])
-    cnorm = Normalize(float(allv.min()), float(allv.max()) if allv.max() > allv.min()
-                      else float(allv.min()) + 1.0)
+    top = float(np.percentile(allv, 99))  # a few far prototypes do not set the colours
+    cnorm = Normalize(float(allv.min()), top if top > allv.min() else float(allv.min()) + 1.0)
     fig, axs = _figure(len(snaps), width=4.6, height=4.6)
     size = max(4.0, min(60.0, 9000.0 / M))
     hand = None
@@ -417,10 +439,13 @@ def plot_field(cmap, snapshots: Sequence, path: str | Path, trajectory=None, *,
                     label="hand")
         ax.set_title(f"t = {t:.2f} s", fontsize=10)
         _workspace_axes(ax, 0, 1)
+        _robust_view(ax, xy, np.vstack([xv[None, :2]] + ([hand[:, :2]] if hand is not None
+                                                          else [])))
         ax.set_facecolor("0.92")
     axs[0].legend(loc="best", fontsize=8, framealpha=0.85)
-    fig.colorbar(sc, ax=axs, label=label, shrink=0.85)
-    fig.suptitle(title or f"Field on the {M} elements (at their hand positions), "
+    fig.colorbar(sc, ax=axs, label=label, shrink=0.85,
+                 extend="max" if allv.max() > top else "neither")
+    fig.suptitle(title or f"Field on the {M} elements (at their sensory prototypes β_i), "
                  "as the virtual target moves", fontsize=10)
     return _save(fig, path)
 
@@ -532,6 +557,7 @@ def plot_navigation(robot, cmap, route, trajectory, path: str | Path, *,
     _draw_task(a, obstacles, targets, (i, j), label=True)
     a.set_title("navigation field on the elements", fontsize=9)
     _workspace_axes(a, i, j)
+    _robust_view(a, beta[:, [i, j]], rh[:, [i, j]])
     a.legend(loc="lower left", fontsize=7, framealpha=0.85)
     T = len(trajectory)
     idx = sorted(set(np.linspace(0, T - 1, 10).round().astype(int).tolist()))
