@@ -365,6 +365,12 @@ def _damaged(good: Path):
         "meta_not_json": (_npz(**{**arrays, "meta": np.array("{")}),
                           "array 'meta' is not valid JSON"),
         "zip_version": (_zip_version(raw), "damaged map file"),
+        "text": (b"robot: ../robots/planar2.yaml\n", "not a map file (expected an .npz"),
+        "lateral_out_of_range": (_npz(**{**arrays, "lateral": np.array([[0, 1], [2, 30]])}),
+                                 "array 'lateral' must be (E, 2) integer pairs i < j of "
+                                 "elements 0..29"),
+        "motor_columns": (_npz(**{**arrays, "motor": arrays["motor"][:, :1]}),
+                          "array 'motor' has 1 columns but meta lists 2 joints"),
     }
 
 
@@ -379,7 +385,8 @@ def _zip_version(raw: bytes) -> bytes:
 
 @pytest.mark.parametrize("case", [
     "truncated", "truncated_tail", "empty", "corrupted", "missing_arrays", "wrong_shape",
-    "wrong_ndim", "variance_not_scalar", "nan", "meta_not_json", "zip_version",
+    "wrong_ndim", "variance_not_scalar", "nan", "meta_not_json", "zip_version", "text",
+    "lateral_out_of_range", "motor_columns",
 ])
 def test_damaged_map(ws, capsys, case):
     data, needle = _damaged(ws / "maps/planar2.npz")[case]
@@ -643,3 +650,35 @@ def test_every_bad_task_of_a_folder_is_reported(ws, capsys):
     assert len(err) == 2, err
     assert "b.yaml" in err[0] and "c.yaml" in err[1]
     assert not (ws / "mixout" / "a.npz").exists()
+
+
+def test_folders_and_oversized_plans_are_named(ws, capsys, tmp_path):
+    """A folder where a map or a URDF is expected, and a plan too large to hold (dt, rate):
+    errors naming the key, before any work."""
+    p = task_file(ws, "map_folder.yaml", REACH.replace("planar2.npz", ""))
+    (err,), _ = run(capsys, ["plan", p, "-o", ws / "o.npz"])
+    assert "map: " in err and "is a folder, expected a map file (.npz)" in err
+    robot = tmp_path / "r.yaml"
+    robot.write_text((ws / "robots/planar2.yaml").read_text().replace(
+        "urdf: urdf/planar2.urdf", f"urdf: {tmp_path}"))
+    (err,), _ = run(capsys, ["train", robot, "-o", tmp_path / "m.npz"])
+    assert "urdf: " in err and "is a folder, expected a URDF file" in err
+    tiny = task_file(ws, "tiny_dt.yaml", REACH.replace("dt: 0.01", "dt: 1.0e-9"))
+    (err,), _ = run(capsys, ["plan", tiny, "-o", ws / "o.npz"])
+    assert "dt: the plan would take up to 3e+09 descent steps" in err  # (2 s + 1 s) / 1e-9
+    fast = task_file(ws, "fast_rate.yaml", REACH + "rate: 1.0e9\n")
+    (err,), _ = run(capsys, ["plan", fast, "-o", ws / "o.npz"])
+    assert "rate: the trajectory would hold up to" in err
+    assert not (ws / "o.npz").exists()
+
+
+def test_unreadable_collision_mesh_names_link_and_file(tmp_path):
+    """A collision mesh that exists but holds no triangles: the error names the link and the
+    mesh file (Pinocchio's own message is a source location)."""
+    shutil.copy(FIXTURES / "one_link_mesh.yaml", tmp_path)
+    shutil.copy(FIXTURES / "one_link_mesh.urdf", tmp_path)
+    (tmp_path / "meshes").mkdir()
+    (tmp_path / "meshes/cube.stl").write_text("solid nothing\nendsolid nothing\n")
+    robot = Robot.from_file(tmp_path / "one_link_mesh.yaml")
+    with pytest.raises(RobotError, match=r"link 'link1': cannot read collision mesh .*cube\.stl"):
+        robot.collision_geometry  # noqa: B018

@@ -380,10 +380,10 @@ def test_a_waypoint_held_off_by_a_field_is_finished_by_the_refinement(planar3, p
     wps = [TargetSpec(planar3.hand_position(np.array([0.5, 1.2, 1.0]))),
            TargetSpec(planar3.hand_position(np.array([1.2, 0.8, 1.5])))]
     out = {}
-    for refine in (True, False):
+    for finish in (True, False):
         fields = [TargetField(1.0), ParallelismField(1.0)]
-        out[refine] = Planner(planar3, planar3_map, fields,
-                              PlannerSettings(refine=refine)).plan(start, wps)
+        out[finish] = Planner(planar3, planar3_map, fields,
+                              PlannerSettings(refine=finish)).plan(start, wps)
     (w_off,) = out[False].summary["waypoint_errors"]
     assert not w_off["reached"] and w_off["position"] > 2 * out[False].summary["tolerance"]
     (w_on,) = out[True].summary["waypoint_errors"]

@@ -290,6 +290,31 @@ def _write_cache(path: Path, key: str, robot, hulls: dict, resting: dict, sample
                  resting_samples=np.array(samples))
 
 
+def _unreadable_mesh(robot) -> tuple[str, Path, str] | None:
+    """The first collision mesh of the URDF that does not read as triangles (trimesh):
+    (link, path, why), or None."""
+    import trimesh
+
+    from .robot import resolve_mesh
+
+    root = robot._parse_xml()
+    for link in root.iter("link"):
+        for mesh in link.findall("collision/geometry/mesh"):
+            found, _ = resolve_mesh(mesh.get("filename", ""), robot.urdf_path.parent,
+                                    robot.package_dirs)
+            if found is None:
+                continue
+            try:
+                m = trimesh.load(found, force="mesh")
+                ok = len(getattr(m, "faces", ())) > 0
+                why = "no triangles"
+            except Exception as exc:  # noqa: BLE001 - any reader failure is the answer
+                ok, why = False, " ".join(str(exc).split())[:120] or type(exc).__name__
+            if not ok:
+                return link.get("name"), found, why
+    return None
+
+
 class RobotGeometry:
     """Collision geometry of a :class:`cortical.robot.Robot`, placed at postures mu.
 
@@ -329,8 +354,14 @@ class RobotGeometry:
                 robot.full_model, str(robot.urdf_path), pin.GeometryType.COLLISION,
                 package_dirs=[str(p) for p in robot.package_dirs])
         except (RuntimeError, ValueError) as exc:
-            first = str(exc).strip().splitlines()[0] if str(exc).strip() else "error"
-            raise RobotError(f"cannot build collision geometry: {first}", file=file) from None
+            bad = _unreadable_mesh(robot)
+            if bad is not None:
+                link, path, why = bad
+                raise RobotError(f"link '{link}': cannot read collision mesh {path} ({why})",
+                                 file=file) from None
+            text = " ".join(str(exc).split()) or "error"
+            raise RobotError(f"cannot build collision geometry: {text[:300]}",
+                             file=file) from None
         if robot.locked_joint_ids:
             model, geom = pin.buildReducedModel(robot.reducible_model, full_geom,
                                                 robot.locked_joint_ids,

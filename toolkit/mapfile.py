@@ -128,8 +128,15 @@ def load(path: str | Path, robot=None, *, cls: type[CorticalMap] = CorticalMap) 
     (naming the differing fingerprint entries) for a map of another robot.
     """
     path = Path(path)
+    if path.is_dir():
+        raise MapError("is a folder, expected a map file (.npz)", file=path)
     if not path.is_file():
         raise MapError("map file not found", file=path)
+    with open(path, "rb") as f:
+        head = f.read(4)
+    if len(head) == 4 and head[:2] != b"PK" and head != b"\x93NUM":  # a zip (.npz), a .npy
+        raise MapError("not a map file (expected an .npz archive of arrays, as "
+                       "'cortical train' writes)", file=path)
     try:
         loaded = np.load(path, allow_pickle=False)
         if not isinstance(loaded, np.lib.npyio.NpzFile):
@@ -164,8 +171,19 @@ def load(path: str | Path, robot=None, *, cls: type[CorticalMap] = CorticalMap) 
         if arr is not None and arr.dtype.kind not in "fiu":
             raise MapError(f"array '{name}' must hold real numbers, got dtype {arr.dtype}",
                            file=path)
+    names_j = meta.get("joint_names")
+    if isinstance(names_j, list) and motor.ndim == 2 and len(names_j) != motor.shape[1]:
+        raise MapError(f"array 'motor' has {motor.shape[1]} columns but meta lists "
+                       f"{len(names_j)} joints", file=path)
     _check_meta(meta, motor.shape[1] if motor.ndim == 2 else None, path)
     extra = _check_extra(extra, path)
+    lateral = extra.get("lateral")
+    if lateral is not None and motor.ndim == 2:
+        e = np.asarray(lateral)
+        if e.ndim != 2 or e.shape[1] != 2 or (len(e) and e.dtype.kind not in "iu") or (len(e) and (
+                e.min() < 0 or e.max() >= len(motor) or np.any(e[:, 0] >= e[:, 1]))):
+            raise MapError(f"array 'lateral' must be (E, 2) integer pairs i < j of elements "
+                           f"0..{len(motor) - 1}", file=path)
     try:
         cmap = cls(motor, sensory, float(variance), jacobian, meta, extra=extra)
     except MapError as exc:

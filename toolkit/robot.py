@@ -98,6 +98,8 @@ def resolve_urdf(value: str, base: Path | None = None, *, file=None) -> tuple[Pa
         if not path.is_absolute() and base is not None:
             path = base / path
         package_dirs = default_package_dirs(path)
+    if path.is_dir():
+        raise RobotError(f"{path} is a folder, expected a URDF file", file=file, key="urdf")
     if not path.is_file():
         raise RobotError(f"URDF file not found: {path}", file=file, key="urdf")
     return path, package_dirs

@@ -25,6 +25,9 @@ __all__ = ["Task", "TargetSpec", "load_task", "TaskFile", "HAND_MODES", "GRADIEN
            "rotation_from", "rpy_to_matrix"]
 
 HAND_MODES = ("map", "sensed", "exact")
+# bounds of one plan's size (memory: the descent keeps every step, the trajectory every sample)
+MAX_STEPS = 1_000_000  # descent steps over all targets, (duration + hold) / dt each
+MAX_SAMPLES = 20_000_000  # trajectory samples at the control rate
 GRADIENT_FORMS = ("exact", "paper")
 
 
@@ -248,6 +251,9 @@ def load_task(path: str | Path) -> Task:
                         line=key_line(lines, ("robot",)), expected="an existing robot YAML",
                         got=spec.robot)
     map_file = (base / spec.map).resolve() if spec.map else None
+    if map_file is not None and map_file.is_dir():
+        raise SpecError(f"{map_file} is a folder, expected a map file (.npz)", key="map",
+                        file=path, line=key_line(lines, ("map",)))
     if map_file is None and spec.hand != "exact":
         raise SpecError(f"a map is required with hand: {spec.hand} (or use hand: exact)",
                         key="map", file=path, line=None)
@@ -265,6 +271,18 @@ def load_task(path: str | Path) -> Task:
     if not spec.dt < spec.duration:
         raise SpecError(f"'dt' ({spec.dt} s) must be smaller than 'duration' ({spec.duration} s)",
                         key="dt", file=path, line=key_line(lines, ("dt",)))
+    steps = (spec.duration + spec.hold) / spec.dt * len(targets)
+    if steps > MAX_STEPS:
+        raise SpecError(f"the plan would take up to {steps:.3g} descent steps ((duration + "
+                        f"hold) / dt per target); at most {MAX_STEPS:,}: a larger dt or a "
+                        "shorter duration", key="dt",
+                        file=path, line=key_line(lines, ("dt",)))
+    samples = (spec.duration + spec.hold) * spec.rate * len(targets)
+    if samples > MAX_SAMPLES:
+        raise SpecError(f"the trajectory would hold up to {samples:.3g} samples ((duration + "
+                        f"hold) x rate per target); at most {MAX_SAMPLES:,}: a lower rate",
+                        key="rate", file=path,
+                        line=key_line(lines, ("rate",)))
     return Task(
         file=path.resolve(), robot_file=robot_file, map_file=map_file, start=start,
         targets=targets, duration=spec.duration, dt=spec.dt, hold=spec.hold, gain=spec.gain,
