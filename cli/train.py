@@ -88,13 +88,18 @@ def resolve(args) -> tuple[object, Path, dict]:
             # squares from the start), so the descent and the refinement can reach them
             from ..planner import refine
 
-            for t in task.targets:
+            for i, t in enumerate(task.targets):
                 goal, info = refine(robot, start, t, robot.limits_lower, robot.limits_upper)
                 if info["converged"]:
                     region["lower"] = np.maximum(robot.limits_lower, np.minimum(
                         region["lower"], goal - args.half_width)).tolist()
                     region["upper"] = np.minimum(robot.limits_upper, np.maximum(
                         region["upper"], goal + args.half_width)).tolist()
+                else:
+                    off = float(np.linalg.norm(robot.hand_position(goal) - t.position))
+                    print(f"warning: {args.robot}: target {i + 1}: damped least squares from "
+                          f"the start ends {off * 1000:.0f} mm off it (out of reach?): the "
+                          "region does not hold a solution of it", flush=True)
     else:
         raise SpecError("expected a robot file (with 'urdf') or a task file (with 'robot')",
                         file=args.robot)
@@ -164,6 +169,15 @@ def run(args: argparse.Namespace) -> int:
           f"reach {ev['reach']:.3f} m:")
     for k in ("mean", "median", "p95", "max"):
         print(f"  {k:>6}: {ev[k] * 1000:8.2f} mm  {ev[k + '_pct']:6.2f} % of reach")
+    lat = cmap.meta.get("lateral")
+    if lat:
+        print(f"lateral connections: {lat['edges']:,} (degree {lat['mean_degree']:.1f} on "
+              f"average), {lat['components']} connected piece(s), {lat['isolated']} "
+              "isolated element(s)")
+        if lat["components"] > 1 or lat["isolated"]:
+            print("  note: the navigation field spreads over the connections only: a piece "
+                  "cut off is bridged when a plan needs it (more training postures give a "
+                  "better-connected map)")
     if args.plots is not None:
         from ..figures import plot_errors, plot_map
 
