@@ -253,11 +253,14 @@ def _plan_steps(robot, cmap, probs, fields_fn, compiled, hand="sensed", runs=Tru
 
     steps = sec = 0.0
     walk = {"walk": 0, "tree": 0, "same": 0, "python": 0, "steps": 0}
-    for p in probs:
+    for i, p in enumerate([probs[0], *probs]):  # the first untimed: the kernels' loading
+        # (a first call's cost, reported by the first-call part) is not a step's
         pl = Planner(robot, cmap, fields_fn(), PlannerSettings(hand=hand, compiled=compiled,
                                                                 refine=False))
         pl.segment_runs = runs
         d = pl.descend(p.start, [TargetSpec(p.position, p.rotation)])
+        if i == 0:
+            continue
         steps += d.steps
         sec += d.seconds
         if pl._compiled is not None:
