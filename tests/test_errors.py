@@ -597,6 +597,19 @@ def test_obstacle_type_not_a_name(ws, capsys):
     assert "obstacles[0].type: unknown obstacle type" in err
 
 
+def test_unreadable_mesh_obstacle_names_task_and_key(ws, capsys):
+    """A mesh obstacle that exists but does not read (no triangles, an unknown format):
+    the task file and obstacles[i].file, when the task is read."""
+    (ws / "empty.stl").write_text("solid nothing\nendsolid nothing\n")
+    (ws / "mesh.json").write_text("{}")
+    for name, needle in (("empty.stl", "has no triangles"), ("mesh.json", "cannot read mesh")):
+        obstacles = ("obstacles:\n  - {type: box, size: [0.1, 0.1, 0.1], position: [1, 1, 0]}\n"
+                     f"  - {{type: mesh, file: ../{name}}}\n")
+        p = task_file(ws, f"obsmesh_{name}.yaml", REACH + obstacles)
+        (err,), _ = run(capsys, ["plan", p, "-o", ws / "o.npz"])
+        assert f"{p}: obstacles[1].file: " in err and needle in err
+
+
 @pytest.mark.parametrize("module", ["errors", "files", "spec", "robot", "cli.main"])
 def test_public_names_exist(module):
     """``__all__`` of the modules of this issue names only what exists."""

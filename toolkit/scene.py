@@ -209,6 +209,7 @@ def _parse_one(raw, i: int, key: str, file, base_dir: Path | None) -> Obstacle:
         if not path.is_file():
             raise SpecError(f"mesh file not found: {path}", key=f"{where}.file", file=file,
                             expected="an existing mesh file", got=name)
+        load_mesh(path, None, file=file, key=f"{where}.file")  # unreadable: named here
         kw["file"] = path
         scale = raw.get("scale", 1.0)
         if isinstance(scale, list | tuple):
@@ -368,7 +369,7 @@ class Scene:
         self.objects = []
         self.signed = []
         self._bounds = []
-        for ob in self.obstacles:
+        for index, ob in enumerate(self.obstacles):
             mesh = None
             if ob.type == "box":
                 geom = fcl.Box(*ob.size)
@@ -379,7 +380,7 @@ class Scene:
             elif ob.type == "capsule":
                 geom = fcl.Capsule(ob.radius, ob.length)
             else:
-                mesh = load_mesh(ob.file, ob.scale)
+                mesh = load_mesh(ob.file, ob.scale, key=f"obstacles[{index}].file")
                 geom = trimesh_to_fcl(mesh, ob.convex)
             tf = fcl.Transform(np.asarray(ob.rotation), np.asarray(ob.position))
             self.objects.append(fcl.CollisionObject(geom, tf))
