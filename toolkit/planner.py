@@ -215,7 +215,8 @@ class PlanSummary(Mapping):
         orientation_drift [rad]; limit_margin [rad] (negative: outside); within_limits.
         tolerance [m]; duration [s] of the executed trajectory; planned_duration [s].
         steps, descent_seconds, plan_seconds (descent + refinement, wall), plan_cpu_seconds,
-        step_seconds (per descent step, the navigation's route searches excluded), gain,
+        step_seconds (per descent step, the navigation's route searches and the waypoints'
+        refinements excluded), gain,
         hand_mode, gradient, compiled,
         virtual_target ("straight" or "navigation").
         refine, timing, kinematics, planned_peaks: the records of the refinement, the
@@ -971,15 +972,19 @@ class Planner:
         summary = summarize(robot, traj, targets, d.segments, d.start_rotation,
                             tolerance=s.tolerance, orientation_tolerance=s.orientation_tolerance)
         refine_seconds = d.refine.get("seconds", 0.0) if d.refine else 0.0
-        # the descent's steps alone: the navigation's route searches (inside the descent's
-        # time) are in the routes' records
-        nav_seconds = sum(r.get("seconds", 0.0) for r in d.routes)
+        # the descent's steps alone: the navigation's route searches and the waypoints'
+        # refinements (inside the descent's time) are in their own records
+        other = (sum(r.get("seconds", 0.0) for r in d.routes)
+                 + sum(w.get("seconds", 0.0) for w in d.waypoint_refines))
+        refined = dict(d.refine or {})
+        if d.waypoint_refines:  # what the refinement did at the waypoints it finished
+            refined["waypoints"] = list(d.waypoint_refines)
         summary.update(steps=d.steps, descent_seconds=d.seconds,
                        plan_seconds=d.seconds + refine_seconds,
                        plan_cpu_seconds=d.cpu_seconds + d.refine_cpu_seconds,
-                       step_seconds=max(d.seconds - nav_seconds, 0.0) / max(d.steps, 1),
+                       step_seconds=max(d.seconds - other, 0.0) / max(d.steps, 1),
                        gain=self.gain,
-                       hand_mode=s.hand, gradient=s.gradient, refine=d.refine or None,
+                       hand_mode=s.hand, gradient=s.gradient, refine=refined or None,
                        compiled=self._compiled is not None,
                        virtual_target="navigation" if self.navigator is not None else "straight")
         if d.routes:
