@@ -141,3 +141,27 @@ def test_the_workbench_task_plans_into_the_bin(panda, panda_map):
     assert res.trajectory.meta["static_contacts"] == ["panda_link0 - obstacles[0] (box)"]
     rep = check_trajectory(panda.collision_geometry, scene, res.trajectory)
     assert rep.ok and rep.min_clearance > 0
+
+
+def test_goal_postures_survive_a_clearing_that_makes_them_worse(panda, panda_map, cell,
+                                                               monkeypatch):
+    """When the clearing step (null-space steps along the sphere fields) leads every goal
+    into contact, the converged goals are kept: the plan is not told that no collision-free
+    posture reaches the target."""
+    from cortical import navigation
+    from cortical.task import TargetSpec
+
+    geom, cover, scene = cell
+    target = TargetSpec(np.array([0.5, 0.1, 0.35]))
+    checker = navigation._Checker(cover, scene, 0.01)
+    args = (panda, panda_map, target, geom, scene, checker, panda.lower, panda.upper)
+    good = navigation.goal_postures(*args, count=3, start=panda.posture("ready"))
+    assert len(good) == 3
+    low = _low_postures(panda, geom, scene, 1)[0]  # a posture in the table
+
+    monkeypatch.setattr(navigation, "_clearer", lambda *a, **k: low)
+    kept = navigation.goal_postures(*args, count=3, start=panda.posture("ready"))
+    assert len(kept) >= 1
+    for q in kept:
+        assert np.linalg.norm(panda.hand_position(q) - target.position) < 1e-4
+        assert checker.clear(q, 0.0)[0]

@@ -301,6 +301,7 @@ def _goals_in(robot, target, geometry, scene, checker: _Checker, lower, upper, s
     from .obstacles import SelfCollisionField, SphereObstacleField
 
     out: list[np.ndarray] = []
+    fallback: list[np.ndarray] = []
     repel = [SphereObstacleField(checker.cover, scene, 1.0, 0.1),
              SelfCollisionField(checker.cover, 1.0, 0.05)]
     for q0 in seeds:
@@ -311,18 +312,19 @@ def _goals_in(robot, target, geometry, scene, checker: _Checker, lower, upper, s
         if geometry.collides(q, scene):  # in contact: rarely worth clearing
             continue
         cleared = _clearer(robot, q, target, repel, lower, upper, checker)
-        # the cleared posture, or the converged one when the clearing made it worse (its
-        # null-space steps follow the sphere fields' gradients, which can lead into contact)
         if checker.clear(cleared, goal_clearance)[0]:
-            q = cleared
-        elif not checker.clear(q, goal_clearance)[0]:
-            continue
-        if any(np.max(np.abs(q - g)) < 0.2 for g in out):
-            continue
-        out.append(q)
-        if len(out) >= count:
-            break
-    return np.array(out).reshape(-1, len(lower))
+            if any(np.max(np.abs(cleared - g)) < 0.2 for g in out):
+                continue
+            out.append(cleared)
+            if len(out) >= count:
+                break
+        elif len(fallback) < count and checker.clear(q, goal_clearance)[0] and not any(
+                np.max(np.abs(q - g)) < 0.2 for g in fallback):
+            # the clearing made it worse (its null-space steps follow the sphere fields'
+            # gradients, which can lead into contact): the converged posture, kept for when
+            # no cleared one is found
+            fallback.append(q)
+    return np.array(out or fallback).reshape(-1, len(lower))
 
 
 def _clearer(robot, q: np.ndarray, target, repel, lower, upper, checker: _Checker, *,
