@@ -73,16 +73,22 @@ def print_summary(result, out: Path) -> None:
           f"{s['final_error'] * 1000:.3f} mm (tolerance {s['tolerance'] * 1000:.3g} mm, exact FK)")
     if "orientation_error" in s:
         print(f"  orientation error   {math.degrees(s['orientation_error']):.3f} deg")
+    missed = None
     for i, w in enumerate(s.get("waypoint_errors") or ()):
         rot = (f", {math.degrees(w['orientation']):.3f} deg" if "orientation" in w else "")
-        print(f"  waypoint {i + 1:<10} {'passed' if w['reached'] else 'MISSED'}: closest "
-              f"{w['position'] * 1000:.3f} mm{rot} at t = {w['time']:.2f} s")
+        word = "passed" if w["reached"] else (
+            "MISSED" if missed is None else f"not passed (after waypoint {missed})")
+        if not w["reached"] and missed is None:
+            missed = i + 1
+        print(f"  waypoint {i + 1:<10} {word}: closest {w['position'] * 1000:.3f} mm{rot} at "
+              f"t = {w['time']:.2f} s")
     print(f"  hand path           {s['path_length']:.4f} m, {s['path_ratio']:.3f} x the "
           "straight line")
     print(f"  sideways deviation  {s['deviation'] * 1000:.2f} mm")
     print(f"  orientation drift   {math.degrees(s['orientation_drift']):.2f} deg")
     print(f"  joint-limit margin  {s['limit_margin']:.4f} rad")
-    per_step = f"{s['step_seconds'] * 1e6:.0f} us/step" if s["steps"] else "no steps"
+    per_step = (f"{s['step_seconds'] * 1e6:.0f} us a step without the navigation's searches"
+                if s["steps"] else "no steps")
     print(f"  steps               {s['steps']} descent steps, {s['plan_seconds'] * 1000:.1f} ms "
           f"({per_step}), hand: {s['hand_mode']}, "
           f"gradient: {s['gradient']}")

@@ -165,3 +165,20 @@ def test_goal_postures_survive_a_clearing_that_makes_them_worse(panda, panda_map
     for q in kept:
         assert np.linalg.norm(panda.hand_position(q) - target.position) < 1e-4
         assert checker.clear(q, 0.0)[0]
+
+
+def test_free_elements_where_the_spheres_are_near_are_decided_exactly(panda, panda_map, cell):
+    """Elements whose spheres are clear of the scene but within the clearance are free when
+    python-fcl's distance says so (the cover is loose by up to 30 mm): the same answer as
+    the exact distance, element by element."""
+    geom, cover, scene = cell
+    clearance = 0.03
+    fe = free_elements(panda_map, cover, scene, clearance)
+    band = np.flatnonzero((fe["scene"] >= 0) & (fe["scene"] < clearance) & (fe["self"] > 0))
+    assert fe["exact"] == len(band) > 10
+    exact = np.array([geom.scene_distance(panda_map.motor[k], scene).distance
+                      for k in band[:60]])
+    assert np.array_equal(fe["free"][band[:60]], exact >= clearance - 1e-9)
+    assert fe["free"][band].any()  # what the spheres alone would have blocked
+    clear = fe["scene"] >= clearance
+    assert np.array_equal(fe["free"][clear], fe["self"][clear] > 0)

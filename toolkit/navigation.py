@@ -259,7 +259,20 @@ def free_elements(cmap, cover, scene, clearance: float, self_clearance=None) -> 
     c_self = ec.self_exact() if self_clearance is None else np.asarray(self_clearance)
     c_scene = ec.scene(scene) if len(scene) else np.full(cmap.size, np.inf)
     free = (c_scene >= clearance) & (c_self > 0.0)
-    return {"scene": c_scene, "self": c_self, "free": free,
+    # where the spheres stay clear of the scene but within the clearance, python-fcl decides
+    # (the cover is up to 30 mm loose: a table at the base would otherwise leave every element
+    # of the UR10 blocked by its shoulder's spheres, 8 mm above the table, 38 mm exactly)
+    near = np.flatnonzero((c_scene >= 0.0) & (c_scene < clearance) & (c_self > 0.0))
+    if len(near):
+        from .clearance import sphere_distances
+
+        checker = _Checker(cover, scene, clearance)
+        for a in range(0, len(near), 4096):
+            k = near[a:a + 4096]
+            mu = cmap.motor[k]
+            d = sphere_distances(cover.centers(mu), cover.scene_radius, scene, cutoff=clearance)
+            free[k] = checker._scene_exact(mu, d, clearance)
+    return {"scene": c_scene, "self": c_self, "free": free, "exact": len(near),
             "seconds": time.perf_counter() - t0}
 
 
@@ -488,6 +501,15 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
     info["goal_seconds"] = time.perf_counter() - t1
     info["goals"] = len(goals)
     if not len(goals):
+        from .inverse import refine
+
+        # the obstacles aside, does any posture in the box reach the target at all?
+        q, done = refine(robot, start, target, lower, upper, restarts=8, seed=s.seed)
+        if not done["converged"]:
+            off = float(np.linalg.norm(robot.hand_position(q) - target.position))
+            raise NoPathError(f"no posture in the joint limits puts the hand on the target "
+                              f"(out of reach: damped least squares from the start and 8 "
+                              f"random restarts, obstacles aside, ends {off * 1000:.0f} mm off)")
         raise NoPathError("no collision-free posture puts the hand on the target (the map's "
                           "candidates and random restarts all collide or do not converge)")
     if not checker.clear(start)[0]:

@@ -208,8 +208,9 @@ class PlanSummary(Mapping):
     Attributes:
         reached: within the tolerance(s), the joint limits and the motion limits.
         final_error: hand position error at the end [m]; orientation_error [rad] or None.
-        waypoint_errors: with several targets, per waypoint before the last its closest
-            approach ({position [m], orientation [rad], time [s], reached}), or None.
+        waypoint_errors: with several targets, per waypoint before the last the executed
+            trajectory's closest approach ({position [m], orientation [rad], time [s] on the
+            trajectory's clock, reached}; :func:`waypoint_errors`), or None.
         path_length [m], straight_length [m], path_ratio: the hand's path against the
             straight segments through the targets; deviation: largest sideways distance [m];
         orientation_drift [rad]; limit_margin [rad] (negative: outside); within_limits.
@@ -313,7 +314,8 @@ class Descent:
     navigation's routes (records and objects); no_path: the navigation's message when it found
     none; stretch: index of the first sample of the last target's stretch; steps; seconds
     (wall) and cpu_seconds of the descent; refine: what the refinement tail did;
-    waypoint_refines: what it did at each waypoint whose hold ended off it.
+    waypoint_refines: what it did at each waypoint whose hold ended off it;
+    navigation_seconds: the navigator's time (its searches, found or not) [s].
     """
 
     start_rotation: np.ndarray | None
@@ -332,6 +334,7 @@ class Descent:
     refine: dict = field(default_factory=dict)
     refine_cpu_seconds: float = 0.0
     waypoint_refines: list = field(default_factory=list)
+    navigation_seconds: float = 0.0
 
 
 # auto_gain's factor: the explicit step's (stable below 2) and the semi-implicit step's
@@ -773,11 +776,14 @@ class Planner:
             route = None
             duration = s.duration
             if self.navigator is not None:
+                t_nav = time.perf_counter()
                 try:
                     route = self.navigator(mu, target, self.lower, self.upper)
                 except NoPathError as exc:
                     d.no_path = exc.message
                     break
+                finally:
+                    d.navigation_seconds += time.perf_counter() - t_nav
                 # the route's peak joint speed (1.875 L / T for minimum jerk) stays below
                 # half the step cap
                 duration = max(s.duration, 3.75 * route.length * s.dt / s.max_step)
@@ -974,8 +980,7 @@ class Planner:
         refine_seconds = d.refine.get("seconds", 0.0) if d.refine else 0.0
         # the descent's steps alone: the navigation's route searches and the waypoints'
         # refinements (inside the descent's time) are in their own records
-        other = (sum(r.get("seconds", 0.0) for r in d.routes)
-                 + sum(w.get("seconds", 0.0) for w in d.waypoint_refines))
+        other = d.navigation_seconds + sum(w.get("seconds", 0.0) for w in d.waypoint_refines)
         refined = dict(d.refine or {})
         if d.waypoint_refines:  # what the refinement did at the waypoints it finished
             refined["waypoints"] = list(d.waypoint_refines)
@@ -1006,6 +1011,11 @@ class Planner:
                                "jerk": s.timing.jerk, "scale": s.timing.scale,
                                "seconds": time.perf_counter() - t2},
                        kinematics=kin.to_dict(), within_motion_limits=kin.ok)
+        if len(targets) > 1:  # the waypoints as the executed trajectory passes them
+            summary["waypoint_errors"] = waypoint_errors(robot, traj, targets, s.tolerance,
+                                                         s.orientation_tolerance)
+            if not all(w["reached"] for w in summary["waypoint_errors"]):
+                summary["reached"] = False
         if not kin.ok and summary["reached"]:
             summary["reached"] = False
             k, j, r, tk = kin.violations()[0]
@@ -1091,25 +1101,11 @@ def summarize(robot, traj: Trajectory, targets, segments, start_rotation, *,
     else:
         sums = traj.postures.sum(1)
         out["orientation_drift"] = float(np.max(np.abs(sums - sums[0])))
-    # the waypoints before the last target: the hand's closest approach to each, in order
-    # (the samples i_1 <= i_2 <= ... that make the largest of the distances smallest), with
-    # the orientation there when one is asked
     via_ok = True
     if len(targets) > 1:
-        errors = []
-        for tg, i in zip(targets[:-1], _visits(hand, [t.position for t in targets[:-1]]),
-                         strict=True):
-            err = {"position": float(np.linalg.norm(hand[i] - tg.position)),
-                   "time": float(traj.times[i])}
-            ok = err["position"] <= tolerance
-            if tg.rotation is not None:
-                R = robot.hand_pose(traj.postures[i]).rotation
-                err["orientation"] = float(np.linalg.norm(pin.log3(tg.rotation @ R.T)))
-                ok = ok and err["orientation"] <= orientation_tolerance
-            err["reached"] = bool(ok)
-            via_ok &= ok
-            errors.append(err)
-        out["waypoint_errors"] = errors
+        out["waypoint_errors"] = waypoint_errors(robot, traj, targets, tolerance,
+                                                 orientation_tolerance)
+        via_ok = all(w["reached"] for w in out["waypoint_errors"])
     margin = np.minimum(traj.postures - robot.limits_lower, robot.limits_upper - traj.postures)
     out["limit_margin"] = float(margin.min())
     out["within_limits"] = bool(margin.min() >= -1e-9)
@@ -1117,6 +1113,30 @@ def summarize(robot, traj: Trajectory, targets, segments, start_rotation, *,
                           and out["within_limits"])
     out["tolerance"] = tolerance
     out["duration"] = float(traj.times[-1])
+    return out
+
+
+def waypoint_errors(robot, traj: Trajectory, targets, tolerance: float,
+                    orientation_tolerance: float) -> list[dict]:
+    """The waypoints before the last target, on the trajectory ``traj``: per waypoint the
+    hand's closest approach in order (the samples i_1 <= i_2 <= ... that make the largest of
+    the distances smallest, :func:`_visits`), {position [m], orientation [rad] when the
+    waypoint has one, time [s], reached}. A waypoint after a missed one is not reached (the
+    plan did not go on from it), whatever its distance."""
+    hand = traj.hand if traj.hand is not None else robot.hand_position(traj.postures)
+    out, ok_so_far = [], True
+    for tg, i in zip(targets[:-1], _visits(hand, [t.position for t in targets[:-1]]),
+                     strict=True):
+        err = {"position": float(np.linalg.norm(hand[i] - tg.position)),
+               "time": float(traj.times[i])}
+        ok = err["position"] <= tolerance
+        if tg.rotation is not None:
+            R = robot.hand_pose(traj.postures[i]).rotation
+            err["orientation"] = float(np.linalg.norm(pin.log3(tg.rotation @ R.T)))
+            ok = ok and err["orientation"] <= orientation_tolerance
+        ok_so_far = ok_so_far and ok
+        err["reached"] = bool(ok_so_far)
+        out.append(err)
     return out
 
 
