@@ -475,3 +475,25 @@ def test_plan_plots_add_the_timing_figure(planar3, planar3_map, tmp_path):
     written = write_plan_plots(planar3, planar3_map, res.trajectory, [], tmp_path)
     assert [w.name for w in written] == ["sticks.png", "timing.png"]
     assert written[1].stat().st_size > 20_000
+
+
+def test_timed_path_passes_the_waypoints_it_is_asked_to_keep(panda):
+    """A path down to a waypoint and back up (a pick), sampled finely as the descent does:
+    the thinning (postures 0.01 rad apart) would cut the corner; with the waypoint's index
+    kept, the timed motion passes it to within the jerk filter's micro-radians, within the
+    motion limits."""
+    limits = Limits.of(panda)
+    ready = panda.posture("ready")
+    corner = ready + np.array([0.0, 0.3, 0.0, -0.2, 0.0, 0.4, 0.0])
+    away = ready + np.array([0.35, 0.1, 0.0, 0.05, 0.0, 0.1, 0.0])
+    s = np.linspace(0.0, 1.0, 203)[:, None]
+    path = np.vstack([ready + s * (corner - ready), corner + s[1:] * (away - corner)])
+    k = 202  # the corner
+    cut = parameterize(path, limits)
+    kept = parameterize(path, limits, keep=[k])
+    miss = np.min(np.linalg.norm(cut.positions - corner, axis=1))
+    hit = np.min(np.linalg.norm(kept.positions - corner, axis=1))
+    assert miss > 1e-3 and hit < 1e-4, (miss, hit)
+    report = kinematic_report(Trajectory(kept.times, kept.positions, panda.joint_names),
+                              limits)
+    assert report.ok, report.summary()

@@ -678,19 +678,20 @@ class Planner:
                                self._previous)
 
     # ------------------------------------------------------------------ a plan
-    def timed(self, planned: Trajectory) -> Trajectory:
+    def timed(self, planned: Trajectory, keep=()) -> Trajectory:
         """The planned path (the descent's samples and timing) as the executed trajectory:
         timed to the robot's limits at the control rate (:func:`cortical.timing.parameterize`),
         or with ``timing.mode: planned`` the descent's own timing resampled at that rate.
         Each sample keeps its planned time (``planned_times``); the virtual target and the
-        potential are the descent's at that planned time."""
+        potential are the descent's at that planned time. ``keep``: indices of planned
+        postures the timed path passes exactly (the waypoints)."""
         ts = self.settings.timing
         robot = self.robot
         if ts.mode == "planned":
             times, q, v, a = retime(planned.postures, planned.times, ts.rate)
             planned_t = times + planned.times[0]
         else:
-            timed = parameterize(planned.postures, Limits.of(robot), ts)
+            timed = parameterize(planned.postures, Limits.of(robot), ts, keep=keep)
             times, q, v, a = timed.times, timed.positions, timed.velocities, timed.accelerations
             s_plan, first = np.unique(path_length(planned.postures), return_index=True)
             planned_t = np.interp(timed.s, s_plan, planned.times[first])
@@ -1001,7 +1002,9 @@ class Planner:
         # the record: the path timed to the robot's limits at the control rate
         t2 = time.perf_counter()
         planned = traj
-        traj = self.timed(planned)
+        visits = (_visits(planned.hand, [t.position for t in targets[:-1]])
+                  if len(targets) > 1 else ())
+        traj = self.timed(planned, keep=visits)
         kin = kinematic_report(traj, Limits.of(robot))
         own = kinematic_report(planned, Limits.of(robot))  # the descent's own timing
         summary.update(planned_duration=planned.duration, duration=traj.duration,

@@ -196,13 +196,21 @@ def path_length(postures: np.ndarray) -> np.ndarray:
     return np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(q, axis=0), axis=1))]
 
 
-def _thin(postures: np.ndarray, spacing: float) -> tuple[np.ndarray, np.ndarray]:
-    """Postures at least ``spacing`` [rad] apart along the path (first and last kept), and
-    their arc length parameter (K,)."""
+def _thin(postures: np.ndarray, spacing: float, force=()) -> tuple[np.ndarray, np.ndarray]:
+    """Postures at least ``spacing`` [rad] apart along the path (first and last kept, and
+    those of ``force``, indices the path must pass exactly: waypoints), and their arc length
+    parameter (K,)."""
     s = path_length(postures)
+    forced = {int(i) for i in force if 0 < int(i) < len(s) - 1}
     keep = [0]
     for i in range(1, len(s)):
-        if s[i] - s[keep[-1]] >= spacing:
+        if i in forced:
+            gap = s[i] - s[keep[-1]]
+            if gap < 0.5 * spacing and len(keep) > 1 and keep[-1] not in forced:
+                keep[-1] = i  # replace the previous one rather than crowd the waypoint
+            elif gap > 1e-12:
+                keep.append(i)
+        elif s[i] - s[keep[-1]] >= spacing:
             keep.append(i)
     if s[-1] - s[keep[-1]] > 1e-12:
         if s[-1] - s[keep[-1]] < 0.5 * spacing and len(keep) > 1:
@@ -470,7 +478,7 @@ def _once(path, length: float, limits: Limits, rate: float, jerk: bool,
 
 
 def parameterize(postures: np.ndarray, limits: Limits, settings: TimingSettings | None = None,
-                 *, spacing: float = 0.01) -> Timed:
+                 *, spacing: float = 0.01, keep=()) -> Timed:
     """Time a path to the limits at the settings' rate, from rest to rest.
 
     Args:
@@ -481,6 +489,8 @@ def parameterize(postures: np.ndarray, limits: Limits, settings: TimingSettings 
             (the first, the last, and the first after each ``spacing`` of arc length), so
             the descent's small steps and settling jitter do not become curvature the
             timing must slow down for; it stays within a few mrad of the postures.
+        keep: indices of postures the path must pass exactly (the plan's waypoints: the
+            thinning would otherwise cut their corner by up to a few mm at the hand).
     Returns:
         :class:`Timed`, its ``s`` the arc length along ``postures`` (:func:`path_length`).
         Its positions stay within the limits' position box when they have one (within the
@@ -491,7 +501,7 @@ def parameterize(postures: np.ndarray, limits: Limits, settings: TimingSettings 
     q = np.asarray(postures, float)
     if q.ndim != 2 or q.shape[1] != len(limits.joint_names):
         raise TrajectoryError(f"expected postures (P, {len(limits.joint_names)}), got {q.shape}")
-    pts, s = _thin(q, spacing)
+    pts, s = _thin(q, spacing, keep)
     length = float(s[-1])
     zero = np.zeros((1, q.shape[1]))
     if len(pts) < 2 or length < 1e-9:
