@@ -13,3 +13,16 @@ def central_difference(f, mu: np.ndarray, h: float = 1e-6) -> np.ndarray:
         e[j] = h
         g[j] = (f(mu + e) - f(mu - e)) / (2 * h)
     return g
+
+
+def count_terms(monkeypatch, cls) -> dict:
+    """Count the calls of ``cls.terms`` (a Python field's terms) in ``calls["n"]``."""
+    calls = {"n": 0}
+    terms = cls.terms
+
+    def counted(self, mu, **kw):
+        calls["n"] += 1
+        return terms(self, mu, **kw)
+
+    monkeypatch.setattr(cls, "terms", counted)
+    return calls

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from numerics import count_terms
 from test_clearance import SLIDER
 
 from cortical import step as step_module
@@ -31,19 +32,6 @@ def _plans(robot, cmap, probs, fields, **settings):
             pair.append((pl.plan(p.start, [TargetSpec(p.position, p.rotation)]), pl))
         out.append(pair)
     return out
-
-
-def _count_terms(monkeypatch, cls) -> dict:
-    """Count the calls of ``cls.terms`` (a Python field's terms) in ``calls["n"]``."""
-    calls = {"n": 0}
-    terms = cls.terms
-
-    def counted(self, mu, **kw):
-        calls["n"] += 1
-        return terms(self, mu, **kw)
-
-    monkeypatch.setattr(cls, "terms", counted)
-    return calls
 
 
 def _same(a, b, atol=1e-9):
@@ -162,7 +150,7 @@ def test_run_with_the_self_collision_field(panda, panda_map, monkeypatch):
     from cortical.obstacles import SelfCollisionField
 
     cover = sphere_cover(panda.collision_geometry)
-    calls = _count_terms(monkeypatch, SelfCollisionField)
+    calls = count_terms(monkeypatch, SelfCollisionField)
     evaluated = {True: 0, False: 0}
     for p in problems(panda, 4, seed=24, kind="pose"):
         pair = []
@@ -191,7 +179,7 @@ def test_run_with_sphere_obstacles_and_self_collision(panda, panda_map, monkeypa
     from cortical.scene import Scene, parse_obstacles
 
     cover = sphere_cover(panda.collision_geometry)
-    calls = _count_terms(monkeypatch, SphereObstacleField)
+    calls = count_terms(monkeypatch, SphereObstacleField)
     probs = problems(panda, 3, seed=25, kind="position")
     evaluated = {True: 0, False: 0}
     for p in probs:

@@ -93,20 +93,15 @@ def test_descent_over_the_table_keeps_its_quiet_rule(panda, panda_map, cell, mon
     """The sphere obstacle field on the table: its quiet rule in the compiled run leaves the
     base's spheres out (they are always in the table), so Python adds its terms only where a
     moving sphere comes near; the run takes the steps of a kernel call per step."""
+    from numerics import count_terms
+
     from cortical.fields import TargetField
     from cortical.obstacles import SphereObstacleField
     from cortical.planner import Planner, PlannerSettings
     from cortical.task import TargetSpec
 
     geom, cover, scene = cell
-    calls = {"n": 0}
-    terms = SphereObstacleField.terms
-
-    def counted(self, mu, **kw):
-        calls["n"] += 1
-        return terms(self, mu, **kw)
-
-    monkeypatch.setattr(SphereObstacleField, "terms", counted)
+    calls = count_terms(monkeypatch, SphereObstacleField)
     goal = np.array([0.5, 0.1, 0.35])  # well above the table
     plans, steps = [], 0
     for runs in (True, False):
