@@ -611,16 +611,9 @@ class RobotGeometry:
         """
         self.place(mu)
         c = self._centers_world()
-        out: list[tuple[str, str]] = []
         req = fcl.CollisionRequest()
-        if scene is not None and len(scene):
-            lb = scene.lower_bound(c) - self.radii[:, None]
-            lb[self.static] = np.inf  # no posture moves them (see ``static``)
-            for g, o in zip(*np.nonzero(lb <= 0.0), strict=True):
-                if fcl.collide(self.objects[g], scene.objects[o], req, fcl.CollisionResult()):
-                    pair = (self.links[g], scene.label(int(o)))
-                    if pair not in out:
-                        out.append(pair)
+        # the moving objects against the scene (no posture moves the static ones)
+        out = self._scene_contacts(c, scene, ~self.static) if scene is not None else []
         if self_collision:
             for g, h in self.self_pairs:
                 if np.linalg.norm(c[g] - c[h]) > self.radii[g] + self.radii[h]:
@@ -637,13 +630,20 @@ class RobotGeometry:
         if scene is None or not len(scene) or not self.static.any():
             return []
         self.place(0.5 * (self.robot.lower + self.robot.upper))  # any posture: they stay
-        c = self._centers_world()
-        lb = scene.lower_bound(c) - self.radii[:, None]
-        req = fcl.CollisionRequest()
+        return self._scene_contacts(self._centers_world(), scene, self.static)
+
+    def _scene_contacts(self, c: np.ndarray, scene: Scene, objects: np.ndarray
+                        ) -> list[tuple[str, str]]:
+        """(link, obstacle) pairs in contact among the placed ``objects`` ((G,) bool) and
+        the scene, each once; c (G, 3): the placed bounding-sphere centres [m]."""
         out: list[tuple[str, str]] = []
+        if not len(scene):
+            return out
+        lb = scene.lower_bound(c) - self.radii[:, None]
+        lb[~objects] = np.inf
+        req = fcl.CollisionRequest()
         for g, o in zip(*np.nonzero(lb <= 0.0), strict=True):
-            if self.static[g] and fcl.collide(self.objects[g], scene.objects[o], req,
-                                              fcl.CollisionResult()):
+            if fcl.collide(self.objects[g], scene.objects[o], req, fcl.CollisionResult()):
                 pair = (self.links[g], scene.label(int(o)))
                 if pair not in out:
                     out.append(pair)
