@@ -9,12 +9,14 @@ import numpy as np
 
 import cortical.bench as bench
 from cortical.bench import (
+    CHAIN_DLS,
     DESCENT,
     MAP_MODES,
     SOLVERS,
     PeerRun,
     Problem,
     _result,
+    chain_dls_solve,
     dls_solve,
     format_table,
     joint_line,
@@ -243,7 +245,8 @@ def test_rows_and_budgets(panda, panda_map):
                                "exact body"]
     assert "no refinement" in DESCENT and not MAP_MODES[DESCENT]["refine"]
     assert [restart_budget(s, 8) for s in SOLVERS] == [
-        "none", "none", "8 map + 8 random", "8 random", "none", "8 random", "none", "8 random"]
+        "none", "none", "8 map + 8 random", "8 random", "none", "8 random", "none", "8 random",
+        "8 random"]
     assert restart_budget("map + refinement", 0) == "none"
     solvers = [s for s in SOLVERS if s != "pink"]
     res = run_bench(panda, panda_map, ["position"], 1, 1, solvers, restarts=2)
@@ -252,7 +255,8 @@ def test_rows_and_budgets(panda, panda_map):
     text = format_table(rows)
     for line in (f"| {DESCENT} | none |", "| map + refinement | 2 map + 2 random |",
                  f"| {RANDOM_ONLY} | 2 random |", "| pinocchio DLS | 2 random |",
-                 "| pinocchio DLS (1 start) | none |", "| exact body | none |"):
+                 "| pinocchio DLS (1 start) | none |", "| exact body | none |",
+                 f"| {CHAIN_DLS} | 2 random |"):
         assert line in text
     assert "time / pinocchio DLS |" in text
     dls = next(r for r in rows if r["solver"] == "pinocchio DLS")
@@ -293,3 +297,23 @@ def test_random_restarts_only_row_passes_candidates_false(panda, panda_map, monk
     run = map_solve(panda, panda_map, near, "map + refinement", restarts=3)
     assert seen[-1][1]["refine"]["restarts_used"] == 0 and seen[-1][1]["refine"]["converged"]
     assert looked_up == [1]
+
+
+def test_chain_dls_peer_is_the_refinement_without_the_map(panda):
+    """The compiled-DLS peer is one attempt of the refinement's solver from the problem's
+    start: its answer reaches the target on exact Pinocchio FK, equals refine's with no
+    restarts, and its path is the straight joint motion from the start to that answer."""
+    from cortical.inverse import refine
+    from cortical.task import TargetSpec
+
+    for p in problems(panda, 4, 3, "pose"):
+        run = chain_dls_solve(panda, p)
+        q, info = refine(panda, p.start, TargetSpec(p.position, p.rotation),
+                         panda.limits_lower, panda.limits_upper)
+        assert run.converged == info["converged"]
+        np.testing.assert_allclose(run.path[-1], q, atol=1e-12)
+        np.testing.assert_allclose(run.path[0], p.start)
+        assert np.max(np.abs(np.diff(run.path, axis=0))) <= 0.05 + 1e-12
+        if run.converged:
+            M = panda.hand_pose(run.path[-1])
+            assert np.linalg.norm(M.translation - p.position) < 1e-5

@@ -60,7 +60,9 @@ __all__ = [
     "RESTARTS",
     "TIMED",
     "CLOCK",
+    "CHAIN_DLS",
     "dls_solve",
+    "chain_dls_solve",
     "pink_solve",
     "restart_postures",
     "joint_line",
@@ -415,6 +417,26 @@ def dls_solve(robot, problem: Problem, *, start: np.ndarray | None = None, eps: 
     return PeerRun(np.asarray(path), CLOCK() - t0, converged)
 
 
+# ---- the refinement's own solver, without the map
+CHAIN_DLS = "compiled DLS (the refinement's, no map)"
+
+
+def chain_dls_solve(robot, problem: Problem, *, start: np.ndarray | None = None) -> PeerRun:
+    """One attempt of the refinement's damped least squares (:func:`cortical.inverse.refine`
+    with no restarts: the compiled kernel on the end-effector chain, 200 iterations, 1e-5 m
+    and 1e-5 rad) from ``start`` (default: the problem's), in the URDF limits: what the
+    refinement does without the map's descent before it. The kernel keeps no iterates, so
+    the path is the straight joint motion to its answer (:func:`joint_line`)."""
+    from .inverse import refine
+    from .task import TargetSpec
+
+    q0 = problem.start if start is None else np.asarray(start, float)
+    t0 = CLOCK()
+    q, info = refine(robot, q0, TargetSpec(problem.position, problem.rotation),
+                     robot.limits_lower, robot.limits_upper)
+    return PeerRun(joint_line(q0, q), CLOCK() - t0, bool(info["converged"]))
+
+
 # ---- pink: differential IK with a frame task and a posture task, configuration limits on
 def pink_solve(robot, problem: Problem, *, start: np.ndarray | None = None, dt: float = 0.05,
                iterations: int = 400, eps: float = 1e-5, solver: str = "daqp",
@@ -510,7 +532,7 @@ MAP_MODES = {
                                                 "candidates": False},
     "exact body": {"hand": "exact", "refine": False},
 }
-PEERS = ("pinocchio DLS", "pinocchio DLS (1 start)", "pink")
+PEERS = ("pinocchio DLS", "pinocchio DLS (1 start)", "pink", CHAIN_DLS)
 
 
 class MapRun(NamedTuple):
@@ -576,7 +598,8 @@ def run_bench(robot, cmap, kinds: Sequence[str] = ("position", "pose"), count: i
               progress: Callable[[str, int, int], None] | None = None, *,
               restarts: int = RESTARTS, restart_seed: int = 0) -> list[SolverResult]:
     """Run every solver on the same seeded problems (``seed``), in one process. ``restarts``:
-    the budget of the refinement and of the equal-budget peers ("pinocchio DLS", "pink"),
+    the budget of the refinement and of the equal-budget peers ("pinocchio DLS", "pink",
+    :data:`CHAIN_DLS`),
     which restart from the refinement's own random draws (:func:`restart_postures` with
     ``restart_seed``, the planner setting ``seed``). Returns one :class:`SolverResult` per
     (solver, problem), grouped by kind and solver. Each problem runs through every solver
@@ -593,8 +616,9 @@ def run_bench(robot, cmap, kinds: Sequence[str] = ("position", "pose"), count: i
                     run = dls_solve(robot, p)
                     per[name].append(_result(robot, name, p, run.path, run.seconds,
                                              budget=budget))
-                elif name in ("pinocchio DLS", "pink"):
-                    solve = dls_solve if name == "pinocchio DLS" else pink_solve
+                elif name in ("pinocchio DLS", "pink", CHAIN_DLS):
+                    solve = {"pinocchio DLS": dls_solve, "pink": pink_solve,
+                             CHAIN_DLS: chain_dls_solve}[name]
                     path, sec, used = with_restarts(solve, robot, p, starts)
                     per[name].append(_result(robot, name, p, path, sec, used, budget=budget))
                 else:

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-__all__ = ["HandChain", "chain_arrays", "hand_chain"]
+__all__ = ["HandChain", "chain_arrays", "end_effector_chain", "hand_chain"]
 
 _TOL = 1e-12  # agreement with Pinocchio asked of a chain [m, rad]
 
@@ -127,6 +127,24 @@ def hand_chain(robot) -> HandChain | None:
     than 1e-12."""
     if not robot.senses_hand_frame or robot.hand_sensor_frame != robot.frame_id:
         return None
+    return _frame_chain(robot, robot.hand_frame)
+
+
+def end_effector_chain(robot) -> HandChain | None:
+    """The chain of ``robot``'s end-effector frame (``robot.frame_id``, whatever its sensors),
+    for the compiled refinement (:func:`cortical.kernels.dls_solve`); None when the chain does
+    not apply or disagrees with :meth:`cortical.robot.Robot.hand_jacobian` at the test
+    postures by more than 1e-12."""
+    def reference(mu):
+        M, J = robot.hand_jacobian(mu)
+        return J, M.homogeneous
+
+    return _frame_chain(robot, reference)
+
+
+def _frame_chain(robot, reference) -> HandChain | None:
+    """The chain of the frame ``robot.frame_id``, kept when its Jacobian (6, N) and placement
+    (4, 4) agree with ``reference(mu)``'s to 1e-12 at the test postures."""
     arrays = chain_arrays(robot.model, robot)
     if arrays is None:
         return None
@@ -138,7 +156,7 @@ def hand_chain(robot) -> HandChain | None:
         a.setflags(write=False)
     for mu in _test_postures(robot):
         J6, H = chain.frame(mu)
-        J6p, Hp = robot.hand_frame(mu)
+        J6p, Hp = reference(mu)
         if not (np.allclose(J6, J6p, atol=_TOL) and np.allclose(H, Hp, atol=_TOL)):
             return None
     return chain

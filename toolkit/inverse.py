@@ -60,7 +60,7 @@ def refine(robot, mu: np.ndarray, target: TargetSpec, lower: np.ndarray, upper: 
            tolerance: float = 1e-5, rotation_tolerance: float = 1e-5, damping: float = 1e-3,
            iterations: int = 200, max_step: float = 0.5,
            seeds: np.ndarray | Callable[[], np.ndarray] | None = None, restarts: int = 0,
-           seed: int = 0) -> tuple[np.ndarray, dict]:
+           seed: int = 0, compiled: bool = True) -> tuple[np.ndarray, dict]:
     """Damped least squares on the exact model, from mu (N,), staying in the joint box.
 
     dq = J^T (J J^T + (damping^2 + |e|^2 / 2) I)^-1 e, with e the hand position error [m]
@@ -73,33 +73,22 @@ def refine(robot, mu: np.ndarray, target: TargetSpec, lower: np.ndarray, upper: 
     then), then from ``restarts`` postures drawn with ``default_rng(seed)`` in the box, and
     keeps the first that converges (else the closest posture of all its attempts).
 
+    With ``compiled`` (the default) each attempt runs in one kernel call
+    (:func:`cortical.kernels.dls_solve`) on the end-effector's compiled chain
+    (:attr:`cortical.robot.Robot.end_effector_chain`, Pinocchio's frame to 1e-12) when the
+    robot has one; else (or with ``compiled=False``) in Python on Pinocchio's
+    ``computeFrameJacobian``. Both are the same iteration; their postures agree to rounding.
+
     Returns (posture (N,), info dict: iterations, converged, restarts_used, error).
     """
-    def solve(q0):
-        q = np.clip(np.asarray(q0, float).copy(), lower, upper)
-        best = (np.inf, q.copy())
-        for it in range(iterations):
-            M, J = robot.hand_jacobian(q)
-            e = target.position - M.translation
-            if target.rotation is not None:
-                e = np.r_[e, pin.log3(target.rotation @ M.rotation.T)]
-                Jt = J
-            else:
-                Jt = J[:3]
-            pos_err = float(np.linalg.norm(e[:3]))
-            rot_err = float(np.linalg.norm(e[3:])) if len(e) > 3 else 0.0
-            score = pos_err + 0.1 * rot_err
-            if score < best[0]:
-                best = (score, q.copy())
-            if pos_err < tolerance and rot_err < rotation_tolerance:
-                return q, it, True, score
-            A = Jt @ Jt.T + (damping**2 + 0.5 * float(e @ e)) * np.eye(len(e))
-            dq = Jt.T @ np.linalg.solve(A, e)
-            peak = np.max(np.abs(dq))
-            if peak > max_step:
-                dq *= max_step / peak
-            q = np.clip(q + dq, lower, upper)
-        return best[1], iterations, False, best[0]
+    chain = robot.end_effector_chain if compiled else None
+    if chain is not None:
+        solve = _compiled_attempt(chain, target, lower, upper, tolerance, rotation_tolerance,
+                                  damping, iterations, max_step)
+    else:
+        def solve(q0):
+            return _python_attempt(robot, q0, target, lower, upper, tolerance,
+                                   rotation_tolerance, damping, iterations, max_step)
 
     q, its, ok, score = solve(mu)
     info = {"iterations": its, "converged": ok, "restarts_used": 0}
@@ -122,3 +111,62 @@ def refine(robot, mu: np.ndarray, target: TargetSpec, lower: np.ndarray, upper: 
     M = robot.hand_pose(q)
     info["error"] = float(np.linalg.norm(target.position - M.translation))
     return q, info
+
+
+def _python_attempt(robot, q0, target, lower, upper, tolerance, rotation_tolerance, damping,
+                    iterations, max_step) -> tuple[np.ndarray, int, bool, float]:
+    """One attempt of :func:`refine` in Python on Pinocchio's frame Jacobian: (posture, its
+    iterations, converged, score: position error + 0.1 rotation error)."""
+    q = np.clip(np.asarray(q0, float).copy(), lower, upper)
+    best = (np.inf, q.copy())
+    for it in range(iterations):
+        M, J = robot.hand_jacobian(q)
+        e = target.position - M.translation
+        if target.rotation is not None:
+            e = np.r_[e, pin.log3(target.rotation @ M.rotation.T)]
+            Jt = J
+        else:
+            Jt = J[:3]
+        pos_err = float(np.linalg.norm(e[:3]))
+        rot_err = float(np.linalg.norm(e[3:])) if len(e) > 3 else 0.0
+        score = pos_err + 0.1 * rot_err
+        if score < best[0]:
+            best = (score, q.copy())
+        if pos_err < tolerance and rot_err < rotation_tolerance:
+            return q, it, True, score
+        A = Jt @ Jt.T + (damping**2 + 0.5 * float(e @ e)) * np.eye(len(e))
+        dq = Jt.T @ np.linalg.solve(A, e)
+        peak = np.max(np.abs(dq))
+        if peak > max_step:
+            dq *= max_step / peak
+        q = np.clip(q + dq, lower, upper)
+    return best[1], iterations, False, best[0]
+
+
+def _compiled_attempt(chain, target, lower, upper, tolerance, rotation_tolerance, damping,
+                      iterations, max_step) -> Callable:
+    """One attempt of :func:`refine` as a function q0 -> (posture, its iterations, converged,
+    score), on the compiled chain (:func:`cortical.kernels.dls_solve`)."""
+    from .kernels import dls_solve, entry
+
+    # fresh writeable copies: the kernel's argument types (so its compiled form) are the same
+    # for every caller
+    goal = np.array(target.position, float)
+    rot = (np.full((3, 3), np.nan) if target.rotation is None
+           else np.array(target.rotation, float, order="C"))
+    lower, upper = np.array(lower, float), np.array(upper, float)
+
+    fn = []  # the kernel's compiled form, resolved at the first attempt (the same types)
+
+    def attempt(q0):
+        q0 = np.array(q0, float)  # a fresh, writeable, contiguous copy: one type for all
+        out = np.empty(len(q0))
+        args = (q0, *chain.arrays, chain.joint, chain.rotation, chain.translation, goal, rot,
+                lower, upper, float(tolerance), float(rotation_tolerance), float(damping),
+                int(iterations), float(max_step), out)
+        if not fn:
+            fn.append(entry(dls_solve, args))
+        its, ok, score = fn[0](*args)
+        return out, int(its), bool(ok), float(score)
+
+    return attempt

@@ -47,7 +47,8 @@ __all__ = ["walk_nearest", "local_activation", "population_code", "forward_jacob
            "descent_step", "planner_step", "planner_step_many", "descent_run", "map_step",
            "code_forward", "rotation_jacobian", "hand_into", "hand_observables",
            "cover_centers", "cover_centers_many", "chain_point_jacobian", "chain_frame",
-           "grouped_gaps", "pair_gaps", "place_in_chain", "primitive_distances", "thin_samples",
+           "grouped_gaps", "pair_gaps", "log3", "dls_solve", "place_in_chain",
+           "primitive_distances", "thin_samples",
            "entry", "LOGIT_FLOOR"]
 
 LOGIT_FLOOR = -80.0
@@ -1220,6 +1221,123 @@ def chain_frame(mu, parent, rotation, translation, prismatic, axis, column, neut
                 J6[3 + a, col] += (R[k, a, 0] * axis[k, 0] + R[k, a, 1] * axis[k, 1]
                                    + R[k, a, 2] * axis[k, 2])
         k = parent[k]
+
+
+@njit(cache=True)
+def log3(Rm, out):
+    """The rotation vector of Rm (3, 3) (log3, Pinocchio's ``pin.log3``): out (3,) = theta a
+    [rad], the angle theta in [0, pi] from atan2(|v|, (tr - 1) / 2), v the vee of the
+    antisymmetric part (sin theta a), accurate at every angle: v theta / |v| below 2.5 rad,
+    beyond it the axis from the symmetric part (R + R^T) / 2 - cos theta I = (1 - cos theta)
+    a a^T (its largest column), signed along v."""
+    v0 = 0.5 * (Rm[2, 1] - Rm[1, 2])
+    v1 = 0.5 * (Rm[0, 2] - Rm[2, 0])
+    v2 = 0.5 * (Rm[1, 0] - Rm[0, 1])
+    s = math.sqrt(v0 * v0 + v1 * v1 + v2 * v2)
+    c = 0.5 * (Rm[0, 0] + Rm[1, 1] + Rm[2, 2] - 1.0)
+    theta = math.atan2(s, c)
+    if theta < 2.5:
+        f = theta / s if s > 1e-300 else 1.0
+        out[0], out[1], out[2] = f * v0, f * v1, f * v2
+        return
+    b = 0
+    for a in range(1, 3):
+        if Rm[a, a] > Rm[b, b]:
+            b = a
+    col = np.empty(3)
+    for a in range(3):
+        col[a] = 0.5 * (Rm[a, b] + Rm[b, a])
+    col[b] -= c
+    norm = math.sqrt(col[0] * col[0] + col[1] * col[1] + col[2] * col[2])
+    sign = 1.0 if col[0] * v0 + col[1] * v1 + col[2] * v2 >= 0.0 else -1.0
+    for a in range(3):
+        out[a] = sign * theta * col[a] / norm
+
+
+@njit(cache=True)
+def dls_solve(q0, parent, rotation, translation, prismatic, axis, column, neutral, joint,
+              frame_rotation, frame_translation, goal, goal_rotation, lower, upper, tolerance,
+              rotation_tolerance, damping, iterations, max_step, out):
+    """Damped least squares on the exact body (the chain), from q0 (N,) [rad] in the joint box
+    [lower, upper]: :func:`cortical.inverse.refine`'s attempt, compiled.
+
+    The hand frame (on joint ``joint`` at (frame_rotation, frame_translation),
+    :func:`chain_frame`) is driven to ``goal`` (3,) [m], and to ``goal_rotation`` (3, 3) when
+    its [0, 0] is finite: e = (goal - x, log3(R_goal R^T)), and per iteration
+    dq = J^T (J J^T + (damping^2 + |e|^2 / 2) I)^-1 e (the position rows of J alone without a
+    rotation), capped at ``max_step`` [rad] in its largest joint, q clipped to the box.
+    Stops when the position error is below ``tolerance`` [m] and the rotation error below
+    ``rotation_tolerance`` [rad]. Writes into out (N,) the converged posture, else the best
+    one seen (least position error + 0.1 rotation error); returns (iterations, converged,
+    that score)."""
+    N = q0.shape[0]
+    J = parent.shape[0]
+    with_rot = math.isfinite(goal_rotation[0, 0])
+    m = 6 if with_rot else 3
+    R = np.empty((J, 3, 3))
+    t = np.empty((J, 3))
+    J6 = np.zeros((6, N))
+    H = np.zeros((4, 4))
+    E = np.empty((3, 3))
+    w = np.empty(3)
+    e = np.zeros(m)
+    A = np.empty((m, m))
+    q = np.empty(N)
+    best = np.empty(N)
+    for n in range(N):
+        q[n] = min(max(q0[n], lower[n]), upper[n])
+        best[n] = q[n]
+    best_score = np.inf
+    for it in range(iterations):
+        chain_frame(q, parent, rotation, translation, prismatic, axis, column, neutral, joint,
+                    frame_rotation, frame_translation, R, t, J6, H)
+        pos2 = 0.0
+        for a in range(3):
+            e[a] = goal[a] - H[a, 3]
+            pos2 += e[a] * e[a]
+        rot2 = 0.0
+        if with_rot:
+            for a in range(3):  # E = R_goal R^T
+                for b in range(3):
+                    E[a, b] = (goal_rotation[a, 0] * H[b, 0] + goal_rotation[a, 1] * H[b, 1]
+                               + goal_rotation[a, 2] * H[b, 2])
+            log3(E, w)
+            for a in range(3):
+                e[3 + a] = w[a]
+                rot2 += w[a] * w[a]
+        pos_err = math.sqrt(pos2)
+        rot_err = math.sqrt(rot2)
+        score = pos_err + 0.1 * rot_err
+        if score < best_score:
+            best_score = score
+            for n in range(N):
+                best[n] = q[n]
+        if pos_err < tolerance and rot_err < rotation_tolerance:
+            for n in range(N):
+                out[n] = q[n]
+            return it, True, score
+        lam = damping * damping + 0.5 * (pos2 + rot2)
+        for a in range(m):
+            for b in range(m):
+                acc = 0.0
+                for n in range(N):
+                    acc += J6[a, n] * J6[b, n]
+                A[a, b] = acc + (lam if a == b else 0.0)
+        x = _solve(A, e)
+        peak = 0.0
+        dq = np.empty(N)
+        for n in range(N):
+            acc = 0.0
+            for a in range(m):
+                acc += J6[a, n] * x[a]
+            dq[n] = acc
+            peak = max(peak, abs(acc))
+        f = max_step / peak if peak > max_step else 1.0
+        for n in range(N):
+            q[n] = min(max(q[n] + f * dq[n], lower[n]), upper[n])
+    for n in range(N):
+        out[n] = best[n]
+    return iterations, False, best_score
 
 
 @njit(cache=True)

@@ -842,6 +842,15 @@ class Robot:
 
         return hand_chain(self)
 
+    @cached_property
+    def end_effector_chain(self):
+        """The end-effector frame on the compiled joint chain
+        (:func:`cortical.chain.end_effector_chain`, checked against :meth:`hand_jacobian`),
+        which the refinement's damped least squares runs on; None when it does not apply."""
+        from .chain import end_effector_chain
+
+        return end_effector_chain(self)
+
     def hand_frame(self, mu: np.ndarray, out: tuple[np.ndarray, np.ndarray] | None = None
                    ) -> tuple[np.ndarray, np.ndarray]:
         """The sensed hand frame at posture mu (N,) [rad], for :meth:`senses_hand_frame`

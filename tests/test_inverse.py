@@ -1,0 +1,75 @@
+"""The refinement's damped least squares: the compiled attempt on the end-effector chain
+against the Python attempt on Pinocchio, and the kernels' log3 against Pinocchio's."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+import pytest
+
+from cortical import kernels
+from cortical.inverse import refine
+from cortical.robot import Robot
+from cortical.task import TargetSpec
+
+
+def test_log3_is_pinocchios_at_every_angle(rng):
+    """Random axes at angles spread over [0, pi), clustered near 0 and near pi (where
+    acos-based formulas lose digits); the vector's norm is the angle and its direction the
+    axis."""
+    out = np.empty(3)
+    angles = np.r_[rng.uniform(0.0, np.pi, 300), 10.0 ** rng.uniform(-12, -1, 100),
+                   np.pi - 10.0 ** rng.uniform(-5, -1, 100), 2.5 + 1e-9, 2.5 - 1e-9]
+    for theta in angles:
+        w = rng.normal(size=3)
+        w /= np.linalg.norm(w)
+        R = pin.exp3(theta * w)
+        kernels.log3(R, out)
+        np.testing.assert_allclose(out, pin.log3(R), atol=1e-9)
+        np.testing.assert_allclose(out, theta * w, atol=1e-9)
+    kernels.log3(np.eye(3), out)
+    assert np.all(out == 0.0)
+    kernels.log3(pin.exp3(np.array([0.0, 0.0, np.pi])), out)  # exactly pi: either sign
+    np.testing.assert_allclose(np.abs(out), [0.0, 0.0, np.pi], atol=1e-9)
+
+
+@pytest.mark.parametrize("name", ["panda", "ur5", "z1"])
+def test_compiled_refine_is_the_python_refine(name, rng):
+    """The same attempts, restarts and answers (to rounding) from random starts, for
+    position and pose targets reachable in the box, and the answers reach the targets on
+    exact Pinocchio forward kinematics."""
+    robot = Robot.from_file(f"robots/{name}.yaml")
+    assert robot.end_effector_chain is not None
+    lo, hi = robot.limits_lower, robot.limits_upper
+    converged = 0
+    for k in range(12):
+        M = robot.hand_pose(rng.uniform(lo, hi))
+        target = TargetSpec(M.translation.copy(), M.rotation.copy() if k % 2 else None)
+        q0 = rng.uniform(lo, hi)
+        qc, ic = refine(robot, q0, target, lo, hi, restarts=3, seed=k)
+        qp, ip = refine(robot, q0, target, lo, hi, restarts=3, seed=k, compiled=False)
+        assert (ic["converged"], ic["restarts_used"], ic["iterations"]) == (
+            ip["converged"], ip["restarts_used"], ip["iterations"])
+        np.testing.assert_allclose(qc, qp, atol=1e-8)
+        assert np.all(qc >= lo) and np.all(qc <= hi)
+        if ic["converged"]:
+            converged += 1
+            H = robot.hand_pose(qc)
+            assert np.linalg.norm(H.translation - target.position) < 1e-5
+            if target.rotation is not None:
+                assert np.linalg.norm(pin.log3(target.rotation @ H.rotation.T)) < 1e-5
+    assert converged >= 10
+
+
+def test_compiled_refine_keeps_the_best_attempt_of_an_unreachable_target(panda):
+    """A target 3 m away: no attempt converges; both forms return the posture nearest to it
+    of all attempts, the same one."""
+    lo, hi = panda.limits_lower, panda.limits_upper
+    target = TargetSpec(np.array([3.0, 0.0, 0.5]), None)
+    qc, ic = refine(panda, (lo + hi) / 2, target, lo, hi, restarts=2, seed=1)
+    qp, ip = refine(panda, (lo + hi) / 2, target, lo, hi, restarts=2, seed=1, compiled=False)
+    assert not ic["converged"] and not ip["converged"]
+    assert ic["restarts_used"] == 2
+    np.testing.assert_allclose(qc, qp, atol=1e-8)
+    assert ic["error"] == pytest.approx(ip["error"], abs=1e-9)
+    assert 2.0 < ic["error"] < 2.3  # stretched towards it: 3 m less the Panda's reach
