@@ -108,6 +108,49 @@ def test_cached_resting_distances_equal_fresh_ones(panda, panda_cache):
         assert obstacles.resting_distance(fresh, g, h, RESTING_SAMPLES) == expect
 
 
+@pytest.mark.parametrize("name", ["panda", "z1", "kinova"])
+def test_stand_in_geometry_is_pinocchios_full_build(name, monkeypatch):
+    """The geometry built on stand-in spheres (no mesh read by Pinocchio: the hulls from
+    trimesh or the cache) equals the one built on Pinocchio's own mesh loading: the same
+    objects, joints, placements, hulls and distances (STL, mixed primitives and meshes, and
+    COLLADA meshes)."""
+    import cortical.geometry as geometry
+
+    robot = Robot.from_file(ROOT / f"robots/{name}.yaml")
+    stand_in = RobotGeometry(robot)
+    assert stand_in.hulls  # every robot here has collision meshes
+    assert all(type(stand_in.geometry_objects[g].geometry).__name__ == "Sphere"
+               for g in stand_in.hulls)
+    with monkeypatch.context() as m:
+        m.setattr(geometry, "_stand_in_geometry", lambda robot: None)
+        full = RobotGeometry(robot)
+    assert all(type(full.geometry_objects[g].geometry).__name__ != "Sphere" for g in full.hulls)
+    for a, b in zip(full.geometry_objects, stand_in.geometry_objects, strict=True):
+        assert (a.name, a.parentJoint, a.parentFrame) == (b.name, b.parentJoint, b.parentFrame)
+        assert np.array_equal(a.placement.homogeneous, b.placement.homogeneous)
+    _assert_same_geometry(full, stand_in)
+
+
+def test_cached_geometry_reads_no_mesh(panda, panda_cache, monkeypatch):
+    """With the cache, neither Pinocchio nor trimesh reads a mesh file: the geometry is
+    built on the stand-ins and the cached hulls (the start-up of a mesh-heavy robot)."""
+    import pinocchio as pin
+
+    import cortical.geometry as geometry
+
+    fresh, path = panda_cache
+
+    def no_mesh(*args, **kwargs):
+        raise AssertionError("a mesh was read")
+
+    geometry._hull.cache_clear()
+    monkeypatch.setattr(pin, "buildGeomFromUrdf", no_mesh)
+    monkeypatch.setattr(geometry, "load_mesh", no_mesh)
+    cached = RobotGeometry(panda, cache=path)
+    assert cached.cache_status == "loaded"
+    _assert_same_geometry(fresh, cached)
+
+
 @pytest.mark.parametrize("damage", ["truncated", "garbage", "empty", "flipped_byte",
                                     "other_key", "missing_array", "bad_shape"])
 def test_damaged_or_stale_cache_is_rebuilt(panda, panda_cache, damage):

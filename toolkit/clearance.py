@@ -79,14 +79,13 @@ import math
 import time
 import weakref
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import fcl
 import numpy as np
 import pinocchio as pin
 
 from .errors import RobotError
-from .geometry import RobotGeometry, _hull, pair_distance
+from .geometry import RobotGeometry, pair_distance
 from .scene import Obstacle, Scene
 
 __all__ = [
@@ -256,37 +255,20 @@ def _hull_edges(faces: np.ndarray) -> np.ndarray:
 
 
 def _object_shapes(geometry: RobotGeometry) -> list[_Shape]:
-    """The shapes of every collision object of ``geometry`` (same order), in object frames.
-
-    The Pinocchio geometry model is rebuilt as RobotGeometry builds it (the meshes' hulls are
-    the geometry's own, ``geometry.hulls``, read from its cache or by the same memoized
-    ``_hull``); names and placements are checked against the geometry's.
-    """
+    """The shapes of every collision object of ``geometry`` (same order), in object frames:
+    the meshes' hulls (``geometry.hulls``, read from its cache or by the same memoized
+    ``_hull``) and the primitives of its Pinocchio objects (``geometry.geometry_objects``)."""
     robot = geometry.robot
     file = robot.source or robot.urdf_path
-    full_geom = pin.buildGeomFromUrdf(robot.full_model, str(robot.urdf_path),
-                                      pin.GeometryType.COLLISION,
-                                      package_dirs=[str(p) for p in robot.package_dirs])
-    if robot.locked_joint_ids:
-        _, geom = pin.buildReducedModel(robot.reducible_model, full_geom, robot.locked_joint_ids,
-                                        robot.reference_configuration)
-    else:
-        geom = full_geom
-    objs = list(geom.geometryObjects)
-    if [o.name for o in objs] != list(geometry.names):
-        raise RobotError("collision objects differ from the robot's collision geometry",
-                         file=file)
     shapes = []
-    for g, obj in enumerate(objs):
-        M = obj.placement
-        if (int(obj.parentJoint) != int(geometry.joints[g])
-                or not np.allclose(M.rotation, geometry._rot[g], atol=1e-12)
-                or not np.allclose(M.translation, geometry._trans[g], atol=1e-12)):
-            raise RobotError(f"placement of '{obj.name}' differs from the collision geometry",
-                             file=file)
+    for g, obj in enumerate(geometry.geometry_objects):
         geo = obj.geometry
         kind = type(geo).__name__
-        if kind == "Sphere":
+        if g in geometry.hulls:  # a mesh (its Pinocchio object is a stand-in sphere)
+            v, faces = geometry.hulls[g]
+            shapes.append(_Shape("polytope", vertices=v, edges=_hull_edges(faces),
+                                 truth=("hull", v)))
+        elif kind == "Sphere":
             r = float(geo.radius)
             shapes.append(_Shape("sphere", radius=r, truth=("sphere", r)))
         elif kind == "Capsule":
@@ -300,11 +282,6 @@ def _object_shapes(geometry: RobotGeometry) -> list[_Shape]:
             r, h = float(geo.radius), float(geo.halfLength)
             v, e = _prism_polytope(r, h)
             shapes.append(_Shape("polytope", vertices=v, edges=e, truth=("cylinder", r, h)))
-        elif obj.meshPath and Path(obj.meshPath).is_file():
-            v, faces = geometry.hulls[g] if g in geometry.hulls else _hull(
-                obj.meshPath, tuple(float(x) for x in obj.meshScale), str(file))
-            shapes.append(_Shape("polytope", vertices=v, edges=_hull_edges(faces),
-                                 truth=("hull", v)))
         else:
             raise RobotError(f"collision geometry '{obj.name}' of type {kind} is not supported",
                              file=file)

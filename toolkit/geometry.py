@@ -64,7 +64,7 @@ from .scene import Scene, load_mesh
 __all__ = ["DistanceResult", "GEOMETRY_CACHE_VERSION", "RESTING_SAMPLES", "RobotGeometry",
            "geometry_cache_file", "pair_distance", "read_srdf_disabled", "urdf_adjacent_links"]
 
-GEOMETRY_CACHE_VERSION = 1
+GEOMETRY_CACHE_VERSION = 2  # 2: the key names mesh objects "mesh" (the stand-in geometry)
 RESTING_SAMPLES = 64  # seeded postures per pair for a resting distance (the self field's)
 
 _UNSIGNED = fcl.DistanceRequest(enable_nearest_points=True)
@@ -173,6 +173,11 @@ def _coal_to_fcl(obj, file, hull: tuple[np.ndarray, np.ndarray] | None = None):
     cache), else it is read from the mesh file."""
     g = obj.geometry
     kind = type(g).__name__
+    if hull is not None:  # a mesh (in the stand-in geometry its object is a sphere)
+        v, faces = hull
+        c = 0.5 * (v.min(0) + v.max(0))
+        geom = fcl.Convex(v, len(faces), np.hstack([np.full((len(faces), 1), 3), faces]).ravel())
+        return geom, c, float(np.max(np.linalg.norm(v - c, axis=1)))
     if kind == "Box":
         h = np.asarray(g.halfSide, float)
         return fcl.Box(*(2 * h)), np.zeros(3), float(np.linalg.norm(h))
@@ -185,11 +190,8 @@ def _coal_to_fcl(obj, file, hull: tuple[np.ndarray, np.ndarray] | None = None):
         r, h = float(g.radius), float(g.halfLength)
         return fcl.Capsule(r, 2 * h), np.zeros(3), r + h
     if _mesh_file(obj) is not None:
-        v, faces = hull if hull is not None else _hull(
-            obj.meshPath, tuple(float(x) for x in obj.meshScale), str(file))
-        c = 0.5 * (v.min(0) + v.max(0))
-        geom = fcl.Convex(v, len(faces), np.hstack([np.full((len(faces), 1), 3), faces]).ravel())
-        return geom, c, float(np.max(np.linalg.norm(v - c, axis=1)))
+        return _coal_to_fcl(obj, file, _hull(obj.meshPath, tuple(float(x) for x in obj.meshScale),
+                                             str(file)))
     raise RobotError(f"collision geometry '{obj.name}' of type {kind} is not supported "
                      "(box, sphere, cylinder, capsule, mesh)", file=file)
 
@@ -215,13 +217,14 @@ def _package_version(name: str) -> str:
         return "none"
 
 
-def _cache_key(robot, objects: list) -> str:
-    """Hex SHA-256 of everything a cached geometry depends on (see the module docstring)."""
+def _cache_key(robot, objects: list, mesh_of: dict) -> str:
+    """Hex SHA-256 of everything a cached geometry depends on (see the module docstring);
+    ``mesh_of``: {object index: (mesh file, scale (3,))} of the mesh objects."""
     parts = []
-    for obj in objects:
-        mesh = _mesh_file(obj)
-        parts.append([obj.name, type(obj.geometry).__name__, mesh,
-                      [float(x).hex() for x in obj.meshScale] if mesh else None,
+    for g, obj in enumerate(objects):
+        mesh, scale = mesh_of.get(g, (None, None))
+        parts.append([obj.name, "mesh" if mesh else type(obj.geometry).__name__, mesh,
+                      [float(x).hex() for x in scale] if mesh else None,
                       _file_sha256(mesh) if mesh else None])
     doc = {"version": GEOMETRY_CACHE_VERSION, "robot": robot.fingerprint,
            "box": [[float(x).hex() for x in robot.lower], [float(x).hex() for x in robot.upper]],
@@ -315,6 +318,54 @@ def _unreadable_mesh(robot) -> tuple[str, Path, str] | None:
     return None
 
 
+STAND_IN = 1000.0  # a stand-in sphere's radius is STAND_IN + its mesh's index [m]: no link's
+
+
+def _stand_in_geometry(robot) -> tuple[pin.GeometryModel, list[tuple[str, tuple]]] | None:
+    """The URDF's collision objects as Pinocchio builds them (names, frames, joints,
+    placements, order), with every ``<mesh>`` replaced by a stand-in sphere of radius
+    STAND_IN + i, so no mesh is read (Pinocchio's mesh loading is most of a mesh-heavy robot's
+    set-up: 1.2 s for the Z1, 4.6 s for the SO-101, against the hulls' few ms from the cache).
+    Returns (the geometry model, [(mesh file, scale)] by index i), or None when a mesh file
+    does not resolve (:func:`cortical.robot.resolve_mesh`; the full build then names it)."""
+    from .robot import resolve_mesh
+
+    root = ET.fromstring(robot.urdf_text)
+    meshes: list[tuple[str, tuple]] = []
+    for link in root.iter("link"):
+        for geometry in link.findall("collision/geometry"):
+            mesh = geometry.find("mesh")
+            if mesh is None:
+                continue
+            found, _ = resolve_mesh(mesh.get("filename", ""), robot.urdf_path.parent,
+                                    robot.package_dirs)
+            try:
+                scale = tuple(float(x) for x in (mesh.get("scale") or "1 1 1").split())
+            except ValueError:
+                return None
+            if found is None or len(scale) != 3:
+                return None
+            geometry.remove(mesh)
+            ET.SubElement(geometry, "sphere", radius=repr(STAND_IN + len(meshes)))
+            meshes.append((str(found), scale))
+    try:
+        geom = pin.buildGeomFromUrdfString(robot.full_model, ET.tostring(root, "unicode"),
+                                           pin.GeometryType.COLLISION)
+    except (RuntimeError, ValueError):
+        return None
+    return geom, meshes
+
+
+def _stand_ins(objects: list, meshes: list[tuple[str, tuple]]) -> dict | None:
+    """{object index: (mesh file, scale)} of the stand-in spheres among ``objects`` (each
+    mesh once), or None when they do not match ``meshes``."""
+    out = {}
+    for g, obj in enumerate(objects):
+        if type(obj.geometry).__name__ == "Sphere" and obj.geometry.radius >= STAND_IN - 0.5:
+            out[g] = meshes[int(round(obj.geometry.radius - STAND_IN))]
+    return out if sorted(out.values()) == sorted(meshes) and len(out) == len(meshes) else None
+
+
 class RobotGeometry:
     """Collision geometry of a :class:`cortical.robot.Robot`, placed at postures mu.
 
@@ -349,6 +400,37 @@ class RobotGeometry:
         """
         self.robot = robot
         file = robot.source or robot.urdf_path
+        # the stand-in geometry (no mesh read: the hulls come from the cache or trimesh), else
+        # Pinocchio's full build (a mesh that does not resolve, or stand-ins that did not
+        # come through the build)
+        stand_in = _stand_in_geometry(robot)
+        mesh_of = None
+        for full_geom, stand_meshes in [t for t in (stand_in, (None, None)) if t is not None]:
+            if stand_meshes is None:
+                full_geom = self._full_geometry(robot, file)
+            if robot.locked_joint_ids:
+                model, geom = pin.buildReducedModel(robot.reducible_model, full_geom,
+                                                    robot.locked_joint_ids,
+                                                    robot.reference_configuration)
+            else:
+                model, geom = robot.full_model.copy(), full_geom
+            if model.nq != robot.model.nq or model.njoints != robot.model.njoints:
+                raise RobotError("collision model and robot model disagree", file=file)
+            objects = list(geom.geometryObjects)
+            if stand_meshes is None:
+                mesh_of = {g: (obj.meshPath, tuple(float(x) for x in obj.meshScale))
+                           for g, obj in enumerate(objects) if _mesh_file(obj) is not None}
+            else:
+                mesh_of = _stand_ins(objects, stand_meshes)
+            if mesh_of is not None:
+                break
+        self.model = model
+        self.data = model.createData()
+        self._build(robot, file, objects, mesh_of, cache)
+
+    @staticmethod
+    def _full_geometry(robot, file) -> pin.GeometryModel:
+        """Pinocchio's collision geometry of the URDF, meshes read (errors named by link)."""
         try:
             full_geom = pin.buildGeomFromUrdf(
                 robot.full_model, str(robot.urdf_path), pin.GeometryType.COLLISION,
@@ -362,23 +444,19 @@ class RobotGeometry:
             text = " ".join(str(exc).split()) or "error"
             raise RobotError(f"cannot build collision geometry: {text[:300]}",
                              file=file) from None
-        if robot.locked_joint_ids:
-            model, geom = pin.buildReducedModel(robot.reducible_model, full_geom,
-                                                robot.locked_joint_ids,
-                                                robot.reference_configuration)
-        else:
-            model, geom = robot.full_model.copy(), full_geom
-        if model.nq != robot.model.nq or model.njoints != robot.model.njoints:
-            raise RobotError("collision model and robot model disagree", file=file)
-        self.model = model
-        self.data = model.createData()
-        objects = list(geom.geometryObjects)
-        meshes = [g for g, obj in enumerate(objects) if _mesh_file(obj) is not None]
+        return full_geom
+
+    def _build(self, robot, file, objects: list, mesh_of: dict, cache) -> None:
+        """The python-fcl objects and bounds of the collision ``objects`` (mesh objects:
+        ``mesh_of`` {index: (file, scale)}, their hulls from the cache or the files)."""
+        model = self.model
+        meshes = sorted(mesh_of)
+        self.geometry_objects = objects
         self.cache_file = None if cache is None else Path(cache)
         self.cache_status: str | None = None
         cached, key = None, None
         if self.cache_file is not None:
-            key = _cache_key(robot, objects)
+            key = _cache_key(robot, objects, mesh_of)
             cached = _read_cache(self.cache_file, key, meshes, len(objects))
         self.hulls: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         self._resting: dict[tuple[int, int, int], float] = dict(cached["resting"]) if cached \
@@ -386,9 +464,9 @@ class RobotGeometry:
         self.names, self.links, self.objects, joints, placements = [], [], [], [], []
         centers, centers_obj, radii = [], [], []
         for index, obj in enumerate(objects):
-            if index in meshes:
-                self.hulls[index] = cached["hulls"][index] if cached else _hull(
-                    obj.meshPath, tuple(float(x) for x in obj.meshScale), str(file))
+            if index in mesh_of:
+                self.hulls[index] = cached["hulls"][index] if cached else self._read_hull(
+                    robot, file, *mesh_of[index])
             g, c, r = _coal_to_fcl(obj, file, self.hulls.get(index))
             self.names.append(obj.name)
             self.links.append(model.frames[obj.parentFrame].name)
@@ -433,6 +511,19 @@ class RobotGeometry:
         self.t = np.zeros((len(self.objects), 3))
 
     # ------------------------------------------------------------------ set-up
+    @staticmethod
+    def _read_hull(robot, file, path: str, scale: tuple) -> tuple[np.ndarray, np.ndarray]:
+        """A mesh's convex hull (:func:`_hull`); an unreadable mesh is named by its link."""
+        try:
+            return _hull(path, tuple(float(x) for x in scale), str(file))
+        except RobotError:
+            bad = _unreadable_mesh(robot)
+            if bad is not None:
+                link, found, why = bad
+                raise RobotError(f"link '{link}': cannot read collision mesh {found} ({why})",
+                                 file=file) from None
+            raise
+
     def _self_pairs(self, robot) -> list[tuple[int, int]]:
         disabled = (read_srdf_disabled(robot.srdf_path) | urdf_adjacent_links(robot.urdf_text)
                     | getattr(robot, "disabled_collisions", set()))
