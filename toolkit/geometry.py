@@ -1,14 +1,20 @@
 """The robot's collision geometry and its python-fcl distances to a scene and to itself.
 
 Where the geometry comes from:
-    Pinocchio's ``buildGeomFromUrdf`` reads the URDF's ``<collision>`` elements (meshes through
-    ``package://`` and the robot's package folders, and the box / sphere / cylinder
-    primitives) and ``buildReducedModel`` re-attaches them to the same reduced model the
-    :class:`cortical.robot.Robot` moves, so locked joints (the Panda's fingers) keep their
-    geometry as rigidly attached objects. Using Pinocchio rather than a second URDF parser
-    (yourdfpy) means one kinematic model for the map, the planner and the collision checks:
-    the placements are ``oMi[parent joint] * placement`` of exactly the frames the Jacobians
-    are taken on.
+    Pinocchio builds the URDF's ``<collision>`` elements (the box / sphere / cylinder
+    primitives, and the meshes' objects) and ``buildReducedModel`` re-attaches them to the
+    same reduced model the :class:`cortical.robot.Robot` moves, so locked joints (the Panda's
+    fingers) keep their geometry as rigidly attached objects. Pinocchio never reads a mesh:
+    each ``<mesh>`` is given to it as a stand-in sphere whose radius encodes which mesh it is
+    (:func:`_stand_in_geometry`; names, frames, joints, placements and order are Pinocchio's
+    own, tested against its full build), and the mesh file, resolved as Pinocchio resolves it
+    (``package://`` through the robot's package folders), is read only for its hull, by
+    trimesh or from the cache. (Pinocchio's mesh loading was most of the set-up of a
+    mesh-heavy robot: 1.2 s for the Z1, 1.4 s for the Kinova, 4.6 s for the SO-101.) When a
+    mesh does not resolve, Pinocchio's full build runs and names the problem. Using Pinocchio
+    rather than a second URDF parser (yourdfpy) means one kinematic model for the map, the
+    planner and the collision checks: the placements are ``oMi[parent joint] * placement`` of
+    exactly the frames the Jacobians are taken on.
 
 How meshes become python-fcl objects:
     each mesh is read with trimesh (at its URDF scale) and replaced by its convex hull, an
