@@ -13,7 +13,10 @@ Prints the best of ``--runs`` (default 5) fresh processes each, run in rounds of
   map deleted before each run: meshes read, hulls and resting distances computed, the cache
   written) and with a warm one;
 
-and the differences (plan minus each import line) in seconds and as ratios. It also lists
+and the differences (plan minus each import line) in seconds and as ratios. ``--robots``
+adds, per robot file, the collision geometry's set-up in this process: Pinocchio's full build
+(``buildGeomFromUrdf``, every mesh read; the baseline), the toolkit's geometry without a
+cache (stand-ins, hulls by trimesh) and with it (no mesh read), best of 3 each. It also lists
 which of the packages a plan does not need (matplotlib, meshcat, trimesh, ...) it imported
 all the same (none, when start-up is right). Times are of whole processes, like ``time``:
 wall (``time.perf_counter`` around the process) and CPU (its user + system time, which the
@@ -88,11 +91,53 @@ def import_script(modules: list[str]) -> str:
     return "\n".join(lines)
 
 
+def geometry_setup(robot_files: list[str], repeats: int = 3) -> None:
+    """Print per robot the collision geometry's set-up [s]: Pinocchio's full build (meshes
+    read; the baseline), :class:`cortical.geometry.RobotGeometry` without a cache and with a
+    warm one, best of ``repeats``, and the ratios to the baseline."""
+    import pinocchio as pin
+
+    from cortical.geometry import RobotGeometry, _hull
+    from cortical.robot import Robot
+
+    def best(fn):
+        out = []
+        for _ in range(repeats):
+            _hull.cache_clear()  # a fresh process's memo: every hull taken again
+            t0 = time.perf_counter()
+            fn()
+            out.append(time.perf_counter() - t0)
+        return min(out)
+
+    print("\ncollision geometry set-up, this process, best of 3 [s]")
+    print(f"  {'robot':<12} {'meshes':>6} {'Pinocchio full':>15} {'no cache':>9} "
+          f"{'cached':>8} {'full / cached':>14}")
+    with tempfile.TemporaryDirectory() as tmp:
+        for name in robot_files:
+            robot = Robot.from_file(ROOT / name if not Path(name).is_absolute() else name)
+            dirs = [str(p) for p in robot.package_dirs]
+            full = best(lambda r=robot, d=dirs: pin.buildGeomFromUrdf(
+                r.full_model, str(r.urdf_path), pin.GeometryType.COLLISION, package_dirs=d))
+            bare = best(lambda r=robot: RobotGeometry(r))
+            cache = Path(tmp) / f"{robot.name}.geometry.npz"
+            geometry = RobotGeometry(robot, cache=cache)
+            cached = best(lambda r=robot, c=cache: RobotGeometry(r, cache=c))
+            print(f"  {Path(name).stem:<12} {len(geometry.hulls):>6} {full:15.3f} {bare:9.3f} "
+                  f"{cached:8.3f} {full / cached:13.1f}x")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--task", type=Path, default=Path("tasks/panda_reach.yaml"))
     parser.add_argument("--runs", type=int, default=5)
+    parser.add_argument("--robots", nargs="*", metavar="ROBOT.yaml",
+                        help="also time the collision geometry's set-up of these robot files")
+    parser.add_argument("--only-robots", action="store_true",
+                        help="only the geometry set-up (no processes)")
     args = parser.parse_args(argv)
+    if args.only_robots:
+        geometry_setup(args.robots or [])
+        return 0
 
     from cortical.task import load_task
 
@@ -150,6 +195,8 @@ def main(argv: list[str] | None = None) -> int:
           f"({', '.join(tops[:12])}{', ...' if len(tops) > 12 else ''})")
     print(f"  cache file: {cache} ({cache.stat().st_size / 1024:.0f} KiB)"
           if cache.is_file() else f"  cache file: {cache} (not written)")
+    if args.robots:
+        geometry_setup(args.robots)
     return 0
 
 

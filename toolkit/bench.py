@@ -679,7 +679,7 @@ def format_table(rows: Sequence[dict], reference: str = REFERENCE) -> str:
             lines.append(
                 f"| {r['solver']} | {r['budget']} | {r['ok_1mm']}/{r['count']} | "
                 f"{r['ok_1cm']}/{r['count']} | {1e3 * r['median_s']:.2f} | "
-                f"{1e3 * r['p95_s']:.2f} | {ratio:.1f} | {r['restarted']}/{r['count']} | "
+                f"{1e3 * r['p95_s']:.2f} | {ratio:.2f} | {r['restarted']}/{r['count']} | "
                 f"{r['joint_path']:.2f} | {r['hand_ratio']:.2f} | {r['violations']} |")
         lines.append("")
     return "\n".join(lines)
