@@ -97,7 +97,7 @@ def test_table_lists_every_solver_and_ratio(panda, panda_map):
     assert [r["solver"] for r in rows] == ["map open loop", "pinocchio DLS"]
     text = format_table(rows)
     assert "| pinocchio DLS |" in text and "/2 |" in text
-    assert "| 1.0 |" in text  # the reference's own ratio
+    assert "| 1.00 |" in text  # the reference's own ratio
 
 
 def test_bench_verb(tmp_path, panda_map, capsys):
