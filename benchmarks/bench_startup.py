@@ -16,7 +16,8 @@ Prints the best of ``--runs`` (default 5) fresh processes each, run in rounds of
 and the differences (plan minus each import line) in seconds and as ratios. ``--robots``
 adds, per robot file, the collision geometry's set-up in this process: Pinocchio's full build
 (``buildGeomFromUrdf``, every mesh read; the baseline), the toolkit's geometry without a
-cache (stand-ins, hulls by trimesh) and with it (no mesh read), best of 3 each. It also lists
+cache (stand-ins, hulls by trimesh) and with it (no mesh read), each in a fresh process,
+best of 3. It also lists
 which of the packages a plan does not need (matplotlib, meshcat, trimesh, ...) it imported
 all the same (none, when start-up is right). Times are of whole processes, like ``time``:
 wall (``time.perf_counter`` around the process) and CPU (its user + system time, which the
@@ -91,39 +92,48 @@ def import_script(modules: list[str]) -> str:
     return "\n".join(lines)
 
 
-def geometry_setup(robot_files: list[str], repeats: int = 3) -> None:
-    """Print per robot the collision geometry's set-up [s]: Pinocchio's full build (meshes
-    read; the baseline), :class:`cortical.geometry.RobotGeometry` without a cache and with a
-    warm one, best of ``repeats``, and the ratios to the baseline."""
-    import pinocchio as pin
+_GEOMETRY = """
+import sys, time
+import pinocchio as pin
+from cortical.geometry import RobotGeometry
+from cortical.robot import Robot
+robot = Robot.from_file(sys.argv[1])
+t0 = time.perf_counter()
+if sys.argv[2] == "full":
+    pin.buildGeomFromUrdf(robot.full_model, str(robot.urdf_path), pin.GeometryType.COLLISION,
+                          package_dirs=[str(p) for p in robot.package_dirs])
+else:
+    g = RobotGeometry(robot, cache=sys.argv[3] if sys.argv[2] == "cache" else None)
+print(time.perf_counter() - t0)
+"""
 
-    from cortical.geometry import RobotGeometry, _hull
+
+def geometry_setup(robot_files: list[str], runs: int = 3) -> None:
+    """Print per robot the collision geometry's set-up [s] in a fresh process (best of
+    ``runs``): Pinocchio's full build (every mesh read; the baseline),
+    :class:`cortical.geometry.RobotGeometry` without a cache and with a warm one, and the
+    ratio of the baseline to the cached set-up."""
+    from cortical.geometry import RobotGeometry
     from cortical.robot import Robot
 
-    def best(fn):
-        out = []
-        for _ in range(repeats):
-            _hull.cache_clear()  # a fresh process's memo: every hull taken again
-            t0 = time.perf_counter()
-            fn()
-            out.append(time.perf_counter() - t0)
-        return min(out)
+    def best(*args):
+        return min(float(subprocess.run([sys.executable, "-c", _GEOMETRY, *args], cwd=ROOT,
+                                        check=True, capture_output=True,
+                                        text=True).stdout.split()[-1]) for _ in range(runs))
 
-    print("\ncollision geometry set-up, this process, best of 3 [s]")
+    print(f"\ncollision geometry set-up, a fresh process each, best of {runs} [s]")
     print(f"  {'robot':<12} {'meshes':>6} {'Pinocchio full':>15} {'no cache':>9} "
           f"{'cached':>8} {'full / cached':>14}")
     with tempfile.TemporaryDirectory() as tmp:
         for name in robot_files:
-            robot = Robot.from_file(ROOT / name if not Path(name).is_absolute() else name)
-            dirs = [str(p) for p in robot.package_dirs]
-            full = best(lambda r=robot, d=dirs: pin.buildGeomFromUrdf(
-                r.full_model, str(r.urdf_path), pin.GeometryType.COLLISION, package_dirs=d))
-            bare = best(lambda r=robot: RobotGeometry(r))
+            path = str(ROOT / name if not Path(name).is_absolute() else name)
+            robot = Robot.from_file(path)
             cache = Path(tmp) / f"{robot.name}.geometry.npz"
-            geometry = RobotGeometry(robot, cache=cache)
-            cached = best(lambda r=robot, c=cache: RobotGeometry(r, cache=c))
-            print(f"  {Path(name).stem:<12} {len(geometry.hulls):>6} {full:15.3f} {bare:9.3f} "
-                  f"{cached:8.3f} {full / cached:13.1f}x")
+            meshes = len(RobotGeometry(robot, cache=cache).hulls)  # the cache written
+            full, bare, cached = (best(path, "full"), best(path, "none"),
+                                  best(path, "cache", str(cache)))
+            print(f"  {Path(name).stem:<12} {meshes:>6} {full:15.3f} {bare:9.3f} "
+                  f"{cached:8.3f} {full / cached:13.1f}x", flush=True)
 
 
 def main(argv: list[str] | None = None) -> int:
