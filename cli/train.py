@@ -14,6 +14,7 @@ if TYPE_CHECKING:
     from ..spec import MapSettings
 
 
+REGION_RESTARTS = 32  # --region's random restarts for a collision-free solution of a target
 HALF_WIDTH = 0.3  # --half-width's default [rad]: the library's (cortical.accuracy.task_region)
 
 
@@ -85,11 +86,21 @@ def resolve(args) -> tuple[object, Path, dict]:
             region = task_region(robot, start, [t.position for t in task.targets],
                                  half_width=args.half_width)
             # widen the joint box to hold an exact solution of every target (damped least
-            # squares from the start), so the descent and the refinement can reach them
-            from ..planner import refine
+            # squares from the start), so the descent and the refinement can reach them;
+            # among obstacles a collision-free one (from the start, then seeded random
+            # restarts)
+            scene = None
+            if task.obstacles:
+                from ..scene import Scene
 
+                scene = Scene(task.obstacles)
             for i, t in enumerate(task.targets):
-                goal, info = refine(robot, start, t, robot.limits_lower, robot.limits_upper)
+                goal, info = _region_goal(robot, start, t, scene)
+                if info.get("colliding"):
+                    print(f"warning: {args.robot}: target {i + 1}: every solution found "
+                          f"(damped least squares from the start and {REGION_RESTARTS} "
+                          "random restarts) collides; the region holds a colliding one",
+                          flush=True)
                 if info["converged"]:
                     region["lower"] = np.maximum(robot.limits_lower, np.minimum(
                         region["lower"], goal - args.half_width)).tolist()
@@ -186,3 +197,32 @@ def run(args: argparse.Namespace) -> int:
         for p in paths:
             print(f"wrote {p}")
     return 0
+
+
+def _region_goal(robot, start, target, scene) -> tuple:
+    """An exact solution of ``target`` for the region of ``--region``: damped least squares
+    from the start (:func:`cortical.inverse.refine`); with a ``scene``, the first
+    collision-free one of that and REGION_RESTARTS seeded random restarts (default_rng(0);
+    info["colliding"] when all that converge collide). Returns (posture, refine's info)."""
+    import numpy as np
+
+    from ..inverse import refine
+
+    lo, hi = robot.limits_lower, robot.limits_upper
+    goal, info = refine(robot, start, target, lo, hi)
+    if scene is None or not len(scene):
+        return goal, info
+    geometry = robot.collision_geometry
+    first = (goal, info) if info["converged"] else None
+    if info["converged"] and not geometry.collides(goal, scene):
+        return goal, info
+    for q0 in np.random.default_rng(0).uniform(lo, hi, (REGION_RESTARTS, len(lo))):
+        q, more = refine(robot, q0, target, lo, hi)
+        if more["converged"]:
+            if not geometry.collides(q, scene):
+                return q, more
+            first = first or (q, more)
+    if first is None:
+        return goal, info
+    return first[0], {**first[1], "colliding": True}
+

@@ -8,7 +8,7 @@ import pinocchio as pin
 import pytest
 
 from cortical import kernels
-from cortical.inverse import refine
+from cortical.inverse import nearest_turn, refine
 from cortical.robot import Robot
 from cortical.task import TargetSpec
 
@@ -73,3 +73,39 @@ def test_compiled_refine_keeps_the_best_attempt_of_an_unreachable_target(panda):
     np.testing.assert_allclose(qc, qp, atol=1e-8)
     assert ic["error"] == pytest.approx(ip["error"], abs=1e-9)
     assert 2.0 < ic["error"] < 2.3  # stretched towards it: 3 m less the Panda's reach
+
+
+def test_nearest_turn_moves_free_joints_by_whole_turns_inside_the_box():
+    lo = np.array([-2 * np.pi, -2 * np.pi, -1.0, -2 * np.pi])
+    hi = -lo
+    periodic = np.array([True, True, True, False])
+    q = np.array([5.88, -4.03, 0.9, 5.0])
+    out = nearest_turn(q, np.array([0.0, 2.25, 0.0, 0.0]), lo, hi, periodic)
+    np.testing.assert_allclose(out, [5.88 - 2 * np.pi, -4.03 + 2 * np.pi, 0.9, 5.0])
+    # the nearest turn leaves the box: the next one inside it, or none
+    out = nearest_turn(np.array([-6.0, 6.0, 0.5, 0.0]), np.array([6.2, -6.2, 0.0, 0.0]),
+                       lo, hi, periodic)
+    np.testing.assert_allclose(out, [-6.0 + 2 * np.pi, 6.0 - 2 * np.pi, 0.5, 0.0])
+    batch = nearest_turn(np.tile(q, (3, 1)), np.zeros(4), lo, hi, periodic)
+    assert batch.shape == (3, 4) and np.allclose(batch[0], batch[2])
+
+
+def test_a_restart_answer_comes_back_a_whole_turn_nearer_the_start():
+    """The xArm7 (joints of +-2 pi): a restart whose answer sits a full turn away on a joint
+    is moved back, the same hand pose (exact FK), within the box."""
+    robot = Robot.from_file("robots/xarm7.yaml")
+    assert robot.periodic.all()
+    lo, hi = robot.limits_lower, robot.limits_upper
+    start = np.zeros(7)
+    goal = np.array([0.3, 0.2, -0.4, 0.9, 0.1, 0.6, -0.5])
+    M = robot.hand_pose(goal)
+    far = goal.copy()
+    far[2] += 2 * np.pi
+    far[6] += 2 * np.pi
+    assert np.all(far <= hi) and np.allclose(robot.hand_pose(far).homogeneous, M.homogeneous)
+    target = TargetSpec(M.translation.copy(), M.rotation.copy())
+    # 2 iterations from the start cannot converge; the seed is a solution already
+    q, info = refine(robot, start, target, lo, hi, iterations=2, seeds=far[None])
+    assert info["converged"] and info["restarts_used"] == 1
+    np.testing.assert_allclose(q, goal, atol=1e-9)
+    np.testing.assert_allclose(robot.hand_pose(q).homogeneous, M.homogeneous, atol=1e-9)

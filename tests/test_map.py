@@ -345,3 +345,35 @@ def test_tiny_maps_train_or_fail_clearly(planar2):
     assert err < 2.0  # [m]: a two-element map is coarse, not diverged (reach 2 m)
     with pytest.raises(SpecError, match=r"planar2.yaml: map.elements: expected at least 2"):
         train(planar2, s.model_copy(update={"elements": 1}))
+
+
+def test_region_goal_is_collision_free_among_obstacles(panda):
+    """``cortical train TASK --region`` centres the region on a solution of each target; with
+    obstacles, a collision-free one: here the solution from the start has its elbow in a box,
+    and the region's goal is another one, clear, on the target (exact FK)."""
+    import pinocchio as pin
+
+    from cortical.cli.train import _region_goal
+    from cortical.inverse import refine
+    from cortical.scene import Scene, parse_obstacles
+    from cortical.task import TargetSpec
+
+    start = panda.posture("ready")
+    M = panda.hand_pose(np.array([0.6, 0.4, 0.1, -1.9, 0.0, 2.2, 0.8]))
+    target = TargetSpec(M.translation.copy(), None)
+    first, info = refine(panda, start, target, panda.limits_lower, panda.limits_upper)
+    assert info["converged"]
+    data = panda.model.createData()
+    pin.forwardKinematics(panda.model, data, panda.configuration(first))
+    elbow = data.oMi[panda.model.getJointId("panda_joint4")].translation
+    assert np.linalg.norm(elbow - target.position) > 0.2
+    scene = Scene(parse_obstacles([{"type": "box", "size": [0.12, 0.12, 0.12],
+                                    "position": elbow.tolist()}]))
+    geom = panda.collision_geometry
+    assert geom.collides(first, scene)
+    goal, got = _region_goal(panda, start, target, scene)
+    assert got["converged"] and not got.get("colliding")
+    assert geom.collides(goal, scene) == []
+    assert np.linalg.norm(panda.hand_position(goal) - target.position) < 1e-4
+    same, _ = _region_goal(panda, start, target, None)  # no obstacles: the first solution
+    np.testing.assert_allclose(same, first)

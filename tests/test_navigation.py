@@ -112,9 +112,15 @@ def test_navigate_raises_no_path_error_when_everything_is_blocked(planar3, plana
     scene = Scene(parse_obstacles([{"type": "sphere", "radius": 0.4,
                                     "position": [0.2, 2.0, 0.0]}]))
     lateral, _ = lateral_of(cmap)
-    with pytest.raises(NoPathError, match="no collision-free posture"):
+    # the target at the sphere's centre: said so
+    with pytest.raises(NoPathError, match=r"the target lies inside obstacles\[0\] \(sphere\)"):
         navigate(planar3, cmap, lateral, sphere_cover(geometry), geometry, scene,
                  planar3.postures["home"], TargetSpec(np.array([0.2, 2.0, 0.0])),
+                 planar3.lower, planar3.upper, NavigationSettings())
+    # a target just outside it (free, but every posture reaching it collides)
+    with pytest.raises(NoPathError, match="no collision-free posture"):
+        navigate(planar3, cmap, lateral, sphere_cover(geometry), geometry, scene,
+                 planar3.postures["home"], TargetSpec(np.array([0.2, 2.41, 0.0])),
                  planar3.lower, planar3.upper, NavigationSettings())
 
 
@@ -154,3 +160,22 @@ def test_bridge_joins_the_sides_of_the_graph_where_the_lazy_search_gives_up(plan
     assert not any(geometry.collides(q, scene) for q in dense)
     assert np.linalg.norm(planar3.hand_position(route.goal) - target.position) < 1e-4
     np.testing.assert_allclose(route.postures[0], planar3.postures["home"])
+
+
+def test_an_unreachable_waypoint_is_named_and_the_one_before_is_passed(planar3, planar3_nav,
+                                                                       tmp_path):
+    """Waypoints around the wall: the first is reached, the second is out of reach (5 m
+    away). The plan stops there, says which target it could not reach, and reports the
+    first waypoint as passed (where the hand passed it, not pulled back towards the
+    unreachable one's closest approach)."""
+    cmap, path = planar3_nav
+    task = _wall_task(tmp_path, path, target=None, waypoints=[
+        {"position": [1.2, 1.2, 0.0]}, {"position": [5.0, 0.0, 0.0]},
+        {"position": [0.2, 2.0, 0.0]}])
+    result = plan_task(task, robot=planar3, cmap=cmap)
+    s = result.summary
+    assert result.status == "no_path"
+    assert s["message"].startswith("waypoint 2 (of 3 targets): no posture in the joint limits")
+    first, second = s["waypoint_errors"]
+    assert first["reached"] and first["position"] < 1e-3
+    assert not second["reached"] and second["position"] > 1.0

@@ -340,18 +340,28 @@ def test_hold_ends_where_the_error_stalls(panda, panda_map):
 
 
 def test_visits_pass_points_in_order():
-    """The waypoint check's sample assignment: in order, the largest distance smallest; a
-    point visited twice (out and back) is matched to the visit its order allows."""
-    from cortical.planner import _visits
+    """The waypoint check's samples: in order, each waypoint where the path first passes it
+    within its tolerance (the least error of that pass), else its closest approach; a point
+    visited twice (out and back) is matched to the visit its order allows."""
+    from cortical.planner import _position_scores, _visits
 
     t = np.linspace(0.0, 1.0, 101)
     hand = np.c_[np.r_[t, 1.0 - t], np.zeros(202), np.zeros(202)]  # 0 -> 1 -> 0 along x
     x = [np.array([v, 0.0, 0.0]) for v in (0.0, 1.0, 0.5)]
-    assert _visits(hand, x[:2]) == [0, 100]
-    assert _visits(hand, [x[1], x[0]]) == [100, 201]
-    assert _visits(hand, x) == [0, 100, 151]  # 0.5 on the way back, after the far end
-    far = _visits(hand, [np.array([0.5, 0.3, 0.0])])
-    assert far[0] in (50, 151)
+
+    def visits(points, tol=1e-3):
+        return _visits(_position_scores(hand, points, tol))
+
+    assert visits(x[:2]) == [0, 100]
+    assert visits([x[1], x[0]]) == [100, 201]
+    assert visits(x) == [0, 100, 151]  # 0.5 on the way back, after the far end
+    assert visits([np.array([0.5, 0.3, 0.0])]) == [50]  # never within: the closest approach
+    assert visits([x[2]], tol=0.2) == [50]  # within from 0.3 to 0.7: that pass's closest
+    # a waypoint out of reach (its closest approach early, at 0.2) after one the path passes
+    # late (1.0) does not pull the first one's sample back: the first is passed, exactly
+    off = np.array([0.2, 0.5, 0.0])
+    assert visits([x[1], off]) == [100, 181]  # 0.2 on the way back
+    assert visits([off, x[1]]) == [20, 100]
 
 
 def test_missed_waypoint_is_not_reached(planar3, planar3_map):

@@ -21,7 +21,7 @@ from scipy.spatial import cKDTree
 if TYPE_CHECKING:
     from .task import TargetSpec
 
-__all__ = ["candidate_postures", "refine", "ROTATION_SCALE"]
+__all__ = ["candidate_postures", "nearest_turn", "refine", "ROTATION_SCALE"]
 
 ROTATION_SCALE = 0.3  # [m] per unit of rotation-matrix (Frobenius) distance
 
@@ -56,6 +56,26 @@ def candidate_postures(cmap, position, rotation=None, k: int = 8) -> np.ndarray:
     return cmap.motor[np.atleast_1d(idx)].copy()
 
 
+def nearest_turn(q: np.ndarray, reference: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                 periodic: np.ndarray) -> np.ndarray:
+    """q (..., N) [rad] with each ``periodic`` joint (N,) bool moved by whole turns (2 pi k)
+    to the value nearest to ``reference`` (N,) that stays in [lower, upper]: the same body
+    placement (a joint with a range wider than a turn, such as the xArm's +-2 pi, otherwise
+    lets a goal posture sit a full turn away from the start, and the arm swing round to
+    it)."""
+    q = np.array(q, float)
+    ref = np.broadcast_to(np.asarray(reference, float), q.shape)
+    two_pi = 2.0 * np.pi
+    k0 = np.round((ref - q) / two_pi)
+    best = q.copy()  # q itself is in the box
+    for dk in (-1.0, 0.0, 1.0):  # the nearest turn, or its neighbours when it leaves the box
+        cand = q + two_pi * (k0 + dk)
+        better = ((cand >= lower - 1e-12) & (cand <= upper + 1e-12)
+                  & (np.abs(cand - ref) < np.abs(best - ref)))
+        best = np.where(better, cand, best)
+    return np.where(np.asarray(periodic, bool), best, q)
+
+
 def refine(robot, mu: np.ndarray, target: TargetSpec, lower: np.ndarray, upper: np.ndarray, *,
            tolerance: float = 1e-5, rotation_tolerance: float = 1e-5, damping: float = 1e-3,
            iterations: int = 200, max_step: float = 0.5,
@@ -71,7 +91,9 @@ def refine(robot, mu: np.ndarray, target: TargetSpec, lower: np.ndarray, upper: 
     When it does not converge, it restarts from ``seeds`` ((K, N) postures, e.g. the map's
     :func:`cortical.inverse.candidate_postures`; or a callable that returns them, called only
     then), then from ``restarts`` postures drawn with ``default_rng(seed)`` in the box, and
-    keeps the first that converges (else the closest posture of all its attempts).
+    keeps the first that converges (else the closest posture of all its attempts); a
+    restart's answer has its freely turning joints moved by whole turns to the values nearest
+    to mu (:func:`nearest_turn`).
 
     With ``compiled`` (the default) each attempt runs in one kernel call
     (:func:`cortical.kernels.dls_solve`) on the end-effector's compiled chain
@@ -108,6 +130,8 @@ def refine(robot, mu: np.ndarray, target: TargetSpec, lower: np.ndarray, upper: 
         if score2 < score:  # none converged (yet): the best of all attempts
             q, score = q2, score2
     info["converged"] = ok
+    if info["restarts_used"]:  # a restart's answer, the whole turns nearest to mu
+        q = nearest_turn(q, mu, lower, upper, robot.periodic)
     M = robot.hand_pose(q)
     info["error"] = float(np.linalg.norm(target.position - M.translation))
     return q, info

@@ -248,6 +248,14 @@ def _elements(cmap, cover):
     return per_map[id(cover)]
 
 
+# [m] elements whose spheres reach this far into the scene are decided by python-fcl (the
+# cover overstates a link by up to 20-35 mm on the Panda; a UR5 on its table sinks its
+# shoulder's spheres 1.7 mm into it at every posture, 24 mm clear exactly). Deeper ones count
+# as blocked without a query: 30 mm decided 5 more planar3 elements by the wall free, whose
+# route then ended 57 mm short (tests/test_navigation.py's wall), 10 mm kept it
+COVER_SLACK = 0.01
+
+
 def free_elements(cmap, cover, scene, clearance: float, self_clearance=None) -> dict:
     """Clearance of every element and which are free.
 
@@ -259,10 +267,11 @@ def free_elements(cmap, cover, scene, clearance: float, self_clearance=None) -> 
     c_self = ec.self_exact() if self_clearance is None else np.asarray(self_clearance)
     c_scene = ec.scene(scene) if len(scene) else np.full(cmap.size, np.inf)
     free = (c_scene >= clearance) & (c_self > 0.0)
-    # where the spheres stay clear of the scene but within the clearance, python-fcl decides
-    # (the cover is up to 30 mm loose: a table at the base would otherwise leave every element
-    # of the UR10 blocked by its shoulder's spheres, 8 mm above the table, 38 mm exactly)
-    near = np.flatnonzero((c_scene >= 0.0) & (c_scene < clearance) & (c_self > 0.0))
+    # where the spheres come within the clearance, or into the scene by less than
+    # COVER_SLACK, python-fcl decides (the cover is up to 30 mm loose: a table at the base
+    # would otherwise leave every element of the UR10 blocked by its shoulder's spheres, 8 mm
+    # above the table, 38 mm exactly, and of the UR5, 1.7 mm into it, 24 mm exactly)
+    near = np.flatnonzero((c_scene >= -COVER_SLACK) & (c_scene < clearance) & (c_self > 0.0))
     if len(near):
         from .clearance import sphere_distances
 
@@ -301,16 +310,18 @@ def goal_postures(robot, cmap, target, geometry, scene, checker: _Checker, lower
     boxes = [(lower + m, upper - m)] if limit_margin > 0 else []
     for lo, hi in boxes + [(lower, upper)]:
         out = _goals_in(robot, target, geometry, scene, checker, lo, hi, seeds, count,
-                        goal_clearance)
+                        goal_clearance, start)
         if len(out):
             return out
     return out
 
 
 def _goals_in(robot, target, geometry, scene, checker: _Checker, lower, upper, seeds, count,
-              goal_clearance) -> np.ndarray:
-    """The goal postures found from ``seeds`` inside the box [lower, upper]."""
-    from .inverse import refine
+              goal_clearance, start=None) -> np.ndarray:
+    """The goal postures found from ``seeds`` inside the box [lower, upper], each joint that
+    turns freely a whole number of turns nearest to ``start`` (:func:`nearest_turn`: the same
+    placement, without a swing round a full turn)."""
+    from .inverse import nearest_turn, refine
     from .obstacles import SelfCollisionField, SphereObstacleField
 
     out: list[np.ndarray] = []
@@ -320,6 +331,8 @@ def _goals_in(robot, target, geometry, scene, checker: _Checker, lower, upper, s
     for q0 in seeds:
         q, info = refine(robot, np.clip(q0, lower, upper), target, lower, upper,
                          tolerance=1e-5)
+        if start is not None:
+            q = nearest_turn(q, start, lower, upper, robot.periodic)
         if not info["converged"] or any(np.max(np.abs(q - g)) < 0.2 for g in out):
             continue
         if geometry.collides(q, scene):  # in contact: rarely worth clearing
@@ -470,9 +483,20 @@ class _Graph:
         self.alive[self._index == key] = False
 
 
+def _obstacles_at(scene, point) -> list[str]:
+    """The labels of the scene's obstacles that contain ``point`` (3,) [m] (python-fcl: a
+    0.1 mm sphere there in contact with them)."""
+    import fcl
+
+    probe = fcl.CollisionObject(fcl.Sphere(1e-4), fcl.Transform(np.asarray(point, float)))
+    request = fcl.CollisionRequest()
+    return [scene.label(i) for i, ob in enumerate(scene.objects)
+            if fcl.collide(probe, ob, request, fcl.CollisionResult())]
+
+
 def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, target,
              lower: np.ndarray, upper: np.ndarray, settings: NavigationSettings | None = None,
-             *, self_clearance: np.ndarray | None = None) -> Route:
+             *, self_clearance: np.ndarray | None = None, memo: dict | None = None) -> Route:
     """A collision-free way from ``start`` (N,) to a posture that puts the hand on ``target``.
 
     Args:
@@ -483,13 +507,21 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
         target: a :class:`cortical.task.TargetSpec`.
         lower, upper: (N,) the joint box [rad].
         self_clearance: (M,) the elements' self clearance, when the map file stores it.
+        memo: a dict kept across the targets of one scene (the navigator's): the elements'
+            clearances and which are free are computed once per scene.
     Raises:
         NoPathError when no goal posture is free or the free graph holds no path, even grown.
     """
     s = settings or NavigationSettings()
     t0 = time.perf_counter()
     info: dict = {}
-    fe = free_elements(cmap, cover, scene, s.clearance, self_clearance)
+    key = ("free", s.clearance)
+    if memo is not None and key in memo:  # the scene's free elements, from an earlier target
+        fe = {**memo[key], "free": memo[key]["free"].copy(), "seconds": 0.0}
+    else:
+        fe = free_elements(cmap, cover, scene, s.clearance, self_clearance)
+        if memo is not None:
+            memo[key] = {**fe, "free": fe["free"].copy()}
     info["clearance_seconds"] = fe["seconds"]
     info["free_fraction"] = float(fe["free"].mean())
     checker = _Checker(cover, scene, s.clearance)
@@ -510,6 +542,10 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
             raise NoPathError(f"no posture in the joint limits puts the hand on the target "
                               f"(out of reach: damped least squares from the start and 8 "
                               f"random restarts, obstacles aside, ends {off * 1000:.0f} mm off)")
+        inside = _obstacles_at(scene, target.position)
+        if inside:
+            raise NoPathError(f"the target lies inside {', '.join(inside)}: no posture puts "
+                              "the hand there without collision")
         raise NoPathError("no collision-free posture puts the hand on the target (the map's "
                           "candidates and random restarts all collide or do not converge)")
     if not checker.clear(start)[0]:
@@ -571,11 +607,15 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
     info.update(repairs=repairs, grown=grown, graph_seconds=time.perf_counter() - t2,
                 nodes=len(graph.nodes))
     if path is None:
+        regional = "region" in cmap.meta or not (np.allclose(lower, robot.limits_lower)
+                                                 and np.allclose(upper, robot.limits_upper))
+        advice = ("a map with more elements" if regional else "a map with more elements or "
+                  "a regional map of the task (cortical train TASK.yaml --region)")
         raise NoPathError(
             f"the free graph holds no path from the start to any of {len(goals)} goal "
             f"postures ({100 * info['free_fraction']:.0f} % of {cmap.size} elements free, "
-            f"{grown} added, {repairs} repairs); try a map with more elements or a regional "
-            "map of the task (cortical train TASK.yaml --region)")
+            f"{grown} added, {repairs} repairs); the way may be too narrow for the "
+            f"navigation's clearance ({1000 * s.clearance:.0f} mm), or not exist; try {advice}")
     t3 = time.perf_counter()
     waypoints = graph.nodes[path]
     short = _shortcut(waypoints, checker, s, rng)
@@ -818,10 +858,11 @@ def navigator_for(robot, cmap, scene, settings: NavigationSettings | None = None
     cover = cover_for_map(geometry, cmap)
     lateral, computed = lateral_of(cmap, robot)
     self_c = (getattr(cmap, "extra", {}) or {}).get("self_clearance")
+    memo: dict = {}  # the scene's free elements, once for all the targets
 
     def navigator(mu, target, lower, upper) -> Route:
         route = navigate(robot, cmap, lateral, cover, geometry, scene, mu, target, lower,
-                         upper, settings, self_clearance=self_c)
+                         upper, settings, self_clearance=self_c, memo=memo)
         route.info["lateral"] = "computed on load" if computed else "map file"
         return route
 

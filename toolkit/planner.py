@@ -782,6 +782,10 @@ class Planner:
                     route = self.navigator(mu, target, self.lower, self.upper)
                 except NoPathError as exc:
                     d.no_path = exc.message
+                    if len(targets) > 1:  # which of the targets
+                        which = (f"waypoint {index + 1}" if index < len(targets) - 1
+                                 else "the last target")
+                        d.no_path = f"{which} (of {len(targets)} targets): {exc.message}"
                     break
                 finally:
                     d.navigation_seconds += time.perf_counter() - t_nav
@@ -1002,7 +1006,8 @@ class Planner:
         # the record: the path timed to the robot's limits at the control rate
         t2 = time.perf_counter()
         planned = traj
-        visits = (_visits(planned.hand, [t.position for t in targets[:-1]])
+        visits = (_visits(_position_scores(planned.hand, [t.position for t in targets[:-1]],
+                                           s.tolerance))
                   if len(targets) > 1 else ())
         traj = self.timed(planned, keep=visits)
         kin = kinematic_report(traj, Limits.of(robot))
@@ -1121,45 +1126,66 @@ def summarize(robot, traj: Trajectory, targets, segments, start_rotation, *,
 
 def waypoint_errors(robot, traj: Trajectory, targets, tolerance: float,
                     orientation_tolerance: float) -> list[dict]:
-    """The waypoints before the last target, on the trajectory ``traj``: per waypoint the
-    hand's closest approach in order (the samples i_1 <= i_2 <= ... that make the largest of
-    the distances smallest, :func:`_visits`), {position [m], orientation [rad] when the
-    waypoint has one, time [s], reached}. A waypoint after a missed one is not reached (the
-    plan did not go on from it), whatever its distance."""
+    """The waypoints before the last target, on the trajectory ``traj``: per waypoint where
+    the hand passes it in order (:func:`_visits` on the errors in units of the tolerances:
+    position / ``tolerance`` [m], and the angle to its rotation / ``orientation_tolerance``
+    [rad] when it has one), {position [m], orientation [rad] when the waypoint has one,
+    time [s], reached}. A waypoint after a missed one is not reached (the plan did not go on
+    from it), whatever its distance."""
     hand = traj.hand if traj.hand is not None else robot.hand_position(traj.postures)
-    out, ok_so_far = [], True
-    for tg, i in zip(targets[:-1], _visits(hand, [t.position for t in targets[:-1]]),
-                     strict=True):
-        err = {"position": float(np.linalg.norm(hand[i] - tg.position)),
-               "time": float(traj.times[i])}
-        ok = err["position"] <= tolerance
+    way = list(targets[:-1])
+    scores = _position_scores(hand, [t.position for t in way], tolerance)
+    angles = {}
+    for j, tg in enumerate(way):
         if tg.rotation is not None:
-            R = robot.hand_pose(traj.postures[i]).rotation
-            err["orientation"] = float(np.linalg.norm(pin.log3(tg.rotation @ R.T)))
-            ok = ok and err["orientation"] <= orientation_tolerance
-        ok_so_far = ok_so_far and ok
-        err["reached"] = bool(ok_so_far)
+            angles[j] = np.array([np.linalg.norm(pin.log3(tg.rotation @ robot.hand_pose(q)
+                                                          .rotation.T))
+                                  for q in traj.postures])
+            scores[j] = np.maximum(scores[j], angles[j] / orientation_tolerance)
+    out, ok_so_far = [], True
+    for j, i in enumerate(_visits(scores)):
+        err = {"position": float(np.linalg.norm(hand[i] - way[j].position)),
+               "time": float(traj.times[i])}
+        if j in angles:
+            err["orientation"] = float(angles[j][i])
+        ok_so_far = ok_so_far and bool(scores[j, i] <= 1.0)
+        err["reached"] = ok_so_far
         out.append(err)
     return out
 
 
-def _visits(hand: np.ndarray, points: list) -> list[int]:
-    """Sample indices i_1 <= ... <= i_n of the path ``hand`` (T, 3) at which it passes the
-    points (n,) in order: those that minimize the largest distance |hand[i_j] - points[j]|
-    (a bottleneck dynamic programme over the samples, O(n T))."""
-    T = len(hand)
-    best_prev = np.zeros(T)  # the best bottleneck of the previous points with i_{j-1} <= i
-    arg_prev = []
-    for p in points:
-        cost = np.maximum(np.linalg.norm(hand - p, axis=1), best_prev)
-        run = np.minimum.accumulate(cost)
-        new = np.r_[True, run[1:] < run[:-1]]
-        arg_prev.append(np.maximum.accumulate(np.where(new, np.arange(T), 0)))  # argmin so far
-        best_prev = run
-    out = [int(arg_prev[-1][T - 1])]
-    for arg in arg_prev[-2::-1]:
-        out.append(int(arg[out[-1]]))
-    return out[::-1]
+def _position_scores(hand: np.ndarray, points: list, tolerance: float) -> np.ndarray:
+    """(n, T): the distances of the path ``hand`` (T, 3) [m] to each point (n,) in units of
+    ``tolerance`` [m]."""
+    if not len(points):
+        return np.zeros((0, len(hand)))
+    return np.linalg.norm(hand[None] - np.asarray(points, float)[:, None], axis=2) / tolerance
+
+
+def _visits(scores: np.ndarray) -> list[int]:
+    """Sample indices i_1 <= ... <= i_n at which a path passes n waypoints in order, from
+    their errors ``scores`` (n, T) in units of their tolerances (<= 1: within).
+
+    Each waypoint in turn, from the previous one's sample on: where the path first comes
+    within its tolerance, the sample of least error of that pass; when it never does, the
+    sample of least error (its closest approach). The first pass leaves the most of the
+    path to the waypoints after it, so the path passes every waypoint in order exactly when
+    these samples are all within; and a waypoint the path never reaches does not move the
+    samples of the ones before it."""
+    out, prev = [], 0
+    for row in np.asarray(scores, float):
+        rest = row[prev:]
+        inside = np.flatnonzero(rest <= 1.0)
+        if inside.size:
+            start = int(inside[0])
+            leave = np.flatnonzero(rest[start:] > 1.0)
+            end = start + int(leave[0]) if leave.size else len(rest)
+            i = prev + start + int(np.argmin(rest[start:end]))
+        else:
+            i = prev + int(np.argmin(rest))
+        out.append(i)
+        prev = i
+    return out
 
 
 def _plain(value):

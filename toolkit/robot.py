@@ -843,6 +843,16 @@ class Robot:
         return hand_chain(self)
 
     @cached_property
+    def periodic(self) -> np.ndarray:
+        """(N,) bool: the motor joints a full turn (2 pi) leaves the body where it was:
+        revolute and continuous joints that no mimic joint follows (a follower at multiplier
+        m would turn by m 2 pi). :func:`cortical.inverse.nearest_turn` uses it."""
+        followed = set(self._full_layout.mimic_col.tolist()) | set(
+            self._layout.mimic_col.tolist())
+        return np.array([k in ("revolute", "continuous") and i not in followed
+                         for i, k in enumerate(self.joint_kinds)], bool)
+
+    @cached_property
     def end_effector_chain(self):
         """The end-effector frame on the compiled joint chain
         (:func:`cortical.chain.end_effector_chain`, checked against :meth:`hand_jacobian`),
