@@ -350,7 +350,7 @@ def _cover_bounds(geometry: RobotGeometry, cover, scene: Scene, R: np.ndarray, t
     leaves out, the gap of the objects' bounding balls."""
     from .clearance import _place, sphere_distances
 
-    K, G = len(R), len(geometry.objects)
+    K = len(R)
     starts = _cover_blocks(cover)
     lb_scene = np.zeros((K, 0))
     if len(scene):
@@ -360,16 +360,13 @@ def _cover_bounds(geometry: RobotGeometry, cover, scene: Scene, R: np.ndarray, t
     lb_self = np.full((K, len(pairs)), -math.inf)
     if not len(pairs):
         return lb_scene, lb_self
-    column = {g * G + h: i for i, (g, h) in enumerate(pairs)}
     sp = cover.self_pairs
+    cols, missing = _pair_columns(geometry, cover)
     if len(sp):
         from . import kernels
 
-        cols = np.array([column[int(a) * G + int(b)]
-                         for a, b in zip(cover.obj[sp[:, 0]], cover.obj[sp[:, 1]], strict=True)])
         kernels.grouped_gaps(np.ascontiguousarray(c), cover.radius, sp, cols, lb_self)
-        lb_self[np.isinf(lb_self)] = -math.inf  # the pairs the cover leaves out
-    missing = [i for i in range(len(pairs)) if np.isinf(lb_self[0, i])]
+        lb_self[:, missing] = -math.inf  # the pairs the cover leaves out
     if missing:
         b = _place(R, t, geometry.joints, geometry.centers)            # (K, G, 3)
         for i in missing:
@@ -377,6 +374,23 @@ def _cover_bounds(geometry: RobotGeometry, cover, scene: Scene, R: np.ndarray, t
             lb_self[:, i] = (np.linalg.norm(b[:, g] - b[:, h], axis=-1)
                              - geometry.radii[g] - geometry.radii[h])
     return lb_scene, lb_self
+
+
+def _pair_columns(geometry: RobotGeometry, cover) -> tuple[np.ndarray, list[int]]:
+    """For :func:`_cover_bounds`: the column of ``geometry.self_pairs`` of each sphere pair of
+    the cover (its objects' pair), and the self pairs no sphere pair stands for; the same at
+    every call, kept on the cover."""
+    key = ("pair_columns", id(geometry))
+    found = cover._cache.get(key)
+    if found is None:
+        G = len(geometry.objects)
+        column = {g * G + h: i for i, (g, h) in enumerate(geometry.self_pairs)}
+        sp = cover.self_pairs
+        cols = np.array([column[int(a) * G + int(b)] for a, b in
+                         zip(cover.obj[sp[:, 0]], cover.obj[sp[:, 1]], strict=True)], np.int64)
+        missing = sorted(set(range(len(geometry.self_pairs))) - set(cols.tolist()))
+        found = cover._cache[key] = (cols, missing)
+    return found
 
 
 def self_touching(cover, postures: np.ndarray) -> np.ndarray:
