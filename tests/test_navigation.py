@@ -179,3 +179,40 @@ def test_an_unreachable_waypoint_is_named_and_the_one_before_is_passed(planar3, 
     first, second = s["waypoint_errors"]
     assert first["reached"] and first["position"] < 1e-3
     assert not second["reached"] and second["position"] > 1.0
+
+
+def test_the_route_is_followed_when_the_descent_along_it_ends_off_the_target(
+        planar3, planar3_nav, tmp_path):
+    """When the descent along the route ends off the target and the refinement cannot
+    finish, the stretch becomes the route itself (joint-space, minimum jerk, its postures in
+    order) when the validator finds it clear; else nothing changes."""
+    from cortical.planner import task_planner
+
+    cmap, path = planar3_nav
+    task = _wall_task(tmp_path, path)
+    planner, start, _ = task_planner(task, planar3, cmap)
+    d = planner.descend(start, task.targets)
+    route = d.route_objects[-1]
+    target = task.targets[-1]
+    n_before = len(d.postures)
+    # the descent as if it had stalled half-way
+    half = d.stretch + (n_before - d.stretch) // 2
+    for lst in (d.times, d.postures, d.virtual_targets, d.potentials):
+        del lst[half + 1:]
+    assert planner._target_error(d.postures[-1], target) > 1.0
+    saved = planner.validator
+    planner.validator = lambda times, postures: False
+    info = {}
+    planner._follow_route(d, target, info)
+    assert info["route_followed"].startswith("rejected") and len(d.postures) == half + 1
+    planner.validator = saved
+    planner._follow_route(d, target, info)
+    assert info["route_followed"] is True
+    P = np.asarray(d.postures[d.stretch:])
+    np.testing.assert_allclose(P[-1], route.postures[-1], atol=1e-12)
+    assert planner._target_error(P[-1], target) <= 1.0
+    assert np.all(np.diff(d.times) > 0)
+    # every route posture is passed (the polyline through them), in order
+    hits = [int(np.argmin(np.max(np.abs(P - q), axis=1))) for q in route.postures]
+    assert hits == sorted(hits)
+    assert max(np.min(np.max(np.abs(P - q), axis=1)) for q in route.postures) < 0.05

@@ -28,6 +28,7 @@ sample's planned time. A trajectory over a limit is not reported reached.
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass, field
@@ -964,10 +965,52 @@ class Planner:
                 d.postures.extend(seg)
                 d.virtual_targets.extend([np.asarray(last.position, float)] * n)
                 d.potentials.extend([np.nan] * n)
+        if self._target_error(d.postures[-1], last) > 1.0:
+            self._follow_route(d, last, info)
         info["seconds"] = time.perf_counter() - t1
         d.refine = info
         d.refine_cpu_seconds = time.process_time() - c1
         return info
+
+    def _follow_route(self, d: Descent, target: TargetSpec, info: dict) -> None:
+        """The navigation's route itself as the motion of the stretch, when the descent along
+        it ended off the target and the refinement could not finish (its motion collides, or
+        it did not converge): the route's postures (start, graph elements, goal posture on the
+        target; every segment checked at the navigation's clearance) followed in joint space,
+        minimum jerk over the route's duration, kept when the validator finds it clear.
+        ``info["route_followed"]`` says so."""
+        if self.navigator is None or not d.route_objects:
+            return
+        route = d.route_objects[-1]
+        P = np.asarray(route.postures, float)
+        if len(P) < 2 or self._target_error(P[-1], target) > 1.0:
+            return
+        start = np.asarray(d.postures[d.stretch], float)
+        if np.max(np.abs(P[0] - start)) > 1e-9:
+            P = np.vstack([start, P])
+        seg = np.linalg.norm(np.diff(P, axis=0), axis=1)
+        arc = np.r_[0.0, np.cumsum(seg)]
+        if arc[-1] <= 0.0:
+            return
+        s = self.settings
+        duration = float(d.routes[-1]["duration"]) if d.routes else s.duration
+        n = max(2, int(math.ceil(duration / s.dt)))
+        where = arc[-1] * minimum_jerk(np.arange(1, n + 1) / n)
+        path = np.stack([np.interp(where, arc, P[:, j]) for j in range(P.shape[1])], axis=1)
+        path = np.clip(path, self.lower, self.upper)
+        t0 = d.times[d.stretch]
+        times = t0 + s.dt * np.arange(1, n + 1)
+        if self.validator is not None and not self.validator(np.r_[[t0], times],
+                                                             np.vstack([start, path])):
+            info["route_followed"] = "rejected: the route's motion collides"
+            return
+        del d.times[d.stretch + 1:], d.postures[d.stretch + 1:]
+        del d.virtual_targets[d.stretch + 1:], d.potentials[d.stretch + 1:]
+        d.times.extend(times.tolist())
+        d.postures.extend(path)
+        d.virtual_targets.extend([np.asarray(target.position, float)] * n)
+        d.potentials.extend([np.nan] * n)
+        info["route_followed"] = True
 
     def record(self, d: Descent, targets: list[TargetSpec] | tuple,
                batched: int | None = None) -> PlanResult:
