@@ -163,24 +163,19 @@ def test_goal_postures_survive_a_clearing_that_makes_them_worse(panda, panda_map
 
 
 def test_free_elements_where_the_spheres_are_near_are_decided_exactly(panda, panda_map, cell):
-    """Elements whose spheres come within the clearance of the scene, or into it by less
-    than COVER_SLACK, are free when python-fcl's distance says so (the cover is loose by up
-    to 30 mm): the same answer as the exact distance, element by element, in the band and
-    among the sunk ones."""
-    from cortical.navigation import COVER_SLACK
-
+    """Elements whose spheres are clear of the scene but within the clearance are free when
+    python-fcl's distance says so (the cover is loose by up to 30 mm): the same answer as
+    the exact distance, element by element; elements whose spheres sink into the scene are
+    blocked."""
     geom, cover, scene = cell
     clearance = 0.03
     fe = free_elements(panda_map, cover, scene, clearance)
-    band = np.flatnonzero((fe["scene"] >= -COVER_SLACK) & (fe["scene"] < clearance)
-                          & (fe["self"] > 0))
-    sunk = band[fe["scene"][band] < 0]
-    assert fe["exact"] == len(band) > 10 and len(sunk) > 5
-    for ks in (band[:60], sunk[:30]):
-        exact = np.array([geom.scene_distance(panda_map.motor[k], scene).distance for k in ks])
-        assert np.array_equal(fe["free"][ks], exact >= clearance - 1e-9)
+    band = np.flatnonzero((fe["scene"] >= 0) & (fe["scene"] < clearance) & (fe["self"] > 0))
+    assert fe["exact"] == len(band) > 10
+    exact = np.array([geom.scene_distance(panda_map.motor[k], scene).distance
+                      for k in band[:60]])
+    assert np.array_equal(fe["free"][band[:60]], exact >= clearance - 1e-9)
     assert fe["free"][band].any()  # what the spheres alone would have blocked
-    deep = (fe["scene"] < -COVER_SLACK)
-    assert not fe["free"][deep].any()  # too deep for the cover's looseness: blocked
     clear = fe["scene"] >= clearance
     assert np.array_equal(fe["free"][clear], fe["self"][clear] > 0)
+    assert not fe["free"][fe["scene"] < 0].any()

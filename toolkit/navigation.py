@@ -248,12 +248,6 @@ def _elements(cmap, cover):
     return per_map[id(cover)]
 
 
-# [m] elements whose spheres reach this far into the scene are decided by python-fcl (the
-# cover overstates a link by up to 20-35 mm on the Panda; a UR5 on its table sinks its
-# shoulder's spheres 1.7 mm into it at every posture, 24 mm clear exactly). Deeper ones count
-# as blocked without a query: 30 mm decided 5 more planar3 elements by the wall free, whose
-# route then ended 57 mm short (tests/test_navigation.py's wall), 10 mm kept it
-COVER_SLACK = 0.01
 
 
 def free_elements(cmap, cover, scene, clearance: float, self_clearance=None) -> dict:
@@ -267,11 +261,14 @@ def free_elements(cmap, cover, scene, clearance: float, self_clearance=None) -> 
     c_self = ec.self_exact() if self_clearance is None else np.asarray(self_clearance)
     c_scene = ec.scene(scene) if len(scene) else np.full(cmap.size, np.inf)
     free = (c_scene >= clearance) & (c_self > 0.0)
-    # where the spheres come within the clearance, or into the scene by less than
-    # COVER_SLACK, python-fcl decides (the cover is up to 30 mm loose: a table at the base
-    # would otherwise leave every element of the UR10 blocked by its shoulder's spheres, 8 mm
-    # above the table, 38 mm exactly, and of the UR5, 1.7 mm into it, 24 mm exactly)
-    near = np.flatnonzero((c_scene >= -COVER_SLACK) & (c_scene < clearance) & (c_self > 0.0))
+    # where the spheres stay clear of the scene but within the clearance, python-fcl decides
+    # (the cover is up to 30 mm loose: a table at the base would otherwise leave every element
+    # of the UR10 blocked by its shoulder's spheres, 8 mm above the table, 38 mm exactly).
+    # Spheres sunk into the scene count as blocked: deciding those sunk by less than 10 mm
+    # exactly freed the UR5's elements on a table at its base plane (its shoulder's spheres
+    # 1.7 mm in it at every posture, 24 mm clear exactly: 0 -> 55 % free), but the tight
+    # postures it freed by a window's frame cost the Panda's window cell its way (no_path)
+    near = np.flatnonzero((c_scene >= 0.0) & (c_scene < clearance) & (c_self > 0.0))
     if len(near):
         from .clearance import sphere_distances
 
@@ -320,19 +317,23 @@ def _goals_in(robot, target, geometry, scene, checker: _Checker, lower, upper, s
               goal_clearance, start=None) -> np.ndarray:
     """The goal postures found from ``seeds`` inside the box [lower, upper], each joint that
     turns freely a whole number of turns nearest to ``start`` (:func:`nearest_turn`: the same
-    placement, without a swing round a full turn)."""
+    placement, without a swing round a full turn); after them (beyond ``count``), the goals
+    that had turns taken off as they were found."""
     from .inverse import nearest_turn, refine
     from .obstacles import SelfCollisionField, SphereObstacleField
 
     out: list[np.ndarray] = []
+    turns: list[np.ndarray] = []  # per goal in out: the whole turns nearest_turn took off
     fallback: list[np.ndarray] = []
     repel = [SphereObstacleField(checker.cover, scene, 1.0, 0.1),
              SelfCollisionField(checker.cover, 1.0, 0.05)]
     for q0 in seeds:
         q, info = refine(robot, np.clip(q0, lower, upper), target, lower, upper,
                          tolerance=1e-5)
+        shift = np.zeros(len(q))
         if start is not None:
-            q = nearest_turn(q, start, lower, upper, robot.periodic)
+            wrapped = nearest_turn(q, start, lower, upper, robot.periodic)
+            shift, q = q - wrapped, wrapped
         if not info["converged"] or any(np.max(np.abs(q - g)) < 0.2 for g in out):
             continue
         if geometry.collides(q, scene):  # in contact: rarely worth clearing
@@ -342,6 +343,7 @@ def _goals_in(robot, target, geometry, scene, checker: _Checker, lower, upper, s
             if any(np.max(np.abs(cleared - g)) < 0.2 for g in out):
                 continue
             out.append(cleared)
+            turns.append(shift)
             if len(out) >= count:
                 break
         elif len(fallback) < count and checker.clear(q, goal_clearance)[0] and not any(
@@ -350,6 +352,13 @@ def _goals_in(robot, target, geometry, scene, checker: _Checker, lower, upper, s
             # gradients, which can lead into contact): the converged posture, kept for when
             # no cleared one is found
             fallback.append(q)
+    # each goal also as found, whole turns away (the same placement, clear as well): the
+    # way to the nearest turn may be blocked where the one round the turn is free
+    for g, shift in zip(list(out), turns, strict=True):
+        other = g + shift
+        if (np.any(shift != 0.0) and np.all(other >= lower) and np.all(other <= upper)
+                and not any(np.max(np.abs(other - h)) < 0.2 for h in out)):
+            out.append(other)
     return np.array(out or fallback).reshape(-1, len(lower))
 
 
@@ -612,9 +621,9 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
         advice = ("a map with more elements" if regional else "a map with more elements or "
                   "a regional map of the task (cortical train TASK.yaml --region)")
         raise NoPathError(
-            f"the free graph holds no path from the start to any of {len(goals)} goal "
-            f"postures ({100 * info['free_fraction']:.0f} % of {cmap.size} elements free, "
-            f"{grown} added, {repairs} repairs); the way may be too narrow for the "
+            f"the free graph holds no path from the move's start posture to any of "
+            f"{len(goals)} goal postures ({100 * info['free_fraction']:.0f} % of {cmap.size} "
+            f"elements free, {grown} added, {repairs} repairs); the way may be too narrow for the "
             f"navigation's clearance ({1000 * s.clearance:.0f} mm), or not exist; try {advice}")
     t3 = time.perf_counter()
     waypoints = graph.nodes[path]
