@@ -109,3 +109,38 @@ def test_a_restart_answer_comes_back_a_whole_turn_nearer_the_start():
     assert info["converged"] and info["restarts_used"] == 1
     np.testing.assert_allclose(q, goal, atol=1e-9)
     np.testing.assert_allclose(robot.hand_pose(q).homogeneous, M.homogeneous, atol=1e-9)
+
+
+def test_goal_postures_sit_the_nearest_turn_from_the_start():
+    """The xArm7's goal postures (navigation): their freely turning joints within half a turn
+    of the start where the box allows; goals that had turns taken off also come after them,
+    whole turns away; every goal on the target (exact FK) and clear."""
+    from cortical.clearance import sphere_cover
+    from cortical.navigation import _Checker, goal_postures
+    from cortical.scene import Scene, parse_obstacles
+    from cortical.training import train
+
+    robot = Robot.from_file("robots/xarm7.yaml")
+    cmap = train(robot, robot.map_settings.model_copy(update={
+        "elements": 300, "postures": 3000, "epochs": 1, "batch": 256, "neighbours": 8}))
+    geometry = robot.collision_geometry
+    scene = Scene(parse_obstacles([{"type": "box", "size": [0.1, 0.1, 0.1],
+                                    "position": [-0.6, -0.6, 0.9]}]))
+    checker = _Checker(sphere_cover(geometry), scene, 0.01)
+    lo, hi = robot.limits_lower, robot.limits_upper
+    start = np.zeros(7)
+    M = robot.hand_pose(np.array([0.4, 0.3, -0.5, 1.2, 0.2, 0.8, -0.3]))
+    target = TargetSpec(M.translation.copy(), None)
+    goals = goal_postures(robot, cmap, target, geometry, scene, checker, lo, hi, count=6,
+                          seed=3, start=start)
+    assert len(goals) >= 3
+    first = goals[:6]
+    for g in goals:
+        assert np.linalg.norm(robot.hand_position(g) - target.position) < 1e-4
+        assert checker.clear(g, 0.0)[0]
+    wide = (hi - lo) >= 2 * np.pi  # joints 1, 3, 5, 7: a turn inside the box is always there
+    assert wide.sum() == 4
+    assert np.all(np.abs(first - start)[:, wide] <= np.pi + 1e-9)
+    for g in goals[6:]:  # twins whole turns from one of the first
+        k = (g - first) / (2 * np.pi)
+        assert np.any(np.all(np.abs(k - np.round(k)) < 1e-9, axis=1))
