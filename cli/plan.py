@@ -115,7 +115,9 @@ def print_summary(result, out: Path) -> None:
             print(f"    {name:<20} " + " ".join(f"{c:>16}" for c in cells))
     for nav in s.get("navigation") or ():
         print(f"  navigation          {nav['path_elements']} elements on the graph path, "
-              f"{nav['length']:.2f} rad after shortcuts, {nav['goals']} goal postures, "
+              f"{nav['length']:.2f} rad after shortcuts, {nav['goals']} goal postures"
+              + (f" (+{nav['turned_goals']} whole turns away)" if nav.get("turned_goals")
+                 else "") + ", "
               f"{100 * nav['free_fraction']:.0f} % of the elements free, {nav['repairs']} "
               f"repairs, {nav['grown']} elements added, {nav['seconds'] * 1000:.0f} ms")
         bridge = nav.get("bridge")

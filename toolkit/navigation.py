@@ -579,33 +579,50 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
     sparse = bool(np.any(near > s.sparse)) and s.grow > 0
     if sparse:
         grown += _grow(graph, start, goals, checker, lower, upper, s, rng)
+    # the goals kept whole turns away from their nearest turn (:func:`_goals_in`) join the
+    # search only when the nearest-turn goals' graph holds no way (then starting the field at
+    # the length of their turns [rad])
+    from .inverse import nearest_turn
+
+    turned = np.linalg.norm(goals - nearest_turn(goals, start, lower, upper, robot.periodic),
+                            axis=1)
+    near_turn = turned < 1e-9
+    info["turned_goals"] = int((~near_turn).sum())
+    info["goals"] = int(near_turn.sum())
+    rounds = [(goal_ids[near_turn], turned[near_turn])]
+    if not near_turn.all():
+        rounds.append((goal_ids, turned))
     budgets = [s.repairs] + ([s.repairs] * 2 if s.grow > 0 else [])
-    for attempt, budget in enumerate(budgets):
-        if attempt:  # python-fcl decides where the spheres cannot (narrow passages)
-            grown += _grow(graph, start, goals, checker, lower, upper, s, rng, exact=True,
-                           spread=0.25 * (attempt + 1))
-        for _ in range(budget + 1):
-            phi, pred = navigation_field(graph.matrix(), goal_ids, np.zeros(len(goal_ids)))
-            if not np.isfinite(phi[start_id]):
+    for sources, cost in rounds:
+        for attempt, budget in enumerate(budgets):
+            if attempt:  # python-fcl decides where the spheres cannot (narrow passages)
+                grown += _grow(graph, start, goals, checker, lower, upper, s, rng, exact=True,
+                               spread=0.25 * (attempt + 1))
+            for _ in range(budget + 1):
+                phi, pred = navigation_field(graph.matrix(), sources, cost)
+                if not np.isfinite(phi[start_id]):
+                    break
+                chain = [start_id]
+                while pred[chain[-1]] >= 0:
+                    chain.append(int(pred[chain[-1]]))
+                blocked = []
+                for u, v in zip(chain[:-1], chain[1:], strict=True):
+                    if (u, v) in checked:  # found free by an earlier search
+                        continue
+                    if checker.segment_free(graph.nodes[u], graph.nodes[v], s.edge_step,
+                                            min(need.get(u, s.clearance),
+                                                need.get(v, s.clearance))):
+                        checked.update({(u, v), (v, u)})
+                    else:
+                        blocked.append((u, v))
+                if not blocked:
+                    path = chain
+                    break
+                repairs += 1
+                for u, v in blocked:
+                    graph.remove_edge(u, v)
+            if path is not None:
                 break
-            chain = [start_id]
-            while pred[chain[-1]] >= 0:
-                chain.append(int(pred[chain[-1]]))
-            blocked = []
-            for u, v in zip(chain[:-1], chain[1:], strict=True):
-                if (u, v) in checked:  # found free by an earlier search
-                    continue
-                if checker.segment_free(graph.nodes[u], graph.nodes[v], s.edge_step,
-                                        min(need.get(u, s.clearance), need.get(v, s.clearance))):
-                    checked.update({(u, v), (v, u)})
-                else:
-                    blocked.append((u, v))
-            if not blocked:
-                path = chain
-                break
-            repairs += 1
-            for u, v in blocked:
-                graph.remove_edge(u, v)
         if path is not None:
             break
     if path is None and s.bridge > 0:
