@@ -209,8 +209,8 @@ class PlanSummary(Mapping):
     Attributes:
         reached: within the tolerance(s), the joint limits and the motion limits.
         final_error: hand position error at the end [m]; orientation_error [rad] or None.
-        waypoint_errors: with several targets, per waypoint before the last the executed
-            trajectory's closest approach ({position [m], orientation [rad], time [s] on the
+        waypoint_errors: with several targets, per waypoint before the last where the executed
+            trajectory passes it in order ({position [m], orientation [rad], time [s] on the
             trajectory's clock, reached}; :func:`waypoint_errors`), or None.
         path_length [m], straight_length [m], path_ratio: the hand's path against the
             straight segments through the targets; deviation: largest sideways distance [m];
@@ -1109,7 +1109,7 @@ def summarize(robot, traj: Trajectory, targets, segments, start_rotation, *,
     """Quality of a planned motion, measured with exact forward kinematics.
 
     final_error [m]; orientation_error [rad] (when the target has one); waypoint_errors
-    (with several targets: per waypoint before the last, the hand's closest approach in order,
+    (with several targets: per waypoint before the last, where the hand passes it in order,
     {position [m], orientation [rad] when asked, time [s], reached}: a plan is reached only when
     every waypoint is, within the same tolerances); path_length [m];
     path_ratio (hand path length / straight-line length through the targets); deviation [m]
