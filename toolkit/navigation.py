@@ -248,8 +248,6 @@ def _elements(cmap, cover):
     return per_map[id(cover)]
 
 
-
-
 def free_elements(cmap, cover, scene, clearance: float, self_clearance=None) -> dict:
     """Clearance of every element and which are free.
 

@@ -856,7 +856,10 @@ class Robot:
     def end_effector_chain(self):
         """The end-effector frame on the compiled joint chain
         (:func:`cortical.chain.end_effector_chain`, checked against :meth:`hand_jacobian`),
-        which the refinement's damped least squares runs on; None when it does not apply."""
+        which the refinement's damped least squares runs on; None when it does not apply. When
+        the sensors are on that frame, it is :attr:`hand_chain` (the same frame, built once)."""
+        if self.senses_hand_frame and self.hand_sensor_frame == self.frame_id:
+            return self.hand_chain
         from .chain import end_effector_chain
 
         return end_effector_chain(self)
