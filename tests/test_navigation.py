@@ -68,13 +68,20 @@ def test_navigation_gets_around_the_wall_where_the_straight_descent_is_trapped(
     assert result.trajectory.meta["navigation"][0]["lateral"] == "map file"
 
 
+@pytest.mark.parametrize("search", ["full", "lazy"])
 def test_navigation_field_has_no_local_minimum_on_the_free_graph(planar3, planar3_nav,
-                                                                 tmp_path):
+                                                                 tmp_path, search):
     """Every node with a finite field value has a neighbour closer to the goal, unless it is
-    a goal node."""
+    a goal node. The full search spreads the field over the whole free graph; the lazy one
+    only over the nodes it settled, having asked fewer elements than the map holds."""
     cmap, path = planar3_nav
-    result = plan_task(_wall_task(tmp_path, path), robot=planar3, cmap=cmap)
+    task = _wall_task(tmp_path, path)
+    task = task.replace(navigation=task.navigation.model_copy(update={"search": search}))
+    result = plan_task(task, robot=planar3, cmap=cmap)
+    assert result.reached
     route = result.routes[0]
+    if search == "lazy":
+        assert 0 < route.info["elements_asked"] < cmap.size
     phi, edges = route.node_field, route.edges
     V = len(route.nodes)
     best = np.full(V, np.inf)
@@ -83,7 +90,8 @@ def test_navigation_field_has_no_local_minimum_on_the_free_graph(planar3, planar
     finite = np.isfinite(phi)
     goal = np.zeros(V, bool)
     goal[route.goal_nodes] = True
-    assert finite.sum() > 0.5 * cmap.size  # the field covers most of the map
+    if search == "full":
+        assert finite.sum() > 0.5 * cmap.size  # the field covers most of the map
     assert np.all(best[finite & ~goal] < phi[finite & ~goal])
     assert np.all(phi[route.goal_nodes] == 0)
     # the field is zero-free off the goals and infinite on elements in collision

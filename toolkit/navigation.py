@@ -59,6 +59,7 @@ from scipy.spatial import cKDTree
 
 from .clearance import self_clearance, sphere_distances
 from .errors import CorticalError
+from .search import BLOCKED, FREE, UNCERTAIN, UNKNOWN, MapGraph, SceneGraph
 
 __all__ = ["NavigationSettings", "Route", "RouteTarget", "NoPathError", "navigate",
            "goal_postures", "navigation_field", "free_elements", "segment_postures",
@@ -92,6 +93,9 @@ class NavigationSettings:
         limit_margin: goal postures keep this distance from the joint limits when they can
             [rad] (the joint-limit field's margin, so the descent can rest at the goal).
         seed: seed of the random draws (growth, shortcuts, goal restarts).
+        search: ``lazy`` (the default: :mod:`cortical.search`, an element's and a
+            connection's clearance asked only when the search wants to use it) or ``full``
+            (the clearance of every element first, then Dijkstra over the free graph).
     """
 
     goals: int = 8
@@ -107,6 +111,7 @@ class NavigationSettings:
     bridge: int = 1500
     bridge_step: float = 0.2
     seed: int = 0
+    search: str = "lazy"
 
 
 @dataclass(frozen=True)
@@ -522,21 +527,21 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
     s = settings or NavigationSettings()
     t0 = time.perf_counter()
     info: dict = {}
-    key = ("free", s.clearance)
-    if memo is not None and key in memo:  # the scene's free elements, from an earlier target
-        fe = {**memo[key], "free": memo[key]["free"].copy(), "seconds": 0.0}
-    else:
-        fe = free_elements(cmap, cover, scene, s.clearance, self_clearance)
-        if memo is not None:
-            memo[key] = {**fe, "free": fe["free"].copy()}
-    info["clearance_seconds"] = fe["seconds"]
-    info["free_fraction"] = float(fe["free"].mean())
     checker = _Checker(cover, scene, s.clearance)
     start = np.asarray(start, float)
     t1 = time.perf_counter()
-    goals = goal_postures(robot, cmap, target, geometry, scene, checker, lower, upper,
-                          count=s.goals, seed=s.seed, start=start,
-                          goal_clearance=s.goal_clearance, limit_margin=s.limit_margin)
+    joints = getattr(target, "joints", None)
+    if joints is not None:  # a joint-space goal is the goal posture, as it is
+        goals = np.asarray(joints, float).reshape(1, -1)
+        if not checker.clear(goals[0], 0.0)[0]:
+            hits = geometry.collides(goals[0], scene)
+            what = ", ".join(f"{a} - {b}" for a, b in hits[:3]) if hits else "the sphere cover"
+            raise NoPathError(f"every goal posture collides: the joint goal is in contact "
+                              f"({what})")
+    else:
+        goals = goal_postures(robot, cmap, target, geometry, scene, checker, lower, upper,
+                              count=s.goals, seed=s.seed, start=start,
+                              goal_clearance=s.goal_clearance, limit_margin=s.limit_margin)
     info["goal_seconds"] = time.perf_counter() - t1
     info["goals"] = len(goals)
     if not len(goals):
@@ -553,10 +558,15 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
         if inside:
             raise NoPathError(f"the target lies inside {', '.join(inside)}: no posture puts "
                               "the hand there without collision")
-        raise NoPathError("no collision-free posture puts the hand on the target (the map's "
-                          "candidates and random restarts all collide or do not converge)")
+        raise NoPathError("every goal posture collides: no collision-free posture puts the hand "
+                          "on the target (the map's candidates and random restarts all collide "
+                          "or do not converge)")
     if not checker.clear(start)[0]:
         info["start_clear"] = False
+    if s.search == "lazy":
+        return _lazy_route(robot, cmap, lateral, geometry, scene, checker, start, goals,
+                           lower, upper, s, info, t0, self_clearance, memo)
+    fe = _free_of(cmap, cover, scene, s, self_clearance, memo, info)
     graph = _Graph(cmap.motor, lateral.edges, fe["free"])
     rng = np.random.default_rng(s.seed)
     t2 = time.perf_counter()
@@ -653,6 +663,240 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
     edges = np.stack([graph.u[graph.alive], graph.v[graph.alive]], axis=1)
     return Route(smooth, waypoints, goal, field_m, fe["free"], info, graph.nodes, edges, phi,
                  np.asarray(goal_ids))
+
+
+def _free_of(cmap, cover, scene, s: NavigationSettings, self_clearance, memo, info) -> dict:
+    """The scene's free elements (:func:`free_elements`), once per scene through ``memo``."""
+    key = ("free", s.clearance)
+    if memo is not None and key in memo:  # the scene's free elements, from an earlier target
+        fe = {**memo[key], "free": memo[key]["free"].copy(), "seconds": 0.0}
+    else:
+        fe = free_elements(cmap, cover, scene, s.clearance, self_clearance)
+        if memo is not None:
+            memo[key] = {**fe, "free": fe["free"].copy()}
+    info["clearance_seconds"] = fe["seconds"]
+    info["free_fraction"] = float(fe["free"].mean())
+    return fe
+
+
+def _decider(checker: _Checker, sg: SceneGraph):
+    """The lazy search's node verdicts: free when the spheres clear the navigation's clearance
+    (self-collision decided as :meth:`_Checker.clear` does), uncertain when they come within it
+    without sinking into the scene (python-fcl decides those the way uses), else blocked."""
+
+    def decide(ids: np.ndarray) -> np.ndarray:
+        q = sg.nodes(ids)
+        ok = checker.clear(q, exact=False)
+        out = np.where(ok, FREE, BLOCKED).astype(np.int8)
+        if not ok.all():
+            bad = np.flatnonzero(~ok)
+            near = checker.clear(q[bad], 0.0, exact=False)
+            out[bad[near]] = UNCERTAIN
+        return out
+
+    return decide
+
+
+def _scene_graph(cmap, lateral, self_clearance, memo) -> SceneGraph:
+    """The scene's search graph over the map (kept in ``memo`` for the scene's targets: the
+    elements' and connections' verdicts hold for all of them), the map's part built once per
+    navigator."""
+    if memo is not None and "scene_graph" in memo:
+        sg = memo["scene_graph"]
+        sg.truncate()
+        return sg
+    graph = memo.get("map_graph") if memo is not None else None
+    if graph is None:
+        graph = MapGraph.of(cmap.motor, lateral.edges)
+    initial = None
+    if self_clearance is not None:  # the map file's self clearance: in self-contact, blocked
+        initial = np.where(np.asarray(self_clearance) > 0.0, UNKNOWN, BLOCKED)
+    sg = SceneGraph(graph, initial)
+    if memo is not None:
+        memo["scene_graph"] = sg
+        memo["map_graph"] = graph
+    return sg
+
+
+def _lazy_route(robot, cmap, lateral, geometry, scene, checker: _Checker, start, goals,
+                lower, upper, s: NavigationSettings, info: dict, t0: float, self_clearance,
+                memo) -> Route:
+    """The way over the map by the lazy search (:mod:`cortical.search`): start and goals join
+    the graph (and each other directly); A* from the goals asks the clearance of the elements
+    it expands, a batch at a time; the connections (and uncertain elements) on the way found
+    are checked, a blocked one switched off and the search run again; when no way is left the
+    map grows near the goals and along the start-goal segments (grown elements, unasked until
+    the search wants them), and as a last resort the bridge's trees join the two sides."""
+    t2 = time.perf_counter()
+    sg = _scene_graph(cmap, lateral, self_clearance, memo)
+    M = cmap.size
+    rng = np.random.default_rng(s.seed)
+    from .inverse import nearest_turn
+
+    special = np.vstack([start[None], goals])
+    ids = sg.add(special, np.full(len(special), FREE, np.int8), 0, s.connect)
+    start_id, goal_ids = int(ids[0]), ids[1:]
+    for g in goal_ids:  # the direct way
+        sg.link(start_id, int(g))
+    need = {int(v): min(s.clearance, geometry.scene_distance(q, scene).distance)
+            if len(scene) else s.clearance for v, q in zip(ids, special, strict=True)}
+    turned = np.linalg.norm(goals - nearest_turn(goals, start, lower, upper, robot.periodic),
+                            axis=1)
+    near_turn = turned < 1e-9
+    info["turned_goals"] = int((~near_turn).sum())
+    info["goals"] = int(near_turn.sum())
+    decide = _decider(checker, sg)
+    counts = {"asked": 0, "edges_checked": 0, "exact_nodes": 0, "searches": 0}
+    # a map too sparse near the goals grows there first
+    near = sg.graph.tree.query(goals, k=1)[0]
+    grown = 0
+    if s.grow > 0 and bool(np.any(np.atleast_1d(near) > s.sparse)):
+        grown += _grow_lazy(sg, start, goals, lower, upper, s, rng)
+    rounds = [(goal_ids[near_turn], turned[near_turn])]
+    if not near_turn.all():
+        rounds.append((goal_ids, turned))
+    attempts = 3 if s.grow > 0 else 1
+    path = None
+    phi = None
+    for sources, cost in rounds:
+        for attempt in range(attempts):
+            if attempt:
+                grown += _grow_lazy(sg, start, goals, lower, upper, s, rng,
+                                    spread=0.25 * (attempt + 1))
+            path, phi = _lazy_way(sg, start_id, sources, cost, decide, checker, need, s, counts)
+            if path is not None:
+                break
+        if path is not None:
+            break
+    if path is None and s.bridge > 0:
+        adapter = _BridgeGraph(sg)
+        path = _bridge(adapter, start_id, goal_ids, sg.free_pairs(), need, checker, lower,
+                       upper, s, rng, info)
+        adapter.commit()
+    info.update(repairs=counts["searches"] - 1 if path is not None else counts["searches"],
+                grown=grown, graph_seconds=time.perf_counter() - t2, nodes=sg.size,
+                search="lazy", elements_asked=counts["asked"],
+                connections_checked=counts["edges_checked"], exact_nodes=counts["exact_nodes"])
+    if path is None:
+        free = sg.state == FREE
+        info["free_fraction"] = float(free.mean())
+        regional = "region" in cmap.meta or not (np.allclose(lower, robot.limits_lower)
+                                                 and np.allclose(upper, robot.limits_upper))
+        advice = ("a map with more elements" if regional else "a map with more elements or "
+                  "a regional map of the task (cortical train TASK.yaml --region)")
+        raise NoPathError(
+            f"no way between the free goal and the start: no path over the map's "
+            f"connections from the move's start posture to any of {len(goals)} "
+            f"goal postures (lazy search, {counts['asked']} of {M} elements asked, {grown} added, "
+            f"{counts['searches']} searches); the way may be too narrow for the navigation's "
+            f"clearance ({1000 * s.clearance:.0f} mm), or not exist; try {advice}")
+    info["route"] = _route_sources(sg, path, M)
+    t3 = time.perf_counter()
+    waypoints = sg.nodes(path)
+    short = _shortcut(waypoints, checker, s, rng)
+    smooth = _smooth(short, checker, s)
+    info["shortcut_seconds"] = time.perf_counter() - t3
+    info["path_elements"] = info["route"]["map"]
+    info["postures_checked"] = checker.postures_checked
+    info["seconds"] = time.perf_counter() - t0
+    info["free_fraction"] = float(np.mean(sg.state == FREE))
+    V = sg.size
+    node_field = phi.copy() if phi is not None and len(phi) == V else np.full(V, np.inf)
+    # phi where the search decided the node: not asked (its tentative cost) or blocked, inf
+    st = sg.node_state()
+    node_field[(st == BLOCKED) | (st == UNKNOWN)] = np.inf
+    # free as the search used them: found free, or uncertain (the spheres within the
+    # clearance, not in the scene; python-fcl decided those on the way)
+    free_m = (sg.state == FREE) | (sg.state == UNCERTAIN)
+    return Route(smooth, waypoints, waypoints[-1], node_field[:M].copy(), free_m, info,
+                 sg.nodes(np.arange(V)), sg.known_edges(), node_field, np.asarray(goal_ids))
+
+
+def _lazy_way(sg: SceneGraph, start_id: int, sources, cost, decide, checker: _Checker,
+              need: dict, s: NavigationSettings, counts: dict):
+    """Searches until the way found is clear (its uncertain elements decided by python-fcl,
+    its connections checked densely), at most ``s.repairs`` repairs. Returns (node path or
+    None, phi on the graph's nodes)."""
+    phi = None
+    for _ in range(s.repairs + 1):
+        counts["searches"] += 1
+        path, phi, asked = sg.search(start_id, sources, cost, decide)
+        counts["asked"] += asked
+        if path is None:
+            return None, phi
+        unsure = [v for v in path if sg.node_state()[v] == UNCERTAIN]
+        if unsure:
+            counts["exact_nodes"] += len(unsure)
+            ok = checker.clear(sg.nodes(unsure))
+            sg.set_state(np.asarray(unsure), np.where(ok, FREE, BLOCKED).astype(np.int8))
+            if not ok.all():
+                continue
+        clear = True
+        for u, v in zip(path[:-1], path[1:], strict=True):
+            if sg.connection_state(u, v) == FREE:
+                continue
+            counts["edges_checked"] += 1
+            a, b = sg.nodes([u, v])
+            if checker.segment_free(a, b, s.edge_step, min(need.get(u, s.clearance),
+                                                           need.get(v, s.clearance))):
+                sg.set_connection(u, v, FREE)
+            else:
+                sg.set_connection(u, v, BLOCKED)
+                clear = False
+                break
+        if clear:
+            return path, phi
+    return None, phi
+
+
+def _route_sources(sg: SceneGraph, path: list[int], M: int) -> dict:
+    """The way's inner nodes by where they come from: the map's elements, grown elements and
+    the bridge's postures (start and goal left out)."""
+    inner = np.asarray(path[1:-1], np.int64)
+    src = sg.source[inner[inner >= M] - M] if len(inner) else np.zeros(0, np.int8)
+    return {"map": int(np.sum(inner < M)), "grown": int(np.sum(src == 1)),
+            "bridge": int(np.sum(src == 2))}
+
+
+def _grow_lazy(sg: SceneGraph, start, goals, lower, upper, s: NavigationSettings,
+               rng: np.random.Generator, spread: float = 0.25) -> int:
+    """Grow ``s.grow`` elements (as :func:`_grow`: half around the goals, half along the
+    start-goal segments, normal with ``spread`` [rad] per joint), their clearance not asked
+    until the search wants them; each joins its ``connect`` nearest nodes."""
+    n_goal = s.grow // 2
+    n_seg = s.grow - n_goal
+    g = goals[rng.integers(len(goals), size=n_goal)]
+    near_goal = g + rng.normal(scale=spread, size=g.shape)
+    g2 = goals[rng.integers(len(goals), size=n_seg)]
+    t = rng.uniform(size=(n_seg, 1))
+    seg = start + t * (g2 - start) + rng.normal(scale=spread, size=g2.shape)
+    new = np.clip(np.vstack([near_goal, seg]), lower, upper)
+    sg.add(new, np.full(len(new), UNKNOWN, np.int8), 1, s.connect)
+    return len(new)
+
+
+class _BridgeGraph:
+    """The scene graph as :func:`_bridge` uses a graph: ``nodes`` (V, N), ``add``, ``link``;
+    what the bridge adds is appended to the scene graph by :meth:`commit`."""
+
+    def __init__(self, sg: SceneGraph) -> None:
+        self.sg = sg
+        self.nodes = sg.nodes(np.arange(sg.size))
+        self._added: list[np.ndarray] = []
+        self._links: list[tuple[int, int]] = []
+
+    def add(self, postures: np.ndarray, free: np.ndarray, k: int) -> None:
+        self._added.append(np.asarray(postures, float))
+
+    def link(self, a: int, b: int) -> None:
+        self._links.append((a, b))
+
+    def commit(self) -> None:
+        for p in self._added:
+            self.sg.add(p, np.full(len(p), FREE, np.int8), 2, 0)
+        for a, b in self._links:
+            self.sg.link(a, b)
+            self.sg.set_connection(a, b, FREE)
 
 
 def _grow(graph: _Graph, start, goals, checker: _Checker, lower, upper, s: NavigationSettings,

@@ -208,7 +208,9 @@ class PlanSummary(Mapping):
 
     Attributes:
         reached: within the tolerance(s), the joint limits and the motion limits.
-        final_error: hand position error at the end [m]; orientation_error [rad] or None.
+        final_error: hand position error at the end [m]; orientation_error [rad] or None;
+            joint_error: with a joint goal, the largest joint's error at the end [rad] (reached
+            within ``JOINT_TOLERANCE``).
         waypoint_errors: with several targets, per waypoint before the last where the executed
             trajectory passes it in order ({position [m], orientation [rad], time [s] on the
             trajectory's clock, reached}; :func:`waypoint_errors`), or None.
@@ -250,6 +252,7 @@ class PlanSummary(Mapping):
     planned_duration: float = 0.0
     within_motion_limits: bool = True
     orientation_error: float | None = None
+    joint_error: float | None = None
     waypoint_errors: list | None = None
     refine: dict | None = None
     timing: dict | None = None
@@ -259,7 +262,8 @@ class PlanSummary(Mapping):
     message: str | None = None
     batched: int | None = None
 
-    _OPTIONAL: ClassVar[tuple[str, ...]] = ("orientation_error", "waypoint_errors",
+    _OPTIONAL: ClassVar[tuple[str, ...]] = ("orientation_error", "joint_error",
+                                            "waypoint_errors",
                                             "navigation", "message", "batched")
 
     @classmethod
@@ -346,6 +350,7 @@ SMOOTH_FACTOR = 3.0
 # target out of reach); the refinement finishes (an error relative to itself would stop a hand
 # still sliding along the boundary towards an unreachable target)
 STALL_STEPS = 10
+JOINT_TOLERANCE = 1e-6  # [rad] a joint goal's end: the refinement ends on the goal as it is
 
 
 def _hessian(robot, fields: list[Field], ctx: Context) -> np.ndarray:
@@ -430,7 +435,13 @@ def build_fields(robot, cmap: CorticalMap | None, task: Task) -> list[Field]:
         fields.append(ParallelismField(f.parallelism.weight))
     if f.joint_limits is not None:
         lo, hi = _box(robot, cmap)
-        fields.append(JointLimitField(lo, hi, f.joint_limits.weight, f.joint_limits.margin))
+        m = f.joint_limits.margin
+        for t in task.targets:  # a joint goal inside the band: the band ends at the goal
+            if t.joints is not None and len(t.joints) == len(lo):
+                q = np.asarray(t.joints, float)
+                lo = np.minimum(lo, q - m)
+                hi = np.maximum(hi, q + m)
+        fields.append(JointLimitField(lo, hi, f.joint_limits.weight, m))
     if f.repulsion is not None:
         posture = robot.posture(f.repulsion.posture, key="fields.repulsion.posture",
                                 file=task.file)
@@ -488,6 +499,7 @@ def navigation_settings(task: Task):
                               clearance=n.clearance, goal_clearance=n.goal_clearance,
                               edge_step=n.edge_step, connect=n.connect,
                               shortcuts=n.shortcuts, bridge=n.bridge, seed=n.seed,
+                              search=n.search,
                               limit_margin=limits.margin if limits is not None else 0.0)
 
 
@@ -937,9 +949,14 @@ class Planner:
 
             def seeds():  # the map's candidates, looked up only when a restart needs them
                 return candidate_postures(self.cmap, last.position, last.rotation, s.restarts)
-        mu_ref, info = refine(self.robot, mu, last, self.lower, self.upper,
-                              tolerance=s.tolerance * 1e-2, seeds=seeds, restarts=s.restarts,
-                              seed=s.seed)
+        if last.joints is not None:  # a joint goal: the refinement ends on it, as it is
+            mu_ref = np.asarray(last.joints, float)
+            info = {"converged": True, "joint_goal": True,
+                    "joint_error": float(np.max(np.abs(mu_ref - mu)))}
+        else:
+            mu_ref, info = refine(self.robot, mu, last, self.lower, self.upper,
+                                  tolerance=s.tolerance * 1e-2, seeds=seeds,
+                                  restarts=s.restarts, seed=s.seed)
         stretch = d.stretch
         if not np.allclose(mu_ref, mu) and s.smooth:
             blended = _blend_correction(np.asarray(d.postures[stretch:]), mu_ref,
@@ -1123,6 +1140,10 @@ def summarize(robot, traj: Trajectory, targets, segments, start_rotation, *,
     final_error = float(np.linalg.norm(final - last.position))
     out = {"final_error": final_error}
     rot_ok = True
+    if last.joints is not None:  # a joint goal: the largest joint error at the end [rad]
+        je = float(np.max(np.abs(traj.postures[-1] - last.joints)))
+        out["joint_error"] = je
+        rot_ok = je <= JOINT_TOLERANCE
     if last.rotation is not None:
         R = robot.hand_pose(traj.postures[-1]).rotation
         oe = float(np.linalg.norm(pin.log3(last.rotation @ R.T)))
@@ -1295,7 +1316,27 @@ def plan_task(task: Task, robot=None, cmap: CorticalMap | None = None,
     """Plan a task end to end: load robot and map (checked against the robot), build the
     fields, run the planner. ``overrides`` replace PlannerSettings fields."""
     planner, start, meta = task_planner(task, robot, cmap, **overrides)
-    return with_task_meta(planner.plan(start, task.targets), meta)
+    return with_task_meta(planner.plan(start, planner.targets), meta)
+
+
+def resolve_targets(robot, task: Task) -> tuple[TargetSpec, ...]:
+    """The task's targets with joint-space goals checked (N values within the joint limits)
+    and given the hand's pose at the goal posture (position, and rotation when the robot
+    senses it), which the record and the hand-target fields use."""
+    from dataclasses import replace
+
+    out = []
+    for i, t in enumerate(task.targets):
+        if t.joints is None:
+            out.append(t)
+            continue
+        key = "target.joints" if len(task.targets) == 1 else f"waypoints[{i}].joints"
+        q = robot.posture(list(t.joints), key=key, file=task.file)
+        robot.check_limits(q, key=key, file=task.file, what="joint goal")
+        pose = robot.hand_pose(q)
+        rot = pose.rotation.copy() if robot.has_orientation else None
+        out.append(replace(t, position=pose.translation.copy(), rotation=rot, joints=q))
+    return tuple(out)
 
 
 def task_planner(task: Task, robot=None, cmap: CorticalMap | None = None,
@@ -1331,6 +1372,7 @@ def task_planner(task: Task, robot=None, cmap: CorticalMap | None = None,
         navigator = navigator_for(robot, cmap, Scene(task.obstacles), navigation_settings(task))
     planner = Planner(robot, cmap, fields, settings, validator=_collision_validator(robot, task),
                       navigator=navigator)
+    planner.targets = resolve_targets(robot, task)
     meta = {
         "robot_file": str(task.robot_file),
         "task_file": str(task.file) if task.file else None,
@@ -1339,7 +1381,7 @@ def task_planner(task: Task, robot=None, cmap: CorticalMap | None = None,
         "robot_fingerprint": robot.fingerprint,
         "map_seed": None if cmap is None else cmap.meta.get("seed"),
         "seed": task.seed,
-        "targets": [t.position.tolist() for t in task.targets],
+        "targets": [t.position.tolist() for t in planner.targets],
         "obstacles": [o.to_dict() for o in task.obstacles],
         "settings": {k: _plain(getattr(settings, k)) for k in settings.__dataclass_fields__},
         "fields": [{"name": f.name, "weight": f.weight} for f in fields],

@@ -58,11 +58,18 @@ class OrientationSpec(Strict):
 
 
 class TargetFile(Strict):
-    position: list[FiniteFloat]
+    position: list[FiniteFloat] | None = None
     orientation: OrientationSpec | None = None
+    joints: list[FiniteFloat] | None = None
 
     @model_validator(mode="after")
     def _three(self):
+        if (self.position is None) == (self.joints is None):
+            raise ValueError("give exactly one of 'position' [m] or 'joints' [rad]")
+        if self.joints is not None:
+            if self.orientation is not None:
+                raise ValueError("'orientation' goes with 'position', not with 'joints'")
+            return self
         if len(self.position) != 3:
             raise ValueError(f"'position' needs 3 numbers [m], got {len(self.position)}")
         return self
@@ -126,6 +133,7 @@ class NavigationFile(Strict):
     bridge: Int = Field(1500, ge=0)
     weight: PositiveFloat = 10.0
     seed: Int = Field(0, ge=0)
+    search: Literal["lazy", "full"] = "lazy"
 
 
 class TimingFile(Strict):
@@ -180,6 +188,7 @@ class TargetSpec:
 
     position: np.ndarray
     rotation: np.ndarray | None = None
+    joints: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -231,6 +240,8 @@ def rotation_from(spec: OrientationSpec) -> np.ndarray:
 
 
 def _target(t: TargetFile) -> TargetSpec:
+    if t.joints is not None:  # the hand's pose at the posture: filled in where the robot is
+        return TargetSpec(np.full(3, np.nan), None, np.asarray(t.joints, float))
     rot = rotation_from(t.orientation) if t.orientation is not None else None
     return TargetSpec(np.asarray(t.position, float), rot)
 
