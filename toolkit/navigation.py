@@ -96,6 +96,10 @@ class NavigationSettings:
         search: ``lazy`` (the default: :mod:`cortical.search`, an element's and a
             connection's clearance asked only when the search wants to use it) or ``full``
             (the clearance of every element first, then Dijkstra over the free graph).
+        funnel: with the lazy search, within this joint distance [rad] of a start or goal
+            posture whose own clearance is below ``clearance`` (a grasp), the clearance
+            asked of elements and connections falls linearly to that posture's own, so the
+            way can reach into where the goal sits.
     """
 
     goals: int = 8
@@ -112,6 +116,7 @@ class NavigationSettings:
     bridge_step: float = 0.2
     seed: int = 0
     search: str = "lazy"
+    funnel: float = 0.5
 
 
 @dataclass(frozen=True)
@@ -197,6 +202,27 @@ class _Checker:
 
             ok[bad] = ~self_touching(self.cover, mu[bad])
         return ok
+
+    def least(self, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(K,) the spheres' least clearance to the scene at postures mu (K, N) [m] (at most
+        the navigation's clearance where a mesh's cheap bound is), and (K,) bool: clear of
+        the robot itself (the spheres, python-fcl where they overlap)."""
+        mu = np.atleast_2d(mu)
+        self.postures_checked += len(mu)
+        c = self.cover.centers(mu)
+        if len(self.scene):
+            d = sphere_distances(c, self.cover.scene_radius, self.scene, cutoff=self.clearance)
+            least = d.reshape(len(mu), -1).min(axis=1)
+        else:
+            least = np.full(len(mu), np.inf)
+        sc = self_clearance(c, self.cover)
+        ok = sc > 0
+        if not ok.all():
+            from .check import self_touching
+
+            bad = np.flatnonzero(~ok)
+            ok[bad] = ~self_touching(self.cover, mu[bad])
+        return least, ok
 
     def _scene_exact(self, mu: np.ndarray, d: np.ndarray, need: float) -> np.ndarray:
         """(K,) bool: python-fcl's scene clearance of postures mu (K, N) is at least ``need``
@@ -679,19 +705,39 @@ def _free_of(cmap, cover, scene, s: NavigationSettings, self_clearance, memo, in
     return fe
 
 
-def _decider(checker: _Checker, sg: SceneGraph):
-    """The lazy search's node verdicts: free when the spheres clear the navigation's clearance
-    (self-collision decided as :meth:`_Checker.clear` does), uncertain when they come within it
-    without sinking into the scene (python-fcl decides those the way uses), else blocked."""
+class _Funnel:
+    """The clearance the lazy search asks of a node [m]: the navigation's, falling linearly
+    to a tight start's or goal's own clearance within ``radius`` [rad] of it."""
+
+    def __init__(self, clearance: float, postures: np.ndarray, own: np.ndarray,
+                 radius: float) -> None:
+        tight = own < clearance
+        self.clearance, self.radius = clearance, radius
+        self.postures, self.own = postures[tight], own[tight]
+
+    def __call__(self, q: np.ndarray) -> np.ndarray:
+        q = np.atleast_2d(q)
+        need = np.full(len(q), self.clearance)
+        if len(self.own) and self.radius > 0:
+            d = np.linalg.norm(q[:, None, :] - self.postures[None], axis=2)   # (K, T)
+            ramp = self.own + (self.clearance - self.own) * np.minimum(d / self.radius, 1.0)
+            need = np.minimum(need, ramp.min(axis=1))
+        return np.maximum(need, 0.0)
+
+
+def _decider(checker: _Checker, sg: SceneGraph, funnel: _Funnel):
+    """The lazy search's node verdicts: free when the spheres clear the clearance asked there
+    (:class:`_Funnel`; self-collision decided as :meth:`_Checker.clear` does), uncertain when
+    they come within it without sinking into the scene (python-fcl decides those the way
+    uses), else blocked."""
 
     def decide(ids: np.ndarray) -> np.ndarray:
         q = sg.nodes(ids)
-        ok = checker.clear(q, exact=False)
-        out = np.where(ok, FREE, BLOCKED).astype(np.int8)
-        if not ok.all():
-            bad = np.flatnonzero(~ok)
-            near = checker.clear(q[bad], 0.0, exact=False)
-            out[bad[near]] = UNCERTAIN
+        least, self_ok = checker.least(q)
+        need = funnel(q)
+        out = np.full(len(ids), BLOCKED, np.int8)
+        out[self_ok & (least >= need - _TIE)] = FREE
+        out[self_ok & (least < need - _TIE) & (least >= 0.0)] = UNCERTAIN
         return out
 
     return decide
@@ -738,14 +784,20 @@ def _lazy_route(robot, cmap, lateral, geometry, scene, checker: _Checker, start,
     start_id, goal_ids = int(ids[0]), ids[1:]
     for g in goal_ids:  # the direct way
         sg.link(start_id, int(g))
-    need = {int(v): min(s.clearance, geometry.scene_distance(q, scene).distance)
-            if len(scene) else s.clearance for v, q in zip(ids, special, strict=True)}
+    own = np.array([min(s.clearance, geometry.scene_distance(q, scene).distance)
+                    if len(scene) else s.clearance for q in special])
+    # towards a goal the clearance asked falls to the goal clearance (a grasp in a cage: its
+    # own 12.8 mm, the spheres' 0.5 mm, and within 0.05 rad 25 % of the postures 10 mm clear)
+    floor = own.copy()
+    floor[1:] = np.minimum(floor[1:], s.goal_clearance)
+    funnel = _Funnel(s.clearance, special, floor, s.funnel)
+    need = _NeedOf(sg, funnel, {int(v): float(c) for v, c in zip(ids, own, strict=True)})
     turned = np.linalg.norm(goals - nearest_turn(goals, start, lower, upper, robot.periodic),
                             axis=1)
     near_turn = turned < 1e-9
     info["turned_goals"] = int((~near_turn).sum())
     info["goals"] = int(near_turn.sum())
-    decide = _decider(checker, sg)
+    decide = _decider(checker, sg, funnel)
     counts = {"asked": 0, "edges_checked": 0, "exact_nodes": 0, "searches": 0}
     # a map too sparse near the goals grows there first
     near = sg.graph.tree.query(goals, k=1)[0]
@@ -771,7 +823,7 @@ def _lazy_route(robot, cmap, lateral, geometry, scene, checker: _Checker, start,
     if path is None and s.bridge > 0:
         adapter = _BridgeGraph(sg)
         path = _bridge(adapter, start_id, goal_ids, sg.free_pairs(), need, checker, lower,
-                       upper, s, rng, info)
+                       upper, s, rng, info, funnel)
         adapter.commit()
     info.update(repairs=counts["searches"] - 1 if path is not None else counts["searches"],
                 grown=grown, graph_seconds=time.perf_counter() - t2, nodes=sg.size,
@@ -827,7 +879,8 @@ def _lazy_way(sg: SceneGraph, start_id: int, sources, cost, decide, checker: _Ch
         unsure = [v for v in path if sg.node_state()[v] == UNCERTAIN]
         if unsure:
             counts["exact_nodes"] += len(unsure)
-            ok = checker.clear(sg.nodes(unsure))
+            ok = np.array([checker.clear(sg.nodes([v])[0], need.get(v, s.clearance))[0]
+                           for v in unsure])
             sg.set_state(np.asarray(unsure), np.where(ok, FREE, BLOCKED).astype(np.int8))
             if not ok.all():
                 continue
@@ -847,6 +900,27 @@ def _lazy_way(sg: SceneGraph, start_id: int, sources, cost, decide, checker: _Ch
         if clear:
             return path, phi
     return None, phi
+
+
+class _NeedOf:
+    """The clearance asked at a node [m] (its own for start and goals, else the funnel's),
+    as a mapping node id -> clearance with ``get``, for the connections' checks and the
+    bridge."""
+
+    def __init__(self, sg: SceneGraph, funnel: _Funnel, own: dict[int, float]) -> None:
+        self.sg, self.funnel, self.own = sg, funnel, dict(own)
+
+    def get(self, v: int, default: float) -> float:
+        if v in self.own:
+            return self.own[v]
+        if v >= self.sg.size:  # a bridge posture not yet in the graph
+            return default
+        c = float(self.funnel(self.sg.nodes([v]))[0])
+        self.own[v] = c
+        return c
+
+    def __setitem__(self, v: int, value: float) -> None:
+        self.own[v] = value
 
 
 def _route_sources(sg: SceneGraph, path: list[int], M: int) -> dict:
@@ -937,7 +1011,7 @@ def _free_tree(seeds, checked: set) -> dict[int, int]:
 
 def _bridge(graph: _Graph, start_id: int, goal_ids, checked: set, need: dict,
             checker: _Checker, lower, upper, s: NavigationSettings, rng: np.random.Generator,
-            info: dict) -> list[int] | None:
+            info: dict, funnel=None) -> list[int] | None:
     """Join the start's side of the graph to the goals' side through a narrow passage.
 
     Two trees grow from the nodes already joined to the start and to the goals by connections
@@ -969,6 +1043,8 @@ def _bridge(graph: _Graph, start_id: int, goal_ids, checked: set, need: dict,
         reached = d <= step
         b = q if reached else a + (q - a) * (step / d)
         c = need.get(u, s.clearance)
+        if funnel is not None:  # the lazy search's: less clearance asked near a tight goal
+            c = min(c, float(funnel(b)[0]))
         if not checker.segment_free(a, b, s.edge_step, c):
             return -1, False
         v = base + len(new_pts)

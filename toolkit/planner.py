@@ -499,7 +499,7 @@ def navigation_settings(task: Task):
                               clearance=n.clearance, goal_clearance=n.goal_clearance,
                               edge_step=n.edge_step, connect=n.connect,
                               shortcuts=n.shortcuts, bridge=n.bridge, seed=n.seed,
-                              search=n.search,
+                              search=n.search, funnel=n.funnel,
                               limit_margin=limits.margin if limits is not None else 0.0)
 
 

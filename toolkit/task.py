@@ -134,6 +134,7 @@ class NavigationFile(Strict):
     weight: PositiveFloat = 10.0
     seed: Int = Field(0, ge=0)
     search: Literal["lazy", "full"] = "lazy"
+    funnel: FiniteFloat = Field(0.5, ge=0)
 
 
 class TimingFile(Strict):
