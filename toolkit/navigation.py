@@ -63,7 +63,7 @@ from .search import BLOCKED, FREE, UNCERTAIN, UNKNOWN, MapGraph, SceneGraph
 
 __all__ = ["NavigationSettings", "Route", "RouteTarget", "NoPathError", "navigate",
            "goal_postures", "navigation_field", "free_elements", "segment_postures",
-           "navigator_for"]
+           "navigator_for", "map_graph"]
 
 
 class NoPathError(CorticalError):
@@ -743,6 +743,14 @@ def _decider(checker: _Checker, sg: SceneGraph, funnel: _Funnel):
     return decide
 
 
+def map_graph(robot, cmap) -> MapGraph:
+    """The search graph of ``cmap``'s lateral connections (:class:`cortical.search.MapGraph`),
+    for a caller that keeps it between scenes (:class:`cortical.warm.WarmPlanner`)."""
+    from .lateral import lateral_of
+
+    return MapGraph.of(cmap.motor, lateral_of(cmap, robot)[0].edges)
+
+
 def _scene_graph(cmap, lateral, self_clearance, memo) -> SceneGraph:
     """The scene's search graph over the map (kept in ``memo`` for the scene's targets: the
     elements' and connections' verdicts hold for all of them), the map's part built once per
@@ -799,11 +807,9 @@ def _lazy_route(robot, cmap, lateral, geometry, scene, checker: _Checker, start,
     info["goals"] = int(near_turn.sum())
     decide = _decider(checker, sg, funnel)
     counts = {"asked": 0, "edges_checked": 0, "exact_nodes": 0, "searches": 0}
-    # a map too sparse near the goals grows there first
-    near = sg.graph.tree.query(goals, k=1)[0]
+    # the map first: it grows only where the search over it finds no way (a map sparse near
+    # the goals grown there first would leave the way to the grown elements alone)
     grown = 0
-    if s.grow > 0 and bool(np.any(np.atleast_1d(near) > s.sparse)):
-        grown += _grow_lazy(sg, start, goals, lower, upper, s, rng)
     rounds = [(goal_ids[near_turn], turned[near_turn])]
     if not near_turn.all():
         rounds.append((goal_ids, turned))
@@ -1191,10 +1197,12 @@ class RouteTarget:
         return positions, [M.rotation.copy() for M in poses], postures
 
 
-def navigator_for(robot, cmap, scene, settings: NavigationSettings | None = None):
+def navigator_for(robot, cmap, scene, settings: NavigationSettings | None = None, *,
+                  graph: MapGraph | None = None):
     """The planner's navigator for a scene: a callable (mu, target, lower, upper) -> Route
     over ``cmap``'s lateral connections (read from the map file, or computed; the route's
-    ``info["lateral"]`` says which)."""
+    ``info["lateral"]`` says which). ``graph``: the map's search graph when the caller keeps
+    one (:func:`map_graph`; else it is built here, once per scene)."""
     from .clearance import cover_for_map
     from .lateral import lateral_of
 
@@ -1203,6 +1211,8 @@ def navigator_for(robot, cmap, scene, settings: NavigationSettings | None = None
     lateral, computed = lateral_of(cmap, robot)
     self_c = (getattr(cmap, "extra", {}) or {}).get("self_clearance")
     memo: dict = {}  # the scene's free elements, once for all the targets
+    if graph is not None:
+        memo["map_graph"] = graph
 
     def navigator(mu, target, lower, upper) -> Route:
         route = navigate(robot, cmap, lateral, cover, geometry, scene, mu, target, lower,

@@ -1311,11 +1311,12 @@ def check_start_clear(robot, start: np.ndarray, task: Task) -> None:
                     file=task.file)
 
 
-def plan_task(task: Task, robot=None, cmap: CorticalMap | None = None,
+def plan_task(task: Task, robot=None, cmap: CorticalMap | None = None, *, graph=None,
               **overrides) -> PlanResult:
     """Plan a task end to end: load robot and map (checked against the robot), build the
-    fields, run the planner. ``overrides`` replace PlannerSettings fields."""
-    planner, start, meta = task_planner(task, robot, cmap, **overrides)
+    fields, run the planner. ``overrides`` replace PlannerSettings fields; ``graph``: the
+    map's search graph when the caller keeps it (:class:`cortical.warm.WarmPlanner`)."""
+    planner, start, meta = task_planner(task, robot, cmap, graph=graph, **overrides)
     return with_task_meta(planner.plan(start, planner.targets), meta)
 
 
@@ -1339,7 +1340,7 @@ def resolve_targets(robot, task: Task) -> tuple[TargetSpec, ...]:
     return tuple(out)
 
 
-def task_planner(task: Task, robot=None, cmap: CorticalMap | None = None,
+def task_planner(task: Task, robot=None, cmap: CorticalMap | None = None, *, graph=None,
                  **overrides) -> tuple[Planner, np.ndarray, dict]:
     """What :func:`plan_task` plans with: the task's :class:`Planner` (robot, map checked
     against it, fields, navigation, validator), its start posture (N,) [rad], checked within
@@ -1369,7 +1370,8 @@ def task_planner(task: Task, robot=None, cmap: CorticalMap | None = None,
         from .navigation import navigator_for
         from .scene import Scene
 
-        navigator = navigator_for(robot, cmap, Scene(task.obstacles), navigation_settings(task))
+        navigator = navigator_for(robot, cmap, Scene(task.obstacles), navigation_settings(task),
+                                  graph=graph)
     planner = Planner(robot, cmap, fields, settings, validator=_collision_validator(robot, task),
                       navigator=navigator)
     planner.targets = resolve_targets(robot, task)
