@@ -86,7 +86,7 @@ class _Bodies:
 
 def run_toolkit(path: Path, bodies: _Bodies) -> dict:
     """Plan one task file with the toolkit as it is; the evaluation dict + seconds."""
-    from cortical.planner import plan_task
+    from cortical.assemble import plan_task
     from cortical.scene import Scene
     from cortical.task import load_task
 

@@ -140,7 +140,8 @@ def main(argv=None) -> None:
           f"{t_exact / max(t_map0 - t_code, 1e-9):.1f}")
 
     # ---- lazy: only the elements the descent activates (shelf task, map evaluation)
-    from cortical.planner import Planner, build_fields, settings_from_task
+    from cortical.assemble import build_fields, settings_from_task
+    from cortical.planner import Planner
     from cortical.task import load_task
 
     task = load_task(ROOT / "tasks" / "panda_shelf.yaml")

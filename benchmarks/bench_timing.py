@@ -51,10 +51,10 @@ ROOT = HERE.parent
 
 from ompl_peer import plan_rrtconnect  # noqa: E402
 
+from cortical.assemble import plan_task  # noqa: E402
 from cortical.check import check_trajectory  # noqa: E402
 from cortical.files import atomic_output  # noqa: E402
 from cortical.map import CorticalMap  # noqa: E402
-from cortical.planner import plan_task  # noqa: E402
 from cortical.robot import Robot  # noqa: E402
 from cortical.scene import Scene  # noqa: E402
 from cortical.task import TargetSpec, load_task  # noqa: E402

@@ -81,7 +81,7 @@ def straight_descent(task: dict, robot, cmap) -> dict:
     """Plan ``task`` (a scene's task dict) with the straight virtual target and the shipped
     obstacle field, through a temporary task file; the :func:`ompl_peer.evaluate` dict plus
     plan_seconds [s]."""
-    from cortical.planner import plan_task
+    from cortical.assemble import plan_task
     from cortical.scene import Scene
     from cortical.task import load_task
 

@@ -35,11 +35,11 @@ from pathlib import Path
 
 import numpy as np
 
+from cortical.assemble import plan_task
 from cortical.check import check_trajectory
 from cortical.files import atomic_output
 from cortical.geometry import RobotGeometry
 from cortical.map import CorticalMap
-from cortical.planner import plan_task
 from cortical.robot import Robot
 from cortical.scene import Scene, parse_obstacles
 from cortical.task import FieldsFile, ObstacleFieldFile, TargetSpec, load_task

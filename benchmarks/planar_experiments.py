@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from cortical.planner import plan_task
+from cortical.assemble import plan_task
 from cortical.robot import Robot
 from cortical.task import load_task
 from cortical.training import train

@@ -37,9 +37,9 @@ import numpy as np  # noqa: E402
 import yaml  # noqa: E402
 
 from cortical.accuracy import evaluate  # noqa: E402
+from cortical.assemble import plan_task  # noqa: E402
 from cortical.check import check_trajectory  # noqa: E402
 from cortical.files import atomic_output  # noqa: E402
-from cortical.planner import plan_task  # noqa: E402
 from cortical.replay import export_html  # noqa: E402
 from cortical.robot import Robot  # noqa: E402
 from cortical.scene import Scene  # noqa: E402

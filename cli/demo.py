@@ -81,10 +81,10 @@ def add_parser(sub) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from ..accuracy import accuracy_summary, evaluate
+    from ..assemble import plan_task
     from ..errors import SpecError
     from ..figures import plot_sticks
     from ..files import atomic_output
-    from ..planner import plan_task
     from ..replay import export_html
     from ..robot import Robot
     from ..task import load_task

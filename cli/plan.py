@@ -259,7 +259,7 @@ def run_many(args: argparse.Namespace, files: list[Path]) -> int:
 
 
 def run_one(args: argparse.Namespace) -> int:
-    from ..planner import plan_task
+    from ..assemble import plan_task
     from ..robot import Robot
     from ..task import load_task
 

@@ -48,7 +48,7 @@ def planar2_figures(out: Path) -> list[Path]:
 
 
 def _plan(task_name: str, robot, cmap):
-    from cortical.planner import plan_task
+    from cortical.assemble import plan_task
     from cortical.task import load_task
 
     return plan_task(load_task(ROOT / "tasks" / f"{task_name}.yaml"), robot=robot,
@@ -79,8 +79,8 @@ def navigation_figure(out: Path, robot=None, cmap=None) -> Path:
     the plan that follows it, next to the straight virtual target's plan."""
     from dataclasses import replace
 
+    from cortical.assemble import plan_task
     from cortical.figures import plot_navigation
-    from cortical.planner import plan_task
     from cortical.task import load_task
 
     robot = robot or Robot.from_file(ROOT / "robots/planar3.yaml")

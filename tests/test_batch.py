@@ -8,11 +8,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from cortical.assemble import plan_task
 from cortical.batch import plan_many, run_lockstep
 from cortical.bench import problems
 from cortical.cli.main import main
 from cortical.fields import JointLimitField, TargetField
-from cortical.planner import Planner, PlannerSettings, plan_task
+from cortical.planner import Planner, PlannerSettings
 from cortical.task import TargetSpec, load_task
 from cortical.trajectory import Trajectory
 

@@ -104,7 +104,7 @@ def test_output_folder_missing(workspace, capsys):
 def test_hand_exact_override_needs_no_map(workspace, capsys):
     """``--hand exact`` (and plan_task(hand="exact")) plans on the exact body: a task whose map
     file does not exist plans, it does not fail with 'map file not found'."""
-    from cortical.planner import plan_task
+    from cortical.assemble import plan_task
     from cortical.task import load_task
 
     task = workspace / "tasks" / "nomap_exact.yaml"

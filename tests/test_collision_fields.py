@@ -16,12 +16,14 @@ import pytest
 from numerics import central_difference
 
 from cortical.clearance import scene_clearance, self_clearance, sphere_cover, sphere_distances
+from cortical.descent import auto_gain
 from cortical.fields import Context, PostureField, TargetField
 from cortical.map import CorticalMap
 from cortical.obstacles import SelfCollisionField, SphereObstacleField
-from cortical.planner import Planner, PlannerSettings, VirtualTarget, auto_gain
+from cortical.planner import Planner, PlannerSettings
 from cortical.scene import Scene, parse_obstacles
 from cortical.task import TargetSpec
+from cortical.virtual_target import VirtualTarget
 
 H = 1e-6  # central-difference step [rad]
 

@@ -15,9 +15,9 @@ import pytest
 import yaml
 from conftest import ROBOTS, TASKS
 
+from cortical.assemble import build_fields, plan_task
 from cortical.check import check_trajectory
 from cortical.cli.main import main
-from cortical.planner import build_fields, plan_task
 from cortical.robot import Robot
 from cortical.scene import Scene
 from cortical.task import load_task

@@ -411,7 +411,7 @@ def test_start_outside_joint_limits(ws, capsys):
     (err,), _ = run(capsys, ["plan", p, "-o", ws / "o.npz"])
     assert f"{p}: start: " in err and "outside the joint limits" in err and "joint1" in err
     with pytest.raises(SpecError) as e:
-        from cortical.planner import plan_task
+        from cortical.assemble import plan_task
 
         plan_task(load_task(p))
     assert e.value.key == "start"

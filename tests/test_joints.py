@@ -240,7 +240,7 @@ def test_start_posture_in_self_collision_names_the_pairs_and_the_key(tmp_path, c
 
 
 def test_start_posture_inside_an_obstacle_is_refused(tmp_path, planar2):
-    from cortical.planner import check_start_clear
+    from cortical.assemble import check_start_clear
     from cortical.scene import parse_obstacles
 
     class Task:  # the two attributes check_start_clear reads

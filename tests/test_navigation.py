@@ -12,10 +12,10 @@ import pytest
 import yaml
 from conftest import ROBOTS, TASKS
 
+from cortical.assemble import plan_task
 from cortical.check import check_trajectory
 from cortical.lateral import lateral_of
 from cortical.navigation import NavigationSettings, NoPathError, navigate
-from cortical.planner import plan_task
 from cortical.scene import Scene, parse_obstacles
 from cortical.task import TargetSpec, load_task
 from cortical.training import train
@@ -186,7 +186,7 @@ def test_the_route_is_followed_when_the_descent_along_it_ends_off_the_target(
     """When the descent along the route ends off the target and the refinement cannot
     finish, the stretch becomes the route itself (joint-space, minimum jerk, its postures in
     order) when the validator finds it clear; else nothing changes."""
-    from cortical.planner import task_planner
+    from cortical.assemble import task_planner
 
     cmap, path = planar3_nav
     task = _wall_task(tmp_path, path)

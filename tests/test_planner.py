@@ -6,8 +6,10 @@ import numpy as np
 import pytest
 
 from cortical.fields import Context, JointLimitField, ParallelismField, TargetField
-from cortical.planner import Planner, PlannerSettings, VirtualTarget, minimum_jerk, refine
+from cortical.inverse import refine
+from cortical.planner import Planner, PlannerSettings
 from cortical.task import TargetSpec
+from cortical.virtual_target import VirtualTarget, minimum_jerk
 
 
 def test_minimum_jerk_profile():
@@ -222,7 +224,7 @@ def test_virtual_target_track_is_position_and_rotation_at_each_time(panda, profi
 
 
 def test_route_target_track_is_its_posture_position_and_rotation(panda):
-    from cortical.navigation import RouteTarget
+    from cortical.virtual_target import RouteTarget
 
     rng = np.random.default_rng(5)
     route = panda.sample(4, rng)
@@ -242,8 +244,8 @@ def test_auto_gain_gauss_newton_is_the_steps_own_curvature(panda):
     zero, so it is the Hessian's gain; with a rotation target it is J_r^T J_r's (computed
     here by hand); a field without a curvature (repulsion) adds its finite-difference
     Hessian."""
+    from cortical.descent import _hessian, auto_gain
     from cortical.fields import RepulsionField
-    from cortical.planner import _hessian, auto_gain
 
     rng = np.random.default_rng(6)
     mu, other = panda.sample(2, rng)
@@ -274,7 +276,7 @@ def test_hold_ends_on_the_target_with_the_refinement_to_finish(panda, panda_map)
     is within the tolerance, or where its error stalls (came down by less than one tolerance
     over the last STALL_STEPS steps); without it, the descent holds until
     the posture settles (or the hold's time is up)."""
-    from cortical.planner import STALL_STEPS
+    from cortical.descent import STALL_STEPS
 
     rng = np.random.default_rng(7)
     start = panda.posture("ready")
@@ -323,7 +325,7 @@ def test_hold_ends_where_the_error_stalls(panda, panda_map):
     """A target out of reach: the hand never gets within the tolerance; with the refinement
     on the hold ends at the first step whose error came down by less than one tolerance over
     the last STALL_STEPS steps (before the hold's time is up)."""
-    from cortical.planner import STALL_STEPS
+    from cortical.descent import STALL_STEPS
 
     start = panda.posture("ready")
     goal = np.array([1.6, 0.3, 0.4])  # beyond the Panda's reach
@@ -343,7 +345,7 @@ def test_visits_pass_points_in_order():
     """The waypoint check's samples: in order, each waypoint where the path first passes it
     within its tolerance (the least error of that pass), else its closest approach; a point
     visited twice (out and back) is matched to the visit its order allows."""
-    from cortical.planner import _position_scores, _visits
+    from cortical.record import _position_scores, _visits
 
     t = np.linspace(0.0, 1.0, 101)
     hand = np.c_[np.r_[t, 1.0 - t], np.zeros(202), np.zeros(202)]  # 0 -> 1 -> 0 along x

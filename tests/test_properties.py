@@ -205,7 +205,8 @@ TASK_BASES = [
 @FAST
 @given(data=st.data())
 def test_task_loader_raises_only_its_own_errors(scratch, data):
-    from cortical.planner import Planner, build_fields, settings_from_task
+    from cortical.assemble import build_fields, settings_from_task
+    from cortical.planner import Planner
 
     base = data.draw(st.sampled_from(TASK_BASES))
     path = scratch / "tasks" / "mutant.yaml"

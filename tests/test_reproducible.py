@@ -14,9 +14,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from cortical.assemble import plan_task
 from cortical.cli.main import main
 from cortical.map import CorticalMap
-from cortical.planner import plan_task
 from cortical.task import load_task
 from cortical.training import train
 from cortical.trajectory import Trajectory

@@ -229,7 +229,7 @@ def test_run_along_a_navigation_route(panda, panda_map, tmp_path):
     compiled run per target as with a kernel call per step."""
     import yaml
 
-    from cortical.planner import task_planner
+    from cortical.assemble import task_planner
     from cortical.task import load_task
 
     panda_map.save(tmp_path / "panda.npz")

@@ -10,10 +10,10 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
+from cortical.assemble import check_start_clear
 from cortical.check import check_postures
 from cortical.clearance import ElementClearance, scene_clearance, sphere_cover
 from cortical.navigation import free_elements
-from cortical.planner import check_start_clear
 from cortical.scene import Scene, parse_obstacles
 
 # the table top 5 mm above the base plane: the Panda's link0 (and its spheres) sit in it
@@ -125,8 +125,8 @@ def test_the_workbench_task_plans_into_the_bin(panda, panda_map):
     trajectory names the base contact it left out."""
     from conftest import TASKS
 
+    from cortical.assemble import plan_task
     from cortical.check import check_trajectory
-    from cortical.planner import plan_task
     from cortical.task import load_task
 
     task = load_task(TASKS / "panda_bench_bin.yaml")

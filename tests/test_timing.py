@@ -12,9 +12,10 @@ import pytest
 import yaml
 from conftest import ROBOTS, TASKS
 
+from cortical.assemble import plan_task
 from cortical.cli.main import main
 from cortical.errors import SpecError
-from cortical.planner import Planner, PlannerSettings, plan_task
+from cortical.planner import Planner, PlannerSettings
 from cortical.robot import Robot
 from cortical.task import TargetSpec, load_task
 from cortical.timing import (

@@ -20,7 +20,9 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from .planner import Planner, PlanResult, task_planner, with_task_meta
+from .assemble import task_planner, with_task_meta
+from .planner import Planner
+from .record import PlanResult
 from .step import step_many
 
 __all__ = ["plan_many", "run_lockstep"]

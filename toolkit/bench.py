@@ -483,12 +483,12 @@ def pink_solve(robot, problem: Problem, *, start: np.ndarray | None = None, dt: 
 def restart_postures(robot, cmap, restarts: int, seed: int = 0) -> np.ndarray:
     """The random restarts of the planner's refinement, (restarts, N) [rad]: exactly its draws,
     ``default_rng(seed).uniform(lower, upper, size=(restarts, N))`` with (lower, upper) the
-    planner's joint box (``cortical.planner._box``: the map's range within the URDF limits;
+    planner's joint box (``cortical.descent.joint_box``: the map's range within the URDF limits;
     see :func:`cortical.inverse.refine`). ``seed`` is the planner setting ``seed``, the same for
     every plan, so every problem gets the same draws."""
-    from .planner import _box
+    from .descent import joint_box
 
-    lower, upper = _box(robot, cmap)
+    lower, upper = joint_box(robot, cmap)
     if not restarts:
         return np.zeros((0, len(lower)))
     return np.random.default_rng(seed).uniform(lower, upper, size=(restarts, len(lower)))

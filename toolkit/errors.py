@@ -23,6 +23,7 @@ __all__ = [
     "TrajectoryError",
     "OutputError",
     "LimitError",
+    "NoPathError",
     "closest",
 ]
 
@@ -143,6 +144,11 @@ def _brief(value: object) -> str:
 
 class TrajectoryError(CorticalError):
     """A trajectory file cannot be read: unknown format, bad header, wrong columns."""
+
+
+class NoPathError(CorticalError):
+    """The navigation's free graph holds no path from the start to a goal posture (the plan
+    exits 1; raised by :mod:`cortical.navigation`)."""
 
 
 class OutputError(CorticalError):

@@ -41,8 +41,8 @@ The steps (:func:`navigate`):
    corner cutting (Chaikin) when the smoothed path stays free.
 
 The planner's virtual target then moves along the path (minimum jerk in time), see
-:class:`RouteTarget`; the descent tracks it with the target, posture, joint-limit,
-self-collision and obstacle fields, and the last stretch is the plain hand target.
+:class:`cortical.virtual_target.RouteTarget`; the descent tracks it with the target, posture,
+joint-limit, self-collision and obstacle fields, and the last stretch is the plain hand target.
 """
 
 from __future__ import annotations
@@ -58,15 +58,11 @@ from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from .clearance import self_clearance, sphere_distances
-from .errors import CorticalError
+from .errors import NoPathError
 
-__all__ = ["NavigationSettings", "Route", "RouteTarget", "NoPathError", "navigate",
+__all__ = ["NavigationSettings", "Route", "NoPathError", "navigate",
            "goal_postures", "navigation_field", "free_elements", "segment_postures",
            "navigator_for"]
-
-
-class NoPathError(CorticalError):
-    """The free graph holds no path from the start to a goal posture (the plan exits 1)."""
 
 
 @dataclass(frozen=True)
@@ -819,56 +815,6 @@ def _smooth(path: np.ndarray, checker: _Checker, s: NavigationSettings,
             break
         cur = cand
     return cur
-
-
-class RouteTarget:
-    """The virtual target moving along a route: posture mu_v(t), hand x_v(t) = FK(mu_v(t)).
-
-    The route's postures are followed by joint-space arc length with a minimum-jerk profile
-    over ``duration`` [s]; after it the target holds at the goal.
-    """
-
-    def __init__(self, robot, postures: np.ndarray, duration: float, rotation=None):
-        from .planner import minimum_jerk
-
-        self.robot = robot
-        self.postures = np.asarray(postures, float)
-        seg = np.linalg.norm(np.diff(self.postures, axis=0), axis=1)
-        self.arc = np.r_[0.0, np.cumsum(seg)]
-        self.duration = float(duration)
-        self._mj = minimum_jerk
-        self.goal_rotation = rotation
-        self.goal = robot.hand_position(self.postures[-1])
-
-    def progress(self, t: float) -> float:
-        return float(self._mj(min(max(t / self.duration, 0.0), 1.0)))
-
-    def posture(self, t: float) -> np.ndarray:
-        L = self.arc[-1]
-        if L <= 0:
-            return self.postures[-1].copy()
-        s = self.progress(t) * L
-        k = int(np.clip(np.searchsorted(self.arc, s, side="right") - 1, 0, len(self.arc) - 2))
-        a = (s - self.arc[k]) / max(self.arc[k + 1] - self.arc[k], 1e-12)
-        return self.postures[k] + a * (self.postures[k + 1] - self.postures[k])
-
-    def position(self, t: float) -> np.ndarray:
-        return self.robot.hand_position(self.posture(t))
-
-    def rotation(self, t: float):
-        if self.goal_rotation is None:
-            return None
-        return self.robot.hand_pose(self.posture(t)).rotation.copy()
-
-    def track(self, times) -> tuple[np.ndarray, list | None, np.ndarray]:
-        """The target at many times (T,) [s]: hand positions (T, 3) [m], hand rotations
-        (T of (3, 3); None without a goal rotation) and postures (T, N) [rad]."""
-        postures = np.array([self.posture(t) for t in times]).reshape(len(times), -1)
-        if self.goal_rotation is None:
-            return self.robot.hand_position(postures).reshape(len(times), 3), None, postures
-        poses = [self.robot.hand_pose(m) for m in postures]  # one forward kinematics each
-        positions = np.array([M.translation for M in poses]).reshape(len(times), 3)
-        return positions, [M.rotation.copy() for M in poses], postures
 
 
 def navigator_for(robot, cmap, scene, settings: NavigationSettings | None = None):
