@@ -34,6 +34,7 @@ from typing import NamedTuple
 import numpy as np
 from scipy.spatial import cKDTree
 
+from . import mapformat
 from .errors import MapError
 
 __all__ = [
@@ -164,7 +165,7 @@ class CorticalMap:
         neighbours: k of the k-nearest activation, or None for the full softmax.
         metric: (N,) per-joint weights of eq. 1's norm, or None (all ones).
         extra: dict name -> array, the map file's optional arrays
-            (:data:`cortical.mapfile.OPTIONAL_ARRAYS`; empty unless given or loaded).
+            (:data:`cortical.mapformat.OPTIONAL_ARRAYS`; empty unless given or loaded).
     """
 
     def __init__(self, motor, sensory, variance, jacobian=None, meta=None, neighbours=None,
@@ -537,29 +538,23 @@ class CorticalMap:
 
     # ------------------------------------------------------------------ files
     def save(self, path: str | Path, extra: dict[str, np.ndarray] | None = None) -> Path:
-        """Write the map file (``.npz``) atomically: :func:`cortical.mapfile.save`."""
-        from . import mapfile  # deferred: mapfile imports this module
-
-        return mapfile.save(self, path, extra=extra)
+        """Write the map file (``.npz``) atomically: :func:`cortical.mapformat.save`."""
+        return mapformat.save(self, path, extra=extra)
 
     @classmethod
     def load(cls, path: str | Path, robot=None) -> CorticalMap:
         """Read a map file; with ``robot``, check that it was trained for that robot
-        (:func:`cortical.mapfile.load`).
+        (:func:`cortical.mapformat.read`).
 
         Raises MapError for a missing, truncated or malformed file, and MapMismatchError
         (naming the differing fingerprint entries) for a map of another robot.
         """
-        from . import mapfile  # deferred: mapfile imports this module
-
-        return mapfile.load(path, robot=robot, cls=cls)
+        return mapformat.read(path, cls, robot)
 
     def check_robot(self, robot, file=None) -> None:
         """Raise MapMismatchError unless the map's fingerprint equals ``robot.fingerprint``
-        (:func:`cortical.mapfile.check_robot`)."""
-        from . import mapfile  # deferred: mapfile imports this module
-
-        mapfile.check_robot(self, robot, file=file)
+        (:func:`cortical.mapformat.check_robot`)."""
+        mapformat.check_robot(self, robot, file=file)
 
 
 def _adjacency(edges: np.ndarray, size: int) -> tuple[np.ndarray, np.ndarray]:
