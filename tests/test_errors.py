@@ -303,7 +303,7 @@ def test_meshes_that_exist_load(panda):
     robot = Robot.from_file(FIXTURES / "one_link_mesh.yaml")
     assert robot.joint_names == ("joint1",)
     panda.check_meshes()  # package://example-robot-data/robots/... resolves
-    from cortical.robot import resolve_mesh
+    from cortical.urdf import resolve_mesh
 
     uri = "package:///example-robot-data/robots/panda_description/meshes/visual/link0.dae"
     found, _ = resolve_mesh(uri, panda.urdf_path.parent, panda.package_dirs)  # talos' form

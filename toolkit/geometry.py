@@ -66,6 +66,7 @@ import pinocchio as pin
 
 from .errors import OutputError, RobotError
 from .scene import Scene, load_mesh
+from .urdf import resolve_mesh
 
 __all__ = ["DistanceResult", "GEOMETRY_CACHE_VERSION", "RESTING_SAMPLES", "RobotGeometry",
            "geometry_cache_file", "pair_distance", "read_srdf_disabled", "urdf_adjacent_links"]
@@ -304,8 +305,6 @@ def _unreadable_mesh(robot) -> tuple[str, Path, str] | None:
     (link, path, why), or None."""
     import trimesh
 
-    from .robot import resolve_mesh
-
     root = robot._parse_xml()
     for link in root.iter("link"):
         for mesh in link.findall("collision/geometry/mesh"):
@@ -333,9 +332,7 @@ def _stand_in_geometry(robot) -> tuple[pin.GeometryModel, list[tuple[str, tuple]
     STAND_IN + i, so no mesh is read (Pinocchio's mesh loading is most of a mesh-heavy robot's
     set-up: 1.2 s for the Z1, 4.6 s for the SO-101, against the hulls' few ms from the cache).
     Returns (the geometry model, [(mesh file, scale)] by index i), or None when a mesh file
-    does not resolve (:func:`cortical.robot.resolve_mesh`; the full build then names it)."""
-    from .robot import resolve_mesh
-
+    does not resolve (:func:`cortical.urdf.resolve_mesh`; the full build then names it)."""
     root = ET.fromstring(robot.urdf_text)
     meshes: list[tuple[str, tuple]] = []
     for link in root.iter("link"):
