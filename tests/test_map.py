@@ -14,7 +14,8 @@ from cortical.accuracy import evaluate, task_region
 from cortical.errors import MapError, MapMismatchError, SpecError, UnknownKeyError, UnknownNameError
 from cortical.map import CorticalMap, activation, learning_step, reconstruct, softmax_logits
 from cortical.robot import Robot
-from cortical.training import sample_region, sensitivity_metric, train
+from cortical.sampling import sample_region
+from cortical.training import sensitivity_metric, train
 
 
 # ---------------------------------------------------------------------------- eq. 1

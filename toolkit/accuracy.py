@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from .map import CorticalMap
-from .training import sample_region
+from .sampling import sample_region
 
 __all__ = ["evaluate", "accuracy_summary", "task_region", "ACCURACY_KEYS"]
 

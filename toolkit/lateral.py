@@ -29,6 +29,8 @@ import numpy as np
 import scipy.sparse as sp
 from scipy.spatial import cKDTree
 
+from .sampling import sample_region
+
 __all__ = ["Lateral", "competitive_hebbian", "connect_map", "lateral_of", "MAX_AGE"]
 
 MAX_AGE = 50  # wins of an element after which a connection it did not refresh is removed
@@ -157,8 +159,6 @@ def connect_map(cmap, robot=None, *, count: int | None = None, seed: int | None 
     count = count or 15 * M
     workspace = (cmap.meta.get("region") or {}).get("workspace")
     if workspace is not None and robot is not None:
-        from .training import sample_region
-
         mu = sample_region(robot, count, rng, lo, hi, workspace)
     else:
         mu = rng.uniform(lo, hi, size=(count, N))

@@ -8,8 +8,8 @@ prototypes (``fit="taylor"``, first-order maps), fits the sensory values by leas
 fresh postures (``fit="lstsq"``, :func:`fit_offsets`), adds elements where the held-out error
 is largest (``refine``), chooses the variance on held-out postures (``select_variance``), and
 restricts the postures to a region (a joint box, or the postures that put the hand in a
-workspace box: ``workspace``, :func:`sample_region`). The per-joint weights of eq. 1's norm
-come from :func:`sensitivity_metric`.
+workspace box: ``workspace``, :func:`cortical.sampling.sample_region`). The per-joint weights
+of eq. 1's norm come from :func:`sensitivity_metric`.
 """
 
 from __future__ import annotations
@@ -27,13 +27,13 @@ from .errors import SpecError, UnknownKeyError
 from .lateral import MAX_AGE, competitive_hebbian
 from .map import CorticalMap, _sq_dist, learning_step, softmax_logits
 from .mapfile import FORMAT_VERSION
+from .sampling import sample_region
 from .spec import MapSettings
 
 __all__ = [
     "schedule",
     "train",
     "sensitivity_metric",
-    "sample_region",
     "fit_offsets",
     "TRAIN_OPTIONS",
     "METRICS",
@@ -118,34 +118,6 @@ def sensitivity_metric(robot, kind: str = "position", *, lower=None, upper=None,
     w = np.sqrt(acc / count)
     w[w < 1e-9 * w.max()] = 0.0
     return w / math.sqrt(np.mean(w[w > 0] ** 2))
-
-
-def sample_region(robot, count: int, rng: np.random.Generator, lower=None, upper=None,
-                  workspace=None, *, max_draws: int = 50_000_000) -> np.ndarray:
-    """Postures (count, N) [rad] uniform in the joint box, and with ``workspace`` = (lo (3,),
-    hi (3,)) [m] only those whose hand lies in that box (rejection sampling, so the postures
-    are uniform over the region). Raises SpecError when the box is (almost) unreachable."""
-    lo = robot.lower if lower is None else np.asarray(lower, float)
-    hi = robot.upper if upper is None else np.asarray(upper, float)
-    if workspace is None:
-        return rng.uniform(lo, hi, size=(count, robot.nq))
-    wlo, whi = (np.asarray(v, float) for v in workspace)
-    out, have, draws = [], 0, 0
-    batch = max(1024, 2 * count)
-    while have < count:
-        mu = rng.uniform(lo, hi, size=(batch, robot.nq))
-        x = robot.hand_position(mu)
-        ok = np.all((x >= wlo) & (x <= whi), axis=1)
-        out.append(mu[ok])
-        have += int(ok.sum())
-        draws += batch
-        rate = have / draws
-        if have < count and (draws >= max_draws or (draws >= 20_000 and rate < 1e-3)):
-            raise SpecError(f"only {have} of {draws} postures in the joint box put the hand in "
-                            f"the workspace box; narrow the joint box or widen the workspace",
-                            key="workspace", got=[wlo.tolist(), whi.tolist()])
-        batch = int(min(max(1024, 1.2 * (count - have) / max(rate, 1e-3)), 2_000_000))
-    return np.concatenate(out)[:count]
 
 
 def fit_offsets(A: sp.csr_matrix, rhs: np.ndarray, *, damping: float = 1e-2,
