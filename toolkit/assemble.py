@@ -71,7 +71,7 @@ def build_fields(robot, cmap: CorticalMap | None, task: Task) -> list[Field]:
         o = f.obstacles or ObstacleFieldFile()
         if f.obstacles is None and uses_navigation(task, cmap):
             # the route keeps the navigation's clearance: the field guards only that
-            o = ObstacleFieldFile(margin=max(task.navigation.clearance, 1e-3))
+            o = ObstacleFieldFile(margin=max(navigation_settings(task).clearance, 1e-3))
         scene = Scene(task.obstacles)
         if o.evaluate == "spheres":
             fields.append(SphereObstacleField(_cover(robot, cmap), scene, o.weight, o.margin))
@@ -105,12 +105,12 @@ def uses_navigation(task: Task, cmap: CorticalMap | None) -> bool:
 
 
 def navigation_settings(task: Task) -> NavigationSettings:
-    n = task.navigation
+    """The navigation's settings of a task: the keys its ``navigation:`` block gives (the
+    others keep :class:`cortical.navigation.NavigationSettings`' defaults), the goal postures
+    keeping the joint-limit field's margin."""
     limits = task.fields.joint_limits
-    return NavigationSettings(goals=n.goals, repairs=n.repairs, grow=n.grow,
-                              clearance=n.clearance, goal_clearance=n.goal_clearance,
-                              edge_step=n.edge_step, connect=n.connect,
-                              shortcuts=n.shortcuts, bridge=n.bridge, seed=n.seed,
+    given = task.navigation.model_dump(exclude_none=True, exclude={"weight"})
+    return NavigationSettings(**given,
                               limit_margin=limits.margin if limits is not None else 0.0)
 
 

@@ -112,20 +112,25 @@ class FieldsFile(Strict):
 
 
 class NavigationFile(Strict):
-    """Tuning of the navigation field (``navigation:`` in a task file); see
-    :class:`cortical.navigation.NavigationSettings`."""
+    """Tuning of the navigation field (``navigation:`` in a task file).
 
-    goals: Int = Field(8, ge=1)
-    repairs: Int = Field(100, ge=0)
-    grow: Int = Field(2000, ge=0)
-    clearance: FiniteFloat = 0.01
-    goal_clearance: FiniteFloat = 0.005
-    edge_step: PositiveFloat = 0.01
-    connect: Int = Field(10, ge=1)
-    shortcuts: Int = Field(40, ge=0)
-    bridge: Int = Field(1500, ge=0)
+    The navigation's keys are the fields of :class:`cortical.navigation.NavigationSettings`,
+    whose defaults are the one list of them: a key the file leaves out reads None here and
+    gets its default there (:func:`cortical.assemble.navigation_settings`). ``weight`` is the
+    posture field's along the route (:class:`cortical.fields.PostureField`)."""
+
+    # None: left out, NavigationSettings' default (a null in the file is still an error)
+    goals: Int = Field(None, ge=1)
+    repairs: Int = Field(None, ge=0)
+    grow: Int = Field(None, ge=0)
+    clearance: FiniteFloat = None
+    goal_clearance: FiniteFloat = None
+    edge_step: PositiveFloat = None
+    connect: Int = Field(None, ge=1)
+    shortcuts: Int = Field(None, ge=0)
+    bridge: Int = Field(None, ge=0)
     weight: PositiveFloat = 10.0
-    seed: Int = Field(0, ge=0)
+    seed: Int = Field(None, ge=0)
 
 
 class TimingFile(Strict):
