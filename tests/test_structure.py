@@ -93,3 +93,15 @@ def test_a_cycle_is_found():
 
 def test_the_planners_modules_hold_no_long_function():
     assert long_functions() == []
+
+
+def test_the_public_api_resolves_each_name_to_its_home():
+    import importlib
+
+    import cortical
+
+    for name in cortical.__all__:
+        value = getattr(cortical, name)
+        assert value.__name__ == name
+        assert getattr(importlib.import_module(value.__module__), name) is value
+    assert cortical.plan_task.__module__ == "cortical.assemble"
