@@ -1,8 +1,9 @@
 """Batched plans: many descents in lockstep (:func:`plan_many`).
 
-Each task gets its own :class:`cortical.planner.Planner` (as :func:`cortical.planner.plan_task`
-builds it); their descents (:meth:`cortical.planner.Planner.descent`, generators that yield each
-step they need) advance together, one step at a time. A descent whose fields all have a
+Each task gets its own :class:`cortical.planner.Planner` (as
+:func:`cortical.assemble.plan_task` builds it); their descents
+(:meth:`cortical.descent.GradientDescent.descent`, generators that yield each step they need)
+advance together, one step at a time. A descent whose fields all have a
 compiled form runs each target's steps in one kernel call
 (:meth:`cortical.step.CompiledStep.run_segment`) and yields none: it is over at its first
 advance. Of the others, the steps of all planners with the compiled step on the same map are
@@ -32,7 +33,7 @@ def run_lockstep(planners: Sequence[Planner], starts: Sequence[np.ndarray],
                  targets: Sequence[Sequence], progress: Callable[[int, int], None] | None = None
                  ) -> list[PlanResult]:
     """Plan ``planners[i]`` from ``starts[i]`` through ``targets[i]``, all descents in
-    lockstep; returns one :class:`cortical.planner.PlanResult` per planner, in order."""
+    lockstep; returns one :class:`cortical.record.PlanResult` per planner, in order."""
     n = len(planners)
     t0 = time.perf_counter()
     runs = [p.descent(s, t) for p, s, t in zip(planners, starts, targets, strict=True)]
@@ -81,7 +82,7 @@ def plan_many(tasks: Sequence, robot=None, cmap=None, progress=None, robots: dic
     Robots and maps are loaded once per file (``robot`` and ``cmap``, when given, serve every
     task; ``robots``, a dict robot file -> Robot, is filled with the robots loaded, for the
     caller's checks). ``overrides`` replace PlannerSettings fields as in
-    :func:`cortical.planner.plan_task`, whose results these equal. Returns one result per
+    :func:`cortical.assemble.plan_task`, whose results these equal. Returns one result per
     task, in order."""
     from .map import CorticalMap
     from .robot import Robot

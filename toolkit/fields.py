@@ -63,7 +63,7 @@ class Context:
         code: the population code at mu (:class:`cortical.map.PopulationCode`, eq. 1) when
             the planner computed it for this step; else None.
 
-    The planner fills one Context per step (:meth:`cortical.planner.Planner.state`; the
+    The planner fills one Context per step (:meth:`cortical.descent.GradientDescent.state`; the
     compiled step keeps the same quantities in its kernel's arguments).
     """
 

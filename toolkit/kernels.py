@@ -686,9 +686,10 @@ def descent_run(metric, walk_scaled, order, rank, motor, affine, sensory, first_
                 cover_column, cover_neutral, sphere_joint, sphere_local, sphere_radius, pairs,
                 reach, kinds, shape, obstacle_rotation, obstacle_position, scene_reach, cover_R,
                 cover_t, centers, gaps, distances, extra_at, extra_value):
-    """Steps first ... of one target's descent (:meth:`cortical.planner.Planner.descent`) in
-    one call: :func:`planner_step` at every step, with the virtual target, the hand sensed on
-    the chain and the stopping rules of the descent, so no Python runs between steps.
+    """Steps first ... of one target's descent
+    (:meth:`cortical.descent.GradientDescent.descent`) in one call: :func:`planner_step` at
+    every step, with the virtual target, the hand sensed on the chain and the stopping rules of
+    the descent, so no Python runs between steps.
 
     The arguments up to ``static_e`` are :func:`planner_step`'s (``buf`` holds the posture,
     gain, damping and previous step the descent starts from, and the plan's configuration;

@@ -11,7 +11,7 @@ as :data:`cortical.kernels.STEP_BUFFERS` says), so the kernel unboxes 20 argumen
 rather than 45. The sensed hand (the robot's proprioception) comes from the compiled joint
 chain (:attr:`cortical.robot.Robot.hand_chain`, checked against Pinocchio's frame to 1e-12)
 where it applies, else from Pinocchio. The result equals the numpy step
-(:meth:`cortical.planner.Planner.step` with ``compiled: false``) to rounding.
+(:meth:`cortical.descent.GradientDescent.step` with ``compiled: false``) to rounding.
 
 :meth:`CompiledStep.run_segment` runs all the steps of one target in one call (the same
 :func:`cortical.kernels.planner_step` at each step, the virtual target given as arrays, the
