@@ -120,7 +120,6 @@ def _cache_dir(task: Task) -> Path | None:
     return task.map_file.parent
 
 
-
 def _plain(value):
     """A settings value for the JSON record (dataclasses as mappings)."""
     return asdict(value) if is_dataclass(value) else value

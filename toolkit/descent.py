@@ -97,7 +97,6 @@ class PlannerSettings:
                 raise ValueError(f"{k} must be a positive number, got {v!r}")
 
 
-
 @dataclass
 class Descent:
     """The samples of one descent (:meth:`Planner.descend`), before its record.
@@ -200,7 +199,6 @@ def auto_gain(robot, fields: list[Field], ctx: Context, dt: float, factor: float
         H = _hessian(robot, smooth_fields, ctx)
     lam = float(np.max(np.abs(np.linalg.eigvalsh(0.5 * (H + H.T)))))
     return factor / (dt * max(lam, 1e-6))
-
 
 
 def joint_box(robot, cmap: CorticalMap | None) -> tuple[np.ndarray, np.ndarray]:

@@ -134,7 +134,6 @@ class PlanResult:
         return self.summary.final_error
 
 
-
 def timed(robot, ts: TimingSettings, planned: Trajectory, keep=()) -> Trajectory:
     """The planned path (the descent's samples and timing) as the executed trajectory:
     timed to the robot's limits at the control rate (:func:`cortical.timing.parameterize`),

@@ -242,7 +242,6 @@ def _predict(codes: _Codes, U: np.ndarray, values: np.ndarray) -> np.ndarray:
     return np.einsum("kj,kjc->kc", U, local)
 
 
-
 def _checked(robot, s: MapSettings, options: dict) -> tuple:
     """The training options resolved and checked before any work: (options, lower, upper,
     workspace, fit, refine, metric, metric name); a SpecError names the setting."""

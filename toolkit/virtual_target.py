@@ -25,7 +25,6 @@ def minimum_jerk(tau: np.ndarray | float) -> np.ndarray | float:
     return tau**3 * (10 - 15 * tau + 6 * tau**2)
 
 
-
 @dataclass(frozen=True)
 class VirtualTarget:
     """x_v(t): from ``start`` [m] to ``goal`` [m] over ``duration`` [s], then holds.
