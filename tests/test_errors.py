@@ -303,7 +303,7 @@ def test_meshes_that_exist_load(panda):
     robot = Robot.from_file(FIXTURES / "one_link_mesh.yaml")
     assert robot.joint_names == ("joint1",)
     panda.check_meshes()  # package://example-robot-data/robots/... resolves
-    from cortical.robot import resolve_mesh
+    from cortical.urdf import resolve_mesh
 
     uri = "package:///example-robot-data/robots/panda_description/meshes/visual/link0.dae"
     found, _ = resolve_mesh(uri, panda.urdf_path.parent, panda.package_dirs)  # talos' form
@@ -411,7 +411,7 @@ def test_start_outside_joint_limits(ws, capsys):
     (err,), _ = run(capsys, ["plan", p, "-o", ws / "o.npz"])
     assert f"{p}: start: " in err and "outside the joint limits" in err and "joint1" in err
     with pytest.raises(SpecError) as e:
-        from cortical.planner import plan_task
+        from cortical.assemble import plan_task
 
         plan_task(load_task(p))
     assert e.value.key == "start"

@@ -14,10 +14,11 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
+from .assemble import plan_task
 from .errors import MapError
 from .map import CorticalMap
 from .navigation import map_graph
-from .planner import PlanResult, plan_task
+from .record import PlanResult
 from .robot import Robot
 from .task import Task, load_task
 
