@@ -13,7 +13,6 @@ comes from example-robot-data).
 from __future__ import annotations
 
 import argparse
-from dataclasses import replace
 from pathlib import Path
 
 from .common import Progress
@@ -89,7 +88,7 @@ def run(args: argparse.Namespace) -> int:
     from ..robot import Robot
     from ..task import load_task
     from ..training import train
-    from .plan import collision_check, print_summary
+    from .plan import print_summary
 
     if args.elements < 1:
         raise SpecError("expected a number of elements >= 1", key="--elements",
@@ -116,19 +115,17 @@ def run(args: argparse.Namespace) -> int:
         f.write(DEMO_TASK.format(robot=robot_file.resolve(), map=map_file.resolve()))
     print(f"2/4 planning {task_file} (into the shelf, around its boards)")
     task = load_task(task_file)
-    result = plan_task(task, robot=robot, cmap=cmap)
-    traj, clean = collision_check(task, robot, result.trajectory)
+    result = plan_task(task, robot=robot, cmap=cmap)  # checked densely on the exact geometry
+    traj = result.trajectory
     traj.save(out / "trajectory.npz")
     traj.save(out / "trajectory.csv")
-    result = replace(result, trajectory=traj, reached=result.reached and clean,
-                     status=traj.meta["status"])
     print_summary(result, out / "trajectory.csv")
     print("3/4 figures")
     written = [plot_sticks(robot, traj, out / "sticks.png",
                            title="Panda into the shelf (navigation field on the lateral "
                            "connections)")]
     straight = plan_task(task.replace(virtual_target="straight"), robot=robot, cmap=cmap)
-    straight_traj, _ = collision_check(task, robot, straight.trajectory)
+    straight_traj = straight.trajectory
     written.append(plot_sticks(robot, straight_traj, out / "sticks_straight.png",
                                title="the same task with a straight virtual target "
                                f"({straight_traj.meta['status']})"))

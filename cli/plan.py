@@ -161,21 +161,6 @@ def print_summary(result, out: Path) -> None:
     print(f"status: {result.status}; wrote {out}")
 
 
-def collision_check(task, robot, traj):
-    """Check a trajectory against the task's obstacles and for self-collision.
-
-    Returns (trajectory with meta['collision'] set, ok)."""
-    from ..check import check_trajectory
-    from ..scene import Scene
-
-    report = check_trajectory(robot.collision_geometry, Scene(task.obstacles), traj)
-    info = report.to_dict()
-    traj = traj.with_meta(collision=info)
-    if not report.ok:
-        traj = traj.with_meta(status="colliding")
-    return traj, report.ok
-
-
 def task_files(paths: list[Path]) -> list[Path]:
     """The task files named, a folder standing for its *.yaml files (sorted); a missing path
     or an empty folder is an error naming it."""
@@ -244,11 +229,9 @@ def run_many(args: argparse.Namespace, files: list[Path]) -> int:
     results = plan_many(tasks, progress=Progress("plan"), robots=robots, **overrides)
     ok_all = True
     for task, res, out in zip(tasks, results, outs, strict=True):
-        robot = robots[str(task.robot_file)]
-        traj, clean = collision_check(task, robot, res.trajectory)
+        traj = res.trajectory  # checked densely by plan_many
         traj.save(out)
-        reached = res.reached and clean
-        ok_all &= reached
+        ok_all &= res.reached
         s = res.summary
         print(f"{task.file.name}: {traj.meta['status']}, final hand error "
               f"{s['final_error'] * 1000:.3f} mm, {s['steps']} steps, duration "
@@ -290,11 +273,9 @@ def run_one(args: argparse.Namespace) -> int:
         cmap = None
     else:
         cmap = load_or_train_map(task, robot, args.train)
-    result = plan_task(task, robot=robot, cmap=cmap, **overrides)
-    traj, clean = collision_check(task, robot, result.trajectory)
+    result = plan_task(task, robot=robot, cmap=cmap, **overrides)  # checked densely
+    traj = result.trajectory
     traj.save(out)
-    result = type(result)(traj, result.summary, result.reached and clean, traj.meta["status"],
-                          result.routes, result.planned)
     print_summary(result, out)
     if args.plots is not None:
         from ..figures import write_plan_plots
@@ -305,4 +286,4 @@ def run_one(args: argparse.Namespace) -> int:
         from ..replay import replay_after_plan
 
         replay_after_plan(traj, robot)
-    return 0 if result.reached and clean else 1
+    return 0 if result.reached else 1

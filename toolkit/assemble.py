@@ -40,7 +40,7 @@ from .trajectory import Trajectory
 
 __all__ = ["settings_from_task", "build_fields", "uses_navigation", "navigation_settings",
            "check_start_clear", "plan_task", "task_planner", "with_task_meta",
-           "resolve_targets"]
+           "resolve_targets", "final_check"]
 
 
 def settings_from_task(task: Task) -> PlannerSettings:
@@ -187,7 +187,31 @@ def plan_task(task: Task | str | Path, robot=None, cmap: CorticalMap | None = No
     if isinstance(task, (str, Path)):
         task = load_task(task)
     planner, start, meta = task_planner(task, robot, cmap, graph=graph, **overrides)
-    return with_task_meta(planner.plan(start, planner.targets), meta)
+    result = with_task_meta(planner.plan(start, planner.targets), meta)
+    return final_check(planner.robot, task, result)
+
+
+def final_check(robot, task: Task, result: PlanResult) -> PlanResult:
+    """The dense check of the executed trajectory against the task's obstacles and for
+    self-collision on the exact geometry (:func:`cortical.check.check_trajectory`; the sphere
+    cover chooses the pairs python-fcl measures): its report in the trajectory's
+    ``meta.collision`` and as ``result.collision``; a colliding plan is not reached and its
+    status is "colliding". A robot without collision geometry (and a task without obstacles)
+    is not checked."""
+    try:
+        geometry = robot.collision_geometry
+    except RobotError:
+        if task.obstacles:
+            raise
+        return result
+    report = check_trajectory(geometry, Scene(task.obstacles), result.trajectory)
+    traj = result.trajectory.with_meta(collision=report.to_dict())
+    status = result.status
+    if not report.ok:
+        status = "colliding"
+        traj = traj.with_meta(status=status)
+    return replace(result, trajectory=traj, reached=result.reached and report.ok,
+                   status=status, collision=report)
 
 
 def resolve_targets(robot, task: Task) -> tuple[TargetSpec, ...]:
@@ -257,5 +281,4 @@ def task_planner(task: Task, robot=None, cmap: CorticalMap | None = None, *, gra
 def with_task_meta(result: PlanResult, meta: dict) -> PlanResult:
     """The result with the task's metadata on its trajectories."""
     traj = result.trajectory.with_meta(**meta)
-    return PlanResult(traj, result.summary, result.reached, result.status, result.routes,
-                      result.planned.with_meta(**meta))
+    return replace(result, trajectory=traj, planned=result.planned.with_meta(**meta))

@@ -21,7 +21,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from .assemble import task_planner, with_task_meta
+from .assemble import final_check, task_planner, with_task_meta
 from .planner import Planner
 from .record import PlanResult
 from .step import step_many
@@ -114,4 +114,5 @@ def plan_many(tasks: Sequence, robot=None, cmap=None, progress=None, robots: dic
         starts.append(start)
         metas.append(meta)
     results = run_lockstep(planners, starts, [p.targets for p in planners], progress)
-    return [with_task_meta(res, meta) for res, meta in zip(results, metas, strict=True)]
+    return [final_check(p.robot, task, with_task_meta(res, meta))
+            for p, task, res, meta in zip(planners, tasks, results, metas, strict=True)]

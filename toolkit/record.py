@@ -126,7 +126,10 @@ class PlanResult:
     """What the planner returns: the trajectory, its summary and whether it succeeded.
 
     ``trajectory`` is the executed motion (timed to the robot's limits at the control rate);
-    ``planned`` the descent's own samples at its own timing (``dt`` apart)."""
+    ``planned`` the descent's own samples at its own timing (``dt`` apart). ``collision``:
+    the dense check of the executed trajectory (:func:`cortical.assemble.final_check`, which
+    :func:`cortical.assemble.plan_task` runs): a plan is reached only when it is clean, and a
+    colliding one has ``status`` "colliding"."""
 
     trajectory: Trajectory
     summary: PlanSummary
@@ -134,6 +137,7 @@ class PlanResult:
     status: str  # "reached", "not_reached" or "no_path" ("colliding" is set by the checker)
     routes: tuple = ()  # the navigation's cortical.navigation.Route per target, if it ran
     planned: Trajectory | None = None  # the descent's own samples and timing (the plan)
+    collision: object = None  # the final check's cortical.check.CollisionReport, once run
 
     @property
     def final_error(self) -> float:
