@@ -16,13 +16,17 @@ from typing import Literal
 import numpy as np
 from pydantic import Field, model_validator
 
-from .errors import SpecError
+from .errors import SpecError, UnknownNameError
 from .files import key_line, load_yaml, missing_file_hint, sha256_text
+from .geometry import geometry_cache_file
+from .moveit import MotionRequest, PlanningScene, read_request, read_scene
+from .robot import Robot
 from .rotations import quaternion_to_matrix, rpy_to_matrix
+from .scene import QUATERNION_TOLERANCE, parse_obstacles
 from .spec import FiniteFloat, Int, PositiveFloat, Strict, check_vector, validate
 
-__all__ = ["Task", "TargetSpec", "load_task", "TaskFile", "HAND_MODES", "GRADIENT_FORMS",
-           "rotation_from", "rpy_to_matrix"]
+__all__ = ["Task", "TargetSpec", "load_task", "joint_target", "TaskFile", "TargetFile",
+           "HAND_MODES", "GRADIENT_FORMS", "rotation_from", "rpy_to_matrix"]
 
 HAND_MODES = ("map", "sensed", "exact")
 # bounds of one plan's size (memory: the descent keeps every step, the trajectory every sample)
@@ -47,8 +51,6 @@ class OrientationSpec(Strict):
         if self.quaternion is not None:
             if len(self.quaternion) != 4:
                 raise ValueError(f"'quaternion' needs 4 numbers, got {len(self.quaternion)}")
-            from .scene import QUATERNION_TOLERANCE
-
             nq = float(np.linalg.norm(self.quaternion))
             if abs(nq - 1.0) > QUATERNION_TOLERANCE:
                 raise ValueError(f"'quaternion' must be a unit quaternion (norm 1 within "
@@ -58,13 +60,27 @@ class OrientationSpec(Strict):
 
 
 class TargetFile(Strict):
-    position: list[FiniteFloat]
+    """One target: a hand ``position`` [m] (with an optional ``orientation``), or a joint-space
+    goal: ``joints`` (N values [rad] in the robot file's ``joints`` order, or {joint: value})
+    or ``posture`` (a name of the robot file's ``postures``)."""
+
+    position: list[FiniteFloat] | None = None
     orientation: OrientationSpec | None = None
+    joints: list[FiniteFloat] | dict[str, FiniteFloat] | None = None
+    posture: str | None = None
 
     @model_validator(mode="after")
-    def _three(self):
-        if len(self.position) != 3:
+    def _one(self):
+        given = [k for k in ("position", "joints", "posture") if getattr(self, k) is not None]
+        if len(given) != 1:
+            raise ValueError("give exactly one of 'position' [x, y, z], 'joints' (a list or "
+                             "{joint: value}) or 'posture' (a name)"
+                             + (f", got {' and '.join(given)}" if given else ""))
+        if self.position is not None and len(self.position) != 3:
             raise ValueError(f"'position' needs 3 numbers [m], got {len(self.position)}")
+        if self.orientation is not None and self.position is None:
+            raise ValueError("'orientation' goes with 'position' (a joint goal sets the whole "
+                             "posture)")
         return self
 
 
@@ -142,7 +158,9 @@ class TaskFile(Strict):
 
     robot: str
     map: str | None = None
-    start: str | list[FiniteFloat]
+    scene: str | None = Field(None, description="a MoveIt PlanningScene YAML (relative path)")
+    request: str | None = Field(None, description="a MoveIt MotionPlanRequest YAML")
+    start: str | list[FiniteFloat] | None = None
     target: TargetFile | None = None
     waypoints: list[TargetFile] | None = None
     duration: PositiveFloat
@@ -167,8 +185,14 @@ class TaskFile(Strict):
 
     @model_validator(mode="after")
     def _targets(self):
-        if (self.target is None) == (self.waypoints is None):
+        if self.target is not None and self.waypoints is not None:
             raise ValueError("give exactly one of 'target' or 'waypoints'")
+        if self.request is None and self.target is None and self.waypoints is None:
+            raise ValueError("give exactly one of 'target' or 'waypoints' (or a 'request' "
+                             "with a goal)")
+        if self.request is None and self.start is None:
+            raise ValueError("'start' is required (a posture name or joint values), unless a "
+                             "'request' gives the start state")
         if self.waypoints is not None and not self.waypoints:
             raise ValueError("'waypoints' must hold at least one target")
         return self
@@ -176,10 +200,20 @@ class TaskFile(Strict):
 
 @dataclass(frozen=True)
 class TargetSpec:
-    """One target: position (3,) [m] in the base frame, optional rotation (3, 3)."""
+    """One target: position (3,) [m] in the base frame, optional rotation (3, 3).
+
+    A joint-space goal (a task's ``target: {joints: ...}`` or ``{posture: NAME}``, a MoveIt
+    request's joint constraints) also has ``joints`` (N,) [rad], in the robot's motor-joint
+    order; ``position`` and ``rotation`` are then the hand pose of that posture (rotation when
+    the robot senses the hand's orientation, else None), so that a consumer which only knows
+    hand targets still plans towards it. ``joint_tolerance`` (N,) [rad] is the request's
+    per-joint tolerance, None: the planner's own.
+    """
 
     position: np.ndarray
     rotation: np.ndarray | None = None
+    joints: np.ndarray | None = None
+    joint_tolerance: np.ndarray | None = None
 
 
 @dataclass(frozen=True)
@@ -211,6 +245,9 @@ class Task:
     navigation: NavigationFile = NavigationFile()
     rate: float = 1000.0
     timing: TimingFile = TimingFile()
+    time_budget: float | None = None  # [s], a request's allowed_planning_time
+    scene: PlanningScene | None = None  # the task's ``scene`` file, read
+    request: MotionRequest | None = None  # the task's ``request`` file, read
 
     @property
     def fingerprint(self) -> str:
@@ -230,13 +267,72 @@ def rotation_from(spec: OrientationSpec) -> np.ndarray:
     return quaternion_to_matrix(spec.quaternion)
 
 
-def _target(t: TargetFile) -> TargetSpec:
-    rot = rotation_from(t.orientation) if t.orientation is not None else None
-    return TargetSpec(np.asarray(t.position, float), rot)
+def _target(t: TargetFile, where: tuple, path: Path, lines: dict, robot_of) -> TargetSpec:
+    """The target of a task file's ``target`` or ``waypoints[i]`` (``where``: its key path);
+    ``robot_of()`` gives the robot, built only for joint-space goals."""
+    if t.position is not None:
+        rot = rotation_from(t.orientation) if t.orientation is not None else None
+        return TargetSpec(np.asarray(t.position, float), rot)
+    robot = robot_of()
+    if t.posture is not None:
+        key = ".".join((*map(str, where), "posture"))
+        joints = robot.posture(t.posture, key=key, file=path)
+    else:
+        key = ".".join((*map(str, where), "joints"))
+        line = key_line(lines, (*where, "joints"))
+        if isinstance(t.joints, dict):
+            unknown = [j for j in t.joints if j not in robot.joint_names]
+            if unknown:
+                raise UnknownNameError("joint", unknown[0], robot.joint_names, file=path,
+                                       key=f"{key}.{unknown[0]}",
+                                       line=key_line(lines, (*where, "joints", unknown[0])))
+            missing = [j for j in robot.joint_names if j not in t.joints]
+            if missing:
+                raise SpecError(f"missing motor joints {', '.join(missing)} (every one "
+                                f"of the robot's {robot.nq} is needed)", key=key, file=path,
+                                line=line, expected=list(robot.joint_names), got=t.joints)
+            values = [t.joints[j] for j in robot.joint_names]
+        else:
+            values = list(t.joints)
+        try:
+            joints = robot.posture(values, key=key, file=path)
+        except SpecError as exc:
+            exc.line = line
+            raise
+    return joint_target(robot, joints, key=key, file=path,
+                        line=key_line(lines, (*where, "joints" if t.joints else "posture")))
 
 
-def load_task(path: str | Path) -> Task:
-    """Read and validate a task file. Raises SpecError naming the file, line and key."""
+def joint_target(robot, joints, *, tolerance=None, key: str = "target", file=None,
+                 line=None) -> TargetSpec:
+    """A joint-space :class:`TargetSpec` for ``robot``: ``joints`` (N,) [rad] checked within
+    the joint limits (LimitError naming ``key``), with the hand pose of that posture."""
+    try:
+        q = robot.check_limits(np.asarray(joints, float), key=key, file=file,
+                               what="joint target")
+    except SpecError as exc:
+        exc.line = line
+        raise
+    pose = robot.hand_pose(q)
+    rotation = np.array(pose.rotation) if robot.has_orientation else None
+    return TargetSpec(np.array(pose.translation), rotation, q,
+                      None if tolerance is None else np.asarray(tolerance, float))
+
+
+def _self_pairs_checked(robot, pairs) -> list[tuple[str, str]]:
+    """The link pairs of ``pairs`` that ``robot`` checks for self-collision (sorted)."""
+    geometry = robot.collision_geometry
+    checked = {frozenset((geometry.links[g], geometry.links[h])) for g, h in geometry.self_pairs}
+    return sorted(tuple(sorted(p)) for p in pairs if p in checked)
+
+
+def load_task(path: str | Path, robot=None) -> Task:
+    """Read and validate a task file. Raises SpecError naming the file, line and key.
+
+    ``robot`` (a :class:`cortical.robot.Robot` of the task's robot file) is used where the task
+    needs it: joint-space targets, a MoveIt ``request`` or ``scene``; without it the robot is
+    built from the robot file then.
+    """
     path = Path(path)
     data, lines = load_yaml(path, kind="task file")
     if "urdf" in data and "robot" not in data:
@@ -257,17 +353,86 @@ def load_task(path: str | Path) -> Task:
     if map_file is None and spec.hand != "exact":
         raise SpecError(f"a map is required with hand: {spec.hand} (or use hand: exact)",
                         key="map", file=path, line=None)
-    if isinstance(spec.start, list):
-        start = tuple(check_vector(spec.start, len(spec.start), key="start", file=path,
-                                   line=key_line(lines, ("start",))))
-    else:
-        start = spec.start
-    targets = (_target(spec.target),) if spec.target else tuple(_target(w) for w in spec.waypoints)
-    obstacles = ()
-    if spec.obstacles:
-        from .scene import parse_obstacles
+    robots = [robot]
 
-        obstacles = parse_obstacles(spec.obstacles, file=path, base_dir=base, key="obstacles")
+    def robot_of():
+        if robots[0] is None:
+            robots[0] = Robot.from_file(robot_file)
+            if map_file is not None and map_file.is_file():
+                robots[0].geometry_cache = geometry_cache_file(map_file)
+        return robots[0]
+
+    def moveit_file(key):
+        name = getattr(spec, key)
+        if name is None:
+            return None
+        f = (base / name).resolve()
+        if not f.is_file():
+            raise SpecError(f"MoveIt file not found: {f}{missing_file_hint(f)}", key=key,
+                            file=path, line=key_line(lines, (key,)),
+                            expected="an existing YAML file", got=name)
+        return f
+
+    scene_file, request_file = moveit_file("scene"), moveit_file("request")
+    scene = request = None
+    if scene_file is not None:
+        scene = read_scene(scene_file, base_frame=robot_of().model.frames[1].name)
+        checked = _self_pairs_checked(robot_of(), scene.allowed_pairs)
+        if checked:
+            listing = ", ".join(f"[{a}, {b}]" for a, b in checked)
+            raise SpecError(f"allows {listing}, which {robot_file.name} checks for "
+                            f"self-collision: add them to its disable_collisions (the map's "
+                            "self-collision data is built from the robot file's pairs)",
+                            key="allowed_collision_matrix", file=scene_file,
+                            expected="pairs the robot file disables", got=checked)
+    if request_file is not None:
+        request = read_request(request_file, robot_of(),
+                               base_frame=robot_of().model.frames[1].name)
+    # the task's own start and targets override the request's
+    if spec.start is not None:
+        if isinstance(spec.start, list):
+            start = tuple(check_vector(spec.start, len(spec.start), key="start", file=path,
+                                       line=key_line(lines, ("start",))))
+        else:
+            start = spec.start
+    elif request.start is not None:
+        start = tuple(float(v) for v in request.start)
+        robot_of().check_limits(request.start, key="start_state.joint_state",
+                                file=request_file, what="start state")
+    else:
+        raise SpecError("neither the task ('start') nor the request (start_state) gives a "
+                        "start posture", key="start", file=path, expected="a posture")
+    if spec.target is not None:
+        targets = (_target(spec.target, ("target",), path, lines, robot_of),)
+    elif spec.waypoints is not None:
+        targets = tuple(_target(w, ("waypoints", i), path, lines, robot_of)
+                        for i, w in enumerate(spec.waypoints))
+    elif request.goal_joints is not None:
+        targets = (joint_target(robot_of(), request.goal_joints,
+                                tolerance=request.goal_tolerance,
+                                key="goal_constraints[0].joint_constraints", file=request_file),)
+    elif request.goal_pose is not None:
+        targets = (TargetSpec(request.goal_pose.position, request.goal_pose.rotation),)
+    else:
+        raise SpecError("neither the task ('target' or 'waypoints') nor the request "
+                        "(goal_constraints) gives a goal", key="target", file=path,
+                        expected="a target")
+    tolerance, orientation_tolerance, timing = (spec.tolerance, spec.orientation_tolerance,
+                                                spec.timing)
+    if request is not None:
+        goal = request.goal_pose
+        if goal is not None and spec.target is None and spec.waypoints is None:
+            if "tolerance" not in data and goal.position_tolerance is not None:
+                tolerance = goal.position_tolerance
+            if "orientation_tolerance" not in data and goal.orientation_tolerance is not None:
+                orientation_tolerance = goal.orientation_tolerance
+        if "scale" not in (data.get("timing") or {}):
+            scale = min(request.velocity_scaling, request.acceleration_scaling)
+            timing = timing.model_copy(update={"scale": scale})
+    obstacles = scene.obstacles if scene is not None else ()
+    if spec.obstacles:
+        obstacles = obstacles + parse_obstacles(spec.obstacles, file=path, base_dir=base,
+                                                key="obstacles")
     if not spec.dt < spec.duration:
         raise SpecError(f"'dt' ({spec.dt} s) must be smaller than 'duration' ({spec.duration} s)",
                         key="dt", file=path, line=key_line(lines, ("dt",)))
@@ -287,9 +452,10 @@ def load_task(path: str | Path) -> Task:
         file=path.resolve(), robot_file=robot_file, map_file=map_file, start=start,
         targets=targets, duration=spec.duration, dt=spec.dt, hold=spec.hold, gain=spec.gain,
         max_step=spec.max_step, profile=spec.profile, hand=spec.hand, gradient=spec.gradient,
-        refine=spec.refine, tolerance=spec.tolerance,
-        orientation_tolerance=spec.orientation_tolerance, restarts=spec.restarts,
+        refine=spec.refine, tolerance=tolerance,
+        orientation_tolerance=orientation_tolerance, restarts=spec.restarts,
         fields=spec.fields, obstacles=obstacles, seed=spec.seed, raw=data,
         virtual_target=spec.virtual_target, navigation=spec.navigation, rate=spec.rate,
-        timing=spec.timing,
+        timing=timing, time_budget=None if request is None else request.time_budget,
+        scene=scene, request=request,
     )
