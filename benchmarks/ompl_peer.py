@@ -35,7 +35,8 @@ import numpy as np
 from cortical.check import check_trajectory
 from cortical.trajectory import Trajectory
 
-__all__ = ["PeerResult", "ik_solve", "ik_solutions", "plan_rrtconnect", "evaluate",
+__all__ = ["PeerResult", "ik_solve", "ik_solutions", "plan_rrtconnect", "plan_rrtconnect_joints",
+           "evaluate",
            "path_trajectory", "joint_path_length", "hand_path_length"]
 
 SUCCESS_RADIUS = 0.01  # final hand error of a success [m]
@@ -176,17 +177,43 @@ def plan_rrtconnect(robot, geometry, scene, start: np.ndarray, target: np.ndarra
         planner_range: RRTConnect's range [rad] (0: OMPL's default, 0.2 x the space's extent).
         goal_clearance: least obstacle distance of an IK goal [m] (0: any free one).
     """
-    from ompl import base as ob
-    from ompl import geometric as og
-
     start = np.asarray(start, float)
-    n = robot.nq
     t0 = time.perf_counter()
     solutions = ik_solutions(robot, geometry, scene, target, start, count=goals,
                              restarts=ik_restarts, seed=seed, min_clearance=goal_clearance)
     ik_seconds = time.perf_counter() - t0
     if not solutions:
         return PeerResult(False, None, None, ik_seconds, 0.0, "no_ik")
+    return _rrtconnect(robot, geometry, scene, start, solutions, ik_seconds, time_limit=time_limit,
+                       simplify_time=simplify_time, joint_step=joint_step, seed=seed,
+                       planner_range=planner_range)
+
+
+def plan_rrtconnect_joints(robot, geometry, scene, start: np.ndarray, goal: np.ndarray, *,
+                           time_limit: float = 5.0, simplify_time: float = 1.0,
+                           joint_step: float = 0.01, seed: int = 0,
+                           planner_range: float = 0.0) -> PeerResult:
+    """Plan from ``start`` (N,) [rad] to the joint goal ``goal`` (N,) [rad] with OMPL
+    RRTConnect (``setStartAndGoalStates``), set up as :func:`plan_rrtconnect` (no IK:
+    ``ik_seconds`` is 0). Status 'goal_invalid' when the goal collides or is outside the
+    limits, 'start_invalid' when the start collides."""
+    goal = np.asarray(goal, float)
+    if not robot.within_limits(goal) or geometry.collides(goal, scene):
+        return PeerResult(False, None, goal, 0.0, 0.0, "goal_invalid")
+    return _rrtconnect(robot, geometry, scene, np.asarray(start, float), [goal], 0.0,
+                       time_limit=time_limit, simplify_time=simplify_time,
+                       joint_step=joint_step, seed=seed, planner_range=planner_range)
+
+
+def _rrtconnect(robot, geometry, scene, start: np.ndarray, solutions: list[np.ndarray],
+                ik_seconds: float, *, time_limit: float, simplify_time: float,
+                joint_step: float, seed: int, planner_range: float) -> PeerResult:
+    """OMPL RRTConnect from ``start`` to the goal states ``solutions`` (see
+    :func:`plan_rrtconnect` for the settings)."""
+    from ompl import base as ob
+    from ompl import geometric as og
+
+    n = robot.nq
     if geometry.collides(start, scene):
         return PeerResult(False, None, solutions[0], ik_seconds, 0.0, "start_invalid")
 
