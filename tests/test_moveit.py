@@ -309,3 +309,10 @@ def test_request_goal_outside_the_limits(tmp_path, mbm_panda):
         load_task(t, robot=mbm_panda)
     msg = one_line_error(e.value, p, "goal_constraints[0].joint_constraints")
     assert "panda_joint4" in msg
+
+
+def test_task_time_budget_overrides_the_request(tmp_path, mbm_panda):
+    assert load_task(task_file(tmp_path, "time_budget: 2.5\n"), robot=mbm_panda).time_budget == 2.5
+    plain = task_file(tmp_path, "start: ready\ntarget: {posture: ready}\n", scene=None,
+                      request=None)
+    assert load_task(plain, robot=mbm_panda).time_budget is None

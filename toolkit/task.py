@@ -175,6 +175,8 @@ class TaskFile(Strict):
     tolerance: PositiveFloat = 0.001
     orientation_tolerance: PositiveFloat = 0.01
     restarts: Int = Field(8, ge=0)
+    time_budget: PositiveFloat | None = Field(
+        None, description="planning time budget [s]; default: the request's allowed_planning_time")
     fields: FieldsFile = Field(default_factory=FieldsFile)
     obstacles: list[dict] = Field(default_factory=list)
     virtual_target: Literal["auto", "navigation", "straight"] = "auto"
@@ -245,7 +247,7 @@ class Task:
     navigation: NavigationFile = NavigationFile()
     rate: float = 1000.0
     timing: TimingFile = TimingFile()
-    time_budget: float | None = None  # [s], a request's allowed_planning_time
+    time_budget: float | None = None  # [s]: time_budget, else the request's allowed_planning_time
     scene: PlanningScene | None = None  # the task's ``scene`` file, read
     request: MotionRequest | None = None  # the task's ``request`` file, read
 
@@ -456,6 +458,7 @@ def load_task(path: str | Path, robot=None) -> Task:
         orientation_tolerance=orientation_tolerance, restarts=spec.restarts,
         fields=spec.fields, obstacles=obstacles, seed=spec.seed, raw=data,
         virtual_target=spec.virtual_target, navigation=spec.navigation, rate=spec.rate,
-        timing=timing, time_budget=None if request is None else request.time_budget,
+        timing=timing, time_budget=spec.time_budget if spec.time_budget is not None else (
+            None if request is None else request.time_budget),
         scene=scene, request=request,
     )
