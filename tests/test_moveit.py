@@ -316,3 +316,13 @@ def test_task_time_budget_overrides_the_request(tmp_path, mbm_panda):
     plain = task_file(tmp_path, "start: ready\ntarget: {posture: ready}\n", scene=None,
                       request=None)
     assert load_task(plain, robot=mbm_panda).time_budget is None
+
+
+def test_rostopic_mappings_and_the_empty_quaternion(tmp_path):
+    data = {"world": {"collision_objects": [
+        {"id": "ball", "primitives": [{"type": 2, "dimensions": [0.1]}],  # SolidPrimitive.SPHERE
+         "pose": {"position": {"x": 1.0, "y": 2.0, "z": 3.0},
+                  "orientation": {"x": 0, "y": 0, "z": 0, "w": 0}}}]}}
+    (ball,) = read_scene(dump(tmp_path, "s.yaml", data)).obstacles
+    assert ball.type == "sphere" and np.allclose(ball.position, [1, 2, 3])
+    assert np.array_equal(ball.rotation, np.eye(3))  # MoveIt: an empty quaternion is identity

@@ -219,13 +219,29 @@ class _Reader:
 
     def pose(self, value, path: tuple) -> np.ndarray:
         """(4, 4) from a geometry_msgs/Pose {position, orientation [x, y, z, w]}."""
-        raw = self.mapping(value, path, ("position", "orientation"))
+        return self.placement(value, path, "position", "orientation")
+
+    def transform(self, value, path: tuple) -> np.ndarray:
+        """(4, 4) from a geometry_msgs/Transform {translation, rotation [x, y, z, w]}."""
+        return self.placement(value, path, "translation", "rotation")
+
+    def placement(self, value, path: tuple, move: str, turn: str) -> np.ndarray:
+        """(4, 4) from a mapping of a point ``move`` and a quaternion ``turn`` (both optional:
+        zero, identity)."""
+        raw = self.mapping(value, path, (move, turn))
         T = np.eye(4)
-        if "position" in raw:
-            T[:3, 3] = self.vector(raw["position"], 3, (*path, "position"))
-        if "orientation" in raw:
-            T[:3, :3] = self.quaternion(raw["orientation"], (*path, "orientation"))
+        if move in raw:
+            T[:3, 3] = self.point(raw[move], (*path, move))
+        if turn in raw:
+            T[:3, :3] = self.quaternion(raw[turn], (*path, turn))
         return T
+
+    def point(self, value, path: tuple) -> np.ndarray:
+        """(3,) from [x, y, z] or {x, y, z} (as rostopic echo writes it; absent = 0)."""
+        if isinstance(value, dict):
+            raw = self.mapping(value, path, ("x", "y", "z"))
+            value = [raw.get(k, 0.0) for k in "xyz"]
+        return self.vector(value, 3, path)
 
     def quaternion(self, value, path: tuple) -> np.ndarray:
         if isinstance(value, dict):  # {x, y, z, w}, as rostopic echo writes it
@@ -239,16 +255,6 @@ class _Reader:
             raise self.error(path, f"expected a unit quaternion [x, y, z, w] (norm 1 within "
                              f"{QUATERNION_TOLERANCE:g}), got norm {nq:.6g}", got=value)
         return quaternion_to_matrix(q / nq)
-
-    def transform(self, value, path: tuple) -> np.ndarray:
-        """(4, 4) from a geometry_msgs/Transform {translation, rotation [x, y, z, w]}."""
-        raw = self.mapping(value, path, ("translation", "rotation"))
-        T = np.eye(4)
-        if "translation" in raw:
-            T[:3, 3] = self.vector(raw["translation"], 3, (*path, "translation"))
-        if "rotation" in raw:
-            T[:3, :3] = self.quaternion(raw["rotation"], (*path, "rotation"))
-        return T
 
 
 def _read(path) -> tuple[dict, _Reader]:
@@ -604,11 +610,7 @@ def _pose_goal(r: _Reader, robot, c: dict, path: tuple, frames: dict) -> PoseGoa
     pc = r.mapping(positions[0], p0, _POSITION_KEYS, empty_ok=False)
     frame = link_and_frame(pc, p0)
     if "target_point_offset" in pc:
-        offset = pc["target_point_offset"]
-        if isinstance(offset, dict):
-            offset = [r.mapping(offset, (*p0, "target_point_offset"), ("x", "y", "z")).get(k, 0)
-                      for k in "xyz"]
-        if np.any(r.vector(offset, 3, (*p0, "target_point_offset")) != 0):
+        if np.any(r.point(pc["target_point_offset"], (*p0, "target_point_offset")) != 0):
             raise r.error((*p0, "target_point_offset"), "cannot be honoured: the target is the "
                           "end-effector frame's origin (put the offset into the robot file's "
                           "end_effector frame)", got=pc["target_point_offset"])
@@ -729,13 +731,8 @@ def read_request(path: str | Path, robot, *, base_frame: str | None = None) -> M
         header = r.mapping(w.get("header"), (*wp, "header"), _HEADER_KEYS)
         r.text(header.get("frame_id"), (*wp, "header", "frame_id"))
 
-        def corner(key):
-            v = w.get(key, [0.0, 0.0, 0.0])
-            if isinstance(v, dict):
-                v = [r.mapping(v, (*wp, key), ("x", "y", "z")).get(k, 0.0) for k in "xyz"]
-            return r.vector(v, 3, (*wp, key))
-
-        workspace = (corner("min_corner"), corner("max_corner"))
+        workspace = tuple(r.point(w.get(key, [0.0, 0.0, 0.0]), (*wp, key))
+                          for key in ("min_corner", "max_corner"))
     return MotionRequest(
         file=r.file, start=start, goal_joints=goal_joints, goal_tolerance=goal_tol,
         goal_pose=goal_pose, time_budget=budget,
