@@ -424,7 +424,7 @@ def _mark(r: dict) -> str:
     if not r["mesh_clear"]:
         return "mesh hit"
     if not r["reached"]:
-        return "misses"
+        return "misses" if r.get("status") in (None, "reached", "exact") else str(r["status"])
     return "limits"
 
 
