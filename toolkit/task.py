@@ -323,6 +323,8 @@ def joint_target(robot, joints, *, tolerance=None, key: str = "target", file=Non
 
 def _self_pairs_checked(robot, pairs) -> list[tuple[str, str]]:
     """The link pairs of ``pairs`` that ``robot`` checks for self-collision (sorted)."""
+    if not pairs:
+        return []
     geometry = robot.collision_geometry
     checked = {frozenset((geometry.links[g], geometry.links[h])) for g, h in geometry.self_pairs}
     return sorted(tuple(sorted(p)) for p in pairs if p in checked)
