@@ -27,10 +27,13 @@ python-fcl check on the URDF's exact collision meshes (:class:`MeshCheck`, postu
 ``JOINT_TOLERANCE``; pose goal: the hand within ``POSITION_TOLERANCE`` and
 ``ORIENTATION_TOLERANCE``), every posture within the joint limits, and for the toolkit its
 time within the cap. Problems whose start or goal already collides in the toolkit's collision
-model are counted apart ("invalid in our model") and left out of the solved counts.
+model, or lies outside the URDF's joint limits (``load_task`` refuses it: a LimitError), are
+counted apart ("invalid in our model") and left out of the solved counts; ``--validity`` only
+counts them, for every problem, without planning.
 
     python benchmarks/bench_mbm.py --pose --limit 2            # 2 problems per family
     python benchmarks/bench_mbm.py --families box cage --limit 10 --time-cap 10
+    python benchmarks/bench_mbm.py --validity                  # invalid problems, all 700
 """
 
 from __future__ import annotations
@@ -62,6 +65,7 @@ sys.path.insert(0, str(HERE))
 from ompl_peer import path_trajectory, plan_rrtconnect_joints  # noqa: E402
 
 from cortical.check import align_postures, check_trajectory  # noqa: E402
+from cortical.errors import LimitError  # noqa: E402
 from cortical.files import atomic_output  # noqa: E402
 from cortical.map import CorticalMap  # noqa: E402
 from cortical.planner import plan_task  # noqa: E402
@@ -336,7 +340,13 @@ class Bench:
 
     def problem(self, family: str, index: int, seed: int) -> dict:
         row: dict = {"family": family, "problem": index}
-        task, goal, pose = self.task(family, index)
+        try:
+            task, goal, pose = self.task(family, index)
+        except LimitError as exc:  # a start or goal outside the URDF's limits
+            row.update(invalid={"limits": str(exc)}, mesh_invalid={}, obstacles=None)
+            for name in PLANNERS:
+                row[name] = {"success": False, "seconds": math.nan, "status": "invalid"}
+            return row
         scene = Scene(task.obstacles)
         mesh = MeshCheck(self.robot, scene, self.self_pairs)
         start = np.asarray(task.start, float)
@@ -440,6 +450,39 @@ def _plain(value):
     return value
 
 
+def validity(bench: Bench, work: list[tuple[str, int]]) -> int:
+    """Print, per family, the problems whose start or goal collides in the toolkit's model and
+    on the exact meshes, with the pairs that touch most often."""
+    from collections import Counter
+
+    counts: dict = {}
+    for family, index in work:
+        c = counts.setdefault(family, {"problems": 0, "invalid": 0, "mesh_invalid": 0,
+                                       "limits": 0, "pairs": Counter()})
+        c["problems"] += 1
+        try:
+            task, goal, _ = bench.task(family, index)
+        except LimitError as exc:
+            c["limits"] += 1
+            c["invalid"] += 1
+            c["pairs"][f"{exc.joint} out of its limits"] += 1
+            continue
+        scene = Scene(task.obstacles)
+        mesh = MeshCheck(bench.robot, scene, bench.self_pairs)
+        start = np.asarray(task.start, float)
+        ours = bench.geometry.collides(start, scene) + bench.geometry.collides(goal, scene)
+        c["invalid"] += bool(ours)
+        c["mesh_invalid"] += bool(mesh.collides(start) + mesh.collides(goal))
+        c["pairs"].update(f"{a} - {b.split(' ')[0]}" for a, b in set(ours))
+    print("| family | problems | invalid in our model | of which outside the limits "
+          "| collides on the exact meshes | most frequent causes |\n|---|---:|---:|---:|---:|---|")
+    for family, c in counts.items():
+        top = ", ".join(f"{p} ({n})" for p, n in c["pairs"].most_common(3))
+        print(f"| {family} | {c['problems']} | {c['invalid']} | {c['limits']} "
+              f"| {c['mesh_invalid']} | {top} |")
+    return 0
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--families", nargs="+", choices=FAMILIES, default=list(FAMILIES))
@@ -456,20 +499,25 @@ def main(argv=None) -> int:
     p.add_argument("--robot", default=str(ROBOT_FILE))
     p.add_argument("--map", default=None, help="map file (default: <cache>/panda_mbm.npz, "
                    "trained when missing)")
+    p.add_argument("--validity", action="store_true", help="only count the problems whose "
+                   "start or goal collides in our model (and on the exact meshes); no planning")
     p.add_argument("--debug", action="store_true", help="print tracebacks of planner errors")
     args = p.parse_args(argv)
 
     bench = Bench(args)
     work = [(f, i) for f in args.families
             for i in problem_indices(bench.problems, f, args.limit)]
+    if args.validity:
+        return validity(bench, work)
     mode = "pose target" if args.pose else "joint goal"
     print(f"MBM Panda: {len(work)} problems, toolkit with the {mode}, time cap "
           f"{args.time_cap:g} s, seed {args.seed}", flush=True)
     first = None
     if work:  # the warm-up: the first problem once, reported apart
-        task, goal, pose = bench.task(*work[0])
         t0 = time.perf_counter()
         try:
+            task, _, _ = bench.task(*work[0])
+            t0 = time.perf_counter()
             res = plan_task(task, robot=bench.robot, cmap=bench.cmap)
             first = {"family": work[0][0], "problem": work[0][1], "status": res.status,
                      "seconds": time.perf_counter() - t0}
