@@ -29,7 +29,8 @@ BOUNDS = {"panda": (13, 6), "planar2": (6, 3), "planar3": (1, 1), "ur5": (11, 5)
           # talos arm 3.4 / 1.2
           "ur3": (10, 3), "ur10": (10, 4), "kinova": (14, 2), "baxter": (13, 2),
           "so100": (5, 2), "so101": (5, 3), "double_pendulum": (1, 1), "pr2": (6, 1),
-          "tiago": (4, 3), "talos_arm": (6, 3), "romeo": (7, 3)}  # romeo 4.0 / 0.7
+          "tiago": (4, 3), "talos_arm": (6, 3), "romeo": (7, 3),  # romeo 4.0 / 0.7
+          "panda_mbm": (13, 6)}  # the panda with its fingers open: the same hand kinematics
 
 
 def test_every_shipped_robot_has_bounds():
