@@ -326,3 +326,24 @@ def test_rostopic_mappings_and_the_empty_quaternion(tmp_path):
     (ball,) = read_scene(dump(tmp_path, "s.yaml", data)).obstacles
     assert ball.type == "sphere" and np.allclose(ball.position, [1, 2, 3])
     assert np.array_equal(ball.rotation, np.eye(3))  # MoveIt: an empty quaternion is identity
+
+
+def test_acm_link_the_robot_lacks(tmp_path, mbm_panda):
+    def rename(d):
+        d["allowed_collision_matrix"]["entry_names"][0] = "gripper"
+
+    p = scene_with(tmp_path, rename)
+    t = task_file(tmp_path, "", scene=p)
+    with pytest.raises(UnknownNameError) as e:
+        load_task(t, robot=mbm_panda)
+    msg = one_line_error(e.value, p, "allowed_collision_matrix.entry_names")
+    assert "gripper" in msg and "panda_hand" in msg
+
+
+def test_fingerprint_follows_the_moveit_files(tmp_path, mbm_panda):
+    p = request_with(tmp_path, lambda d: None)
+    t = task_file(tmp_path, "", request=p)
+    before = load_task(t, robot=mbm_panda).fingerprint
+    p.write_text(p.read_text().replace("allowed_planning_time: 60", "allowed_planning_time: 5"))
+    after = load_task(t, robot=mbm_panda)
+    assert after.time_budget == 5 and after.fingerprint != before

@@ -52,7 +52,7 @@ import numpy as np
 import pinocchio as pin
 
 from .errors import SpecError, UnknownKeyError, UnknownNameError
-from .files import key_line, load_yaml
+from .files import key_line, load_yaml, sha256_text
 from .rotations import quaternion_to_matrix
 from .scene import QUATERNION_TOLERANCE, Obstacle
 
@@ -86,6 +86,7 @@ class PlanningScene:
             of an object of several).
         allowed_pairs: robot link pairs (frozensets of two names) the ACM allows to touch.
         robot_state: {joint: position} of ``robot_state.joint_state`` (recorded, not used).
+        sha256: hex SHA-256 of the file's text (a task's fingerprint includes it).
     """
 
     file: Path
@@ -95,6 +96,7 @@ class PlanningScene:
     ids: tuple[str, ...]
     allowed_pairs: frozenset = frozenset()
     robot_state: dict = field(default_factory=dict)
+    sha256: str = ""
 
 
 @dataclass(frozen=True)
@@ -126,6 +128,7 @@ class MotionRequest:
             file means 1, as in MoveIt).
         group_name, planner_id, pipeline_id, num_planning_attempts: recorded.
         workspace: ((3,), (3,)) ``workspace_parameters`` min and max corners [m], or None.
+        sha256: hex SHA-256 of the file's text (a task's fingerprint includes it).
     """
 
     file: Path
@@ -141,6 +144,7 @@ class MotionRequest:
     pipeline_id: str = ""
     num_planning_attempts: int = 1
     workspace: tuple | None = None
+    sha256: str = ""
 
 
 # ---------------------------------------------------------------------------- reading
@@ -257,10 +261,12 @@ class _Reader:
         return quaternion_to_matrix(q / nq)
 
 
-def _read(path) -> tuple[dict, _Reader]:
+def _read(path) -> tuple[dict, _Reader, str]:
+    """The file's mapping, its reader and the SHA-256 of its text."""
     path = Path(path)
     data, lines = load_yaml(path, kind="MoveIt file")
-    return data, _Reader(path.resolve() if path.exists() else path, lines)
+    return data, _Reader(path.resolve() if path.exists() else path, lines), sha256_text(
+        path.read_bytes())
 
 
 def _is_identity(T: np.ndarray) -> bool:
@@ -337,13 +343,17 @@ def _frames(r: _Reader, data: dict, base_frame: str | None) -> dict[str, np.ndar
     return frames
 
 
+def _primitive_type(value):
+    """'box', 'sphere', 'cylinder' or 'cone' from a SolidPrimitive type (name or number), else
+    the value as it is."""
+    if isinstance(value, int) and not isinstance(value, bool):
+        return PRIMITIVE_TYPES.get(value, value)
+    return value.lower() if isinstance(value, str) else value
+
+
 def _primitive(r: _Reader, raw, path: tuple, T: np.ndarray) -> Obstacle:
     raw = r.mapping(raw, path, ("type", "dimensions"), empty_ok=False)
-    kind = raw.get("type")
-    if isinstance(kind, int) and not isinstance(kind, bool):
-        kind = PRIMITIVE_TYPES.get(kind, kind)
-    if isinstance(kind, str):
-        kind = kind.lower()
+    kind = _primitive_type(raw.get("type"))
     if kind not in PRIMITIVE_TYPES.values():
         raise r.error((*path, "type"), f"unknown primitive type {raw.get('type')!r}; valid: "
                       "box, sphere, cylinder (cone is not supported)",
@@ -486,7 +496,7 @@ def read_scene(path: str | Path, *, base_frame: str | None = None) -> PlanningSc
     Raises:
         SpecError / UnknownKeyError naming the file, the line and the key.
     """
-    data, r = _read(path)
+    data, r, digest = _read(path)
     r.mapping(data, (), _SCENE_KEYS)
     name = r.text(data.get("name"), ("name",))
     model = r.text(data.get("robot_model_name"), ("robot_model_name",))
@@ -510,7 +520,7 @@ def read_scene(path: str | Path, *, base_frame: str | None = None) -> PlanningSc
     pairs = _allowed_pairs(r, data, object_ids)
     return PlanningScene(file=r.file, name=name, robot_model_name=model,
                          obstacles=tuple(obstacles), ids=tuple(ids), allowed_pairs=pairs,
-                         robot_state=robot_state)
+                         robot_state=robot_state, sha256=digest)
 
 
 # ---------------------------------------------------------------------------- the request
@@ -567,9 +577,7 @@ def _region(r: _Reader, raw, path: tuple, frame: np.ndarray) -> tuple[np.ndarray
                       f"{len(prims)} and {len(poses)}", expected=1, got=len(prims))
     prim = r.mapping(prims[0], (*path, "primitives", 0), ("type", "dimensions"),
                      empty_ok=False)
-    kind = prim.get("type")
-    kind = PRIMITIVE_TYPES.get(kind, kind) if isinstance(kind, int) else kind
-    kind = kind.lower() if isinstance(kind, str) else kind
+    kind = _primitive_type(prim.get("type"))
     dpath = (*path, "primitives", 0, "dimensions")
     if kind == "sphere":
         tol = float(r.vector(prim.get("dimensions"), 1, dpath, positive=True)[0])
@@ -643,7 +651,7 @@ def read_request(path: str | Path, robot, *, base_frame: str | None = None) -> M
         SpecError / UnknownKeyError / UnknownNameError naming the file, the line and the key;
         a LimitError is for the caller (the task) to raise, see :func:`cortical.task.load_task`.
     """
-    data, r = _read(path)
+    data, r, digest = _read(path)
     r.mapping(data, (), _REQUEST_KEYS)
     for key, why in (("path_constraints", "path constraints are not modelled"),
                      ("trajectory_constraints", "trajectory constraints are not modelled"),
@@ -741,4 +749,4 @@ def read_request(path: str | Path, robot, *, base_frame: str | None = None) -> M
         group_name=r.text(data.get("group_name"), ("group_name",)),
         planner_id=r.text(data.get("planner_id"), ("planner_id",)),
         pipeline_id=r.text(data.get("pipeline_id"), ("pipeline_id",)),
-        num_planning_attempts=max(int(attempts), 1), workspace=workspace)
+        num_planning_attempts=max(int(attempts), 1), workspace=workspace, sha256=digest)

@@ -14,6 +14,7 @@ from pathlib import Path
 from typing import Literal
 
 import numpy as np
+import pinocchio as pin
 from pydantic import Field, model_validator
 
 from .errors import SpecError, UnknownNameError
@@ -253,8 +254,13 @@ class Task:
 
     @property
     def fingerprint(self) -> str:
-        """SHA-256 of the task's content (keys sorted), recorded in trajectories."""
-        return sha256_text(json.dumps(self.raw, sort_keys=True, default=str))
+        """SHA-256 of the task's content (keys sorted) and of its MoveIt files' texts, recorded
+        in trajectories."""
+        doc = dict(self.raw)
+        for key, read in (("scene", self.scene), ("request", self.request)):
+            if read is not None:
+                doc[f"{key}_sha256"] = read.sha256
+        return sha256_text(json.dumps(doc, sort_keys=True, default=str))
 
     def replace(self, **changes) -> Task:
         from dataclasses import replace as _replace
@@ -381,6 +387,11 @@ def load_task(path: str | Path, robot=None) -> Task:
     scene = request = None
     if scene_file is not None:
         scene = read_scene(scene_file, base_frame=robot_of().model.frames[1].name)
+        links = {f.name for f in robot_of().full_model.frames if f.type == pin.FrameType.BODY}
+        unknown = sorted({name for pair in scene.allowed_pairs for name in pair} - links)
+        if unknown:
+            raise UnknownNameError("link", unknown[0], sorted(links), file=scene_file,
+                                   key="allowed_collision_matrix.entry_names")
         checked = _self_pairs_checked(robot_of(), scene.allowed_pairs)
         if checked:
             listing = ", ".join(f"[{a}, {b}]" for a, b in checked)
