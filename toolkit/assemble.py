@@ -34,13 +34,13 @@ from .planner import Planner
 from .record import PlanResult
 from .robot import Robot
 from .scene import Scene
-from .task import ObstacleFieldFile, SelfCollisionFile, TargetSpec, Task, load_task
+from .task import ObstacleFieldFile, SelfCollisionFile, Task, load_task
 from .timing import TimingSettings
 from .trajectory import Trajectory
 
 __all__ = ["settings_from_task", "build_fields", "uses_navigation", "navigation_settings",
            "check_start_clear", "plan_task", "task_planner", "with_task_meta",
-           "resolve_targets", "final_check"]
+           "final_check"]
 
 
 def settings_from_task(task: Task) -> PlannerSettings:
@@ -187,7 +187,7 @@ def plan_task(task: Task | str | Path, robot=None, cmap: CorticalMap | None = No
     if isinstance(task, (str, Path)):
         task = load_task(task)
     planner, start, meta = task_planner(task, robot, cmap, graph=graph, **overrides)
-    result = with_task_meta(planner.plan(start, planner.targets), meta)
+    result = with_task_meta(planner.plan(start, task.targets), meta)
     return final_check(planner.robot, task, result)
 
 
@@ -212,24 +212,6 @@ def final_check(robot, task: Task, result: PlanResult) -> PlanResult:
         traj = traj.with_meta(status=status)
     return replace(result, trajectory=traj, reached=result.reached and report.ok,
                    status=status, collision=report)
-
-
-def resolve_targets(robot, task: Task) -> tuple[TargetSpec, ...]:
-    """The task's targets with joint-space goals checked (N values within the joint limits)
-    and given the hand's pose at the goal posture (position, and rotation when the robot
-    senses it), which the record and the hand-target fields use."""
-    out = []
-    for i, t in enumerate(task.targets):
-        if t.joints is None:
-            out.append(t)
-            continue
-        key = "target.joints" if len(task.targets) == 1 else f"waypoints[{i}].joints"
-        q = robot.posture(list(t.joints), key=key, file=task.file)
-        robot.check_limits(q, key=key, file=task.file, what="joint goal")
-        pose = robot.hand_pose(q)
-        rot = pose.rotation.copy() if robot.has_orientation else None
-        out.append(replace(t, position=pose.translation.copy(), rotation=rot, joints=q))
-    return tuple(out)
 
 
 def task_planner(task: Task, robot=None, cmap: CorticalMap | None = None, *, graph=None,
@@ -257,7 +239,6 @@ def task_planner(task: Task, robot=None, cmap: CorticalMap | None = None, *, gra
                                   graph=graph)
     planner = Planner(robot, cmap, fields, settings, validator=_collision_validator(robot, task),
                       navigator=navigator)
-    planner.targets = resolve_targets(robot, task)
     meta = {
         "robot_file": str(task.robot_file),
         "task_file": str(task.file) if task.file else None,
@@ -266,7 +247,7 @@ def task_planner(task: Task, robot=None, cmap: CorticalMap | None = None, *, gra
         "robot_fingerprint": robot.fingerprint,
         "map_seed": None if cmap is None else cmap.meta.get("seed"),
         "seed": task.seed,
-        "targets": [t.position.tolist() for t in planner.targets],
+        "targets": [t.position.tolist() for t in task.targets],
         "obstacles": [o.to_dict() for o in task.obstacles],
         "settings": {k: _plain(getattr(settings, k)) for k in settings.__dataclass_fields__},
         "fields": [{"name": f.name, "weight": f.weight} for f in fields],

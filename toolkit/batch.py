@@ -113,6 +113,6 @@ def plan_many(tasks: Sequence, robot=None, cmap=None, progress=None, robots: dic
         planners.append(planner)
         starts.append(start)
         metas.append(meta)
-    results = run_lockstep(planners, starts, [p.targets for p in planners], progress)
+    results = run_lockstep(planners, starts, [t.targets for t in tasks], progress)
     return [final_check(p.robot, task, with_task_meta(res, meta))
             for p, task, res, meta in zip(planners, tasks, results, metas, strict=True)]

@@ -40,7 +40,7 @@ class PlanSummary(Mapping):
         reached: within the tolerance(s), the joint limits and the motion limits.
         final_error: hand position error at the end [m]; orientation_error [rad] or None;
             joint_error: with a joint goal, the largest joint's error at the end [rad] (reached
-            within ``JOINT_TOLERANCE``).
+            within the target's ``joint_tolerance``, else ``JOINT_TOLERANCE``).
         waypoint_errors: with several targets, per waypoint before the last where the executed
             trajectory passes it in order ({position [m], orientation [rad], time [s] on the
             trajectory's clock, reached}; :func:`waypoint_errors`), or None.
@@ -280,9 +280,10 @@ def summarize(robot, traj: Trajectory, targets, segments, start_rotation, *,
     out = {"final_error": final_error}
     rot_ok = True
     if last.joints is not None:  # a joint goal: the largest joint error at the end [rad]
-        je = float(np.max(np.abs(traj.postures[-1] - last.joints)))
-        out["joint_error"] = je
-        rot_ok = je <= JOINT_TOLERANCE
+        err = np.abs(traj.postures[-1] - last.joints)
+        tol = JOINT_TOLERANCE if last.joint_tolerance is None else last.joint_tolerance
+        out["joint_error"] = float(err.max())
+        rot_ok = bool(np.all(err <= tol))
     if last.rotation is not None:
         R = robot.hand_pose(traj.postures[-1]).rotation
         oe = float(np.linalg.norm(pin.log3(last.rotation @ R.T)))
