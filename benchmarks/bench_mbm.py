@@ -69,6 +69,7 @@ from cortical.errors import LimitError  # noqa: E402
 from cortical.files import atomic_output  # noqa: E402
 from cortical.map import CorticalMap  # noqa: E402
 from cortical.assemble import plan_task  # noqa: E402
+from cortical.warm import WarmPlanner  # noqa: E402
 from cortical.robot import Robot  # noqa: E402
 from cortical.scene import Scene, load_mesh, trimesh_to_fcl  # noqa: E402
 from cortical.task import load_task  # noqa: E402
@@ -294,6 +295,7 @@ class Bench:
 
         self.robot.geometry_cache = geometry_cache_file(self.map_file)
         self.cmap = CorticalMap.load(self.map_file, robot=self.robot)
+        self.warm = WarmPlanner(self.robot, self.cmap)  # the map's search graph kept
         self.geometry = self.robot.collision_geometry
         g = self.geometry
         self.self_pairs = {frozenset((g.links[a], g.links[b])) for a, b in g.self_pairs}
@@ -316,7 +318,7 @@ class Bench:
 
     def toolkit(self, task, scene, mesh, goal, pose) -> dict:
         t0 = time.perf_counter()
-        result = plan_task(task, robot=self.robot, cmap=self.cmap)
+        result = self.warm.plan(task)
         wall = time.perf_counter() - t0
         traj = result.trajectory
         postures = align_postures(traj, self.robot.joint_names)
@@ -358,6 +360,9 @@ class Bench:
                                if v}
         row["obstacles"] = len(task.obstacles)
         for name in PLANNERS:
+            if name not in self.args.planners:
+                row[name] = {"success": False, "seconds": math.nan, "status": "not run"}
+                continue
             try:
                 row[name] = (self.toolkit(task, scene, mesh, goal, pose) if name == "toolkit"
                              else self.ompl(task, scene, mesh, goal, seed))
@@ -501,6 +506,8 @@ def main(argv=None) -> int:
                    "trained when missing)")
     p.add_argument("--validity", action="store_true", help="only count the problems whose "
                    "start or goal collides in our model (and on the exact meshes); no planning")
+    p.add_argument("--planners", nargs="+", choices=PLANNERS, default=list(PLANNERS),
+                   help="the planners to run (default: both)")
     p.add_argument("--debug", action="store_true", help="print tracebacks of planner errors")
     args = p.parse_args(argv)
 
@@ -518,7 +525,7 @@ def main(argv=None) -> int:
         try:
             task, _, _ = bench.task(*work[0])
             t0 = time.perf_counter()
-            res = plan_task(task, robot=bench.robot, cmap=bench.cmap)
+            res = bench.warm.plan(task)
             first = {"family": work[0][0], "problem": work[0][1], "status": res.status,
                      "seconds": time.perf_counter() - t0}
         except Exception as exc:
@@ -534,7 +541,7 @@ def main(argv=None) -> int:
         rows.append(row)
         bad = " INVALID in our model" if row["invalid"] else ""
         cells = "   ".join(f"{n} {_mark(row[n]):>9s} {row[n]['seconds']:6.2f} s"
-                           for n in PLANNERS)
+                           for n in args.planners)
         print(f"  [{k + 1:3d}/{len(work)}] {family:17s} {index:04d}  {cells}{bad}   "
               f"({time.perf_counter() - t_all:.0f} s)", flush=True)
     summary = summarize(rows)
