@@ -47,6 +47,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import topp as _topp
 from .errors import TrajectoryError
 from .trajectory import Trajectory
 
@@ -61,9 +62,11 @@ __all__ = [
     "finite_differences",
     "path_length",
     "TIMING_MODES",
+    "SOLVERS",
 ]
 
 TIMING_MODES = ("limits", "planned")
+SOLVERS = ("compiled", "toppra")
 _KINDS = ("velocity", "acceleration", "jerk")
 _KINK_SIDE = 1e-4  # [rad] of s: the grid point just before a jump of the path's q''
 _GRID_STEP = 0.002  # [rad] of s between the grid points of TOPP-RA
@@ -72,6 +75,9 @@ _GRID_STEP = 0.002  # [rad] of s between the grid points of TOPP-RA
 # plans), which cost a second TOPP-RA run in most plans: it runs with these fractions of them
 _VELOCITY_MARGIN, _ACCELERATION_MARGIN = 0.999, 0.97
 _UNITS = {"velocity": "rad/s", "acceleration": "rad/s^2", "jerk": "rad/s^3"}
+# the compiled solver's passes: after each, the limits of the grid points next to a sample over
+# a limit are tightened by its ratio (times this) and the path is parameterized again
+_PASSES, _TIGHTEN = 8, 1.002
 
 
 @dataclass(frozen=True)
@@ -147,12 +153,16 @@ class TimingSettings:
             own timing, resampled at ``rate``; it may exceed the limits).
         jerk: also limit the jerk (mode "limits"); False: velocity and acceleration only.
         scale: fraction of every limit to plan for, in (0, 1].
+        solver: "compiled" (:mod:`cortical.topp`'s TOPP-RA, limits tightened locally where a
+            sample exceeds them) or "toppra" (the ``toppra`` package, the whole motion slowed
+            uniformly when a sample exceeds them: the reference).
     """
 
     rate: float = 1000.0
     mode: str = "limits"
     jerk: bool = True
     scale: float = 1.0
+    solver: str = "compiled"
 
     def __post_init__(self):
         # task files are validated when they load (cortical.task): a bad value here is a
@@ -161,6 +171,8 @@ class TimingSettings:
             raise ValueError(f"rate must be a positive control rate [Hz], got {self.rate!r}")
         if self.mode not in TIMING_MODES:
             raise ValueError(f"mode must be one of {TIMING_MODES}, got {self.mode!r}")
+        if self.solver not in SOLVERS:
+            raise ValueError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
         if not (0 < self.scale <= 1):
             raise ValueError(f"scale must be a fraction of the limits in (0, 1], got "
                              f"{self.scale!r}")
@@ -175,7 +187,11 @@ class Timed:
         positions, velocities, accelerations: (T, N) [rad, rad/s, rad/s^2].
         s: (T,) the path parameter at each sample (joint-space arc length [rad] along the
             input postures, see :func:`path_length`).
-        slowdown: the uniform slowdown applied after the first parameterization (1: none).
+        slowdown: the uniform slowdown applied after the first parameterization (1: none;
+            solver "toppra" only).
+        passes: parameterizations run (solver "compiled": after each one over a limit, the
+            limits are tightened at the grid points next to the samples over it).
+        tightened: grid points whose limits were tightened (solver "compiled").
     """
 
     times: np.ndarray
@@ -184,6 +200,8 @@ class Timed:
     accelerations: np.ndarray
     s: np.ndarray
     slowdown: float = 1.0
+    passes: int = 1
+    tightened: int = 0
 
     @property
     def duration(self) -> float:
@@ -477,6 +495,92 @@ def _once(path, length: float, limits: Limits, rate: float, jerk: bool,
     return Timed(times, q, qd, qdd, s)
 
 
+def _jerk_width(limits: Limits, rate: float) -> int:
+    """The jerk bound's moving average in samples: ceil(2 max_j(a_j / j_j) x rate)."""
+    width = 2.0 * float(np.max(limits.acceleration / limits.jerk))
+    return max(1, int(math.ceil(width * rate - 1e-9)))
+
+
+def _stages(curve: _topp.Curve, grid: np.ndarray, limits: Limits, velocity: np.ndarray,
+            acceleration: np.ndarray) -> _topp.Stages:
+    """TOPP's constraints on ``grid`` (G,): the limits times per grid point factors
+    ``velocity`` and ``acceleration`` (G,) each."""
+    n = curve.coef.shape[2]
+    q, d1, d2 = (np.empty((len(grid), n)) for _ in range(3))
+    _topp.curve_at(curve, grid, q, d1, d2)
+    with np.errstate(divide="ignore"):
+        xmax = np.min((limits.velocity / np.abs(d1)) ** 2, axis=1) * velocity**2
+    return _topp.Stages(grid, d1, d2, np.minimum(xmax, _topp.X_CAP),
+                        limits.acceleration[None, :] * acceleration[:, None])
+
+
+def _once_compiled(curve: _topp.Curve, grid: np.ndarray, st: _topp.Stages, rate: float,
+                   width: int, first: np.ndarray, last: np.ndarray,
+                   box: tuple[np.ndarray, np.ndarray]) -> tuple[Timed, np.ndarray]:
+    """One compiled parameterization: TOPP on ``st``, sampled at ``rate``, filtered by the
+    moving average of ``width`` samples (1: none). Returns the :class:`Timed` and the path
+    position of each sample before the filter (T,)."""
+    x, _ = _topp.topp(st)
+    if not np.all(np.isfinite(x)):
+        raise TrajectoryError("the compiled TOPP found no feasible timing for the path (the "
+                              "limits admit no motion along it)")
+    length = float(grid[-1])
+    s_raw, v, a = _topp.sample_motion(grid, x, rate)
+    s_raw = np.clip(s_raw, 0.0, length)
+    n = len(first)
+    out = np.empty((len(s_raw), 3 * n + 1))
+    q, d1, d2 = out[:, :n], out[:, n:2 * n], np.empty((len(s_raw), n))
+    _topp.curve_at(curve, s_raw, q, d1, d2)
+    q[0], q[-1] = first, last  # exactly (the last is the plan's result)
+    out[:, 2 * n:3 * n] = d2 * (v * v)[:, None] + d1 * a[:, None]
+    d1 *= v[:, None]  # now the joint velocities
+    out[:, 3 * n] = s_raw
+    if width > 1:
+        zero = np.zeros(n)
+        out = _topp.moving_average(out, width, np.r_[first, zero, zero, 0.0],
+                                   np.r_[last, zero, zero, length])
+    q, qd, qdd, s = out[:, :n], out[:, n:2 * n], out[:, 2 * n:3 * n], out[:, 3 * n]
+    # the path and an average of it stay in the box; this takes off the rounding only
+    q = np.clip(q, box[0], box[1])
+    q[0], q[-1] = first, last
+    qd[[0, -1]], qdd[[0, -1]] = 0.0, 0.0
+    times = np.arange(len(q)) / rate
+    return Timed(times, q, qd, qdd, s), s_raw
+
+
+def _parameterize_compiled(curve: _topp.Curve, kinks: np.ndarray, first: np.ndarray,
+                           last: np.ndarray, base: Limits, rate: float, jerk: bool,
+                           box: tuple[np.ndarray, np.ndarray]) -> Timed:
+    """The compiled solver's passes: each over a limit at some samples tightens the limits at
+    the grid points next to them by the ratio (not the whole motion) and runs again."""
+    length = float(curve.knots[-1])
+    grid = _grid(length, kinks)
+    fv = np.full(len(grid), _VELOCITY_MARGIN)
+    fa = np.full(len(grid), _ACCELERATION_MARGIN)
+    width = _jerk_width(base, rate) if jerk else 1
+    order = {"velocity": 1, "acceleration": 2, "jerk": 3}
+    for passes in range(1, _PASSES + 1):
+        st = _stages(curve, grid, base, fv, fa)
+        timed, s_raw = _once_compiled(curve, grid, st, rate, width, first, last, box)
+        ratios = dict(zip(_KINDS, _topp.peak_ratios(timed.positions, rate, base.velocity,
+                                                    base.acceleration, base.jerk),
+                          strict=True))
+        if not jerk:
+            ratios["jerk"] = np.zeros(0)
+        worst = max(float(np.max(r, initial=0.0)) for r in ratios.values())
+        if worst <= 1.0:
+            tightened = int(np.sum((fv < _VELOCITY_MARGIN) | (fa < _ACCELERATION_MARGIN)))
+            return Timed(timed.times, timed.positions, timed.velocities, timed.accelerations,
+                         timed.s, 1.0, passes, tightened)
+        spread = {k: _topp.spread_ratios(grid, s_raw, r, order[k], width)
+                  for k, r in ratios.items()}
+        fv /= np.where(spread["velocity"] > 1, _TIGHTEN * spread["velocity"], 1.0)
+        over = np.maximum(spread["acceleration"], spread["jerk"])
+        fa /= np.where(over > 1, _TIGHTEN * over, 1.0)
+    raise TrajectoryError(f"the timed path still exceeds a limit by {worst:.3f}x after "
+                          f"{_PASSES} passes tightening the limits where it does")
+
+
 def parameterize(postures: np.ndarray, limits: Limits, settings: TimingSettings | None = None,
                  *, spacing: float = 0.01, keep=()) -> Timed:
     """Time a path to the limits at the settings' rate, from rest to rest.
@@ -484,7 +588,8 @@ def parameterize(postures: np.ndarray, limits: Limits, settings: TimingSettings 
     Args:
         postures: (P, N) the path [rad], in the limits' joint order.
         limits: :class:`Limits`.
-        settings: :class:`TimingSettings` (mode "limits"; ``scale`` and ``jerk`` apply).
+        settings: :class:`TimingSettings` (mode "limits"; ``scale``, ``jerk`` and ``solver``
+            apply).
         spacing: the path runs through postures this far apart along the path [rad]
             (the first, the last, and the first after each ``spacing`` of arc length), so
             the descent's small steps and settling jitter do not become curvature the
@@ -509,8 +614,11 @@ def parameterize(postures: np.ndarray, limits: Limits, settings: TimingSettings 
     if len(pts) == 2:  # a straight segment: a midpoint makes it a spline
         pts, s = np.vstack([pts[0], pts.mean(0), pts[1]]), np.r_[0.0, 0.5 * length, length]
     slopes, lo, hi, kinks = _slopes(s, pts, limits.lower, limits.upper)
-    path = _path_class()(s, pts, slopes, s[kinks])
     base = limits.scaled(settings.scale)
+    if settings.solver == "compiled":
+        return _parameterize_compiled(_topp.hermite_curve(s, pts, slopes), s[kinks], pts[0],
+                                      pts[-1], base, settings.rate, settings.jerk, (lo, hi))
+    path = _path_class()(s, pts, slopes, s[kinks])
     slowdown = 1.0
     for _ in range(6):
         lim = base.scaled(_VELOCITY_MARGIN / slowdown, _ACCELERATION_MARGIN / slowdown**2,
