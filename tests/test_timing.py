@@ -497,3 +497,164 @@ def test_timed_path_passes_the_waypoints_it_is_asked_to_keep(panda):
     report = kinematic_report(Trajectory(kept.times, kept.positions, panda.joint_names),
                               limits)
     assert report.ok, report.summary()
+
+
+# ---------------------------------------------------------------------------- compiled solver
+def _sines_path(robot, seed: int, still=()) -> np.ndarray:
+    """400 postures from 'ready', every joint a sum of three random sines (all 7 joints
+    moving at once, with turns); the joints ``still`` never move."""
+    rng = np.random.default_rng(seed)
+    q0 = robot.posture("ready")
+    t = np.linspace(0.0, 1.0, 400)[:, None, None]
+    amp, freq = rng.uniform(0.05, 0.3, (1, 3, 7)), rng.uniform(0.3, 2.0, (1, 3, 7))
+    phase = rng.uniform(0, 2 * np.pi, (1, 3, 7))
+    q = q0 + np.sum(amp * (np.sin(2 * np.pi * freq * t + phase) - np.sin(phase)), axis=1)
+    q[:, list(still)] = q0[list(still)]
+    return np.clip(q, robot.limits_lower, robot.limits_upper)
+
+
+def _corner_path(robot) -> tuple[np.ndarray, list[int]]:
+    """Down to a corner and away from it (a pick), the corner kept: (postures, keep)."""
+    ready = robot.posture("ready")
+    corner = ready + np.array([0.0, 0.3, 0.0, -0.2, 0.0, 0.4, 0.0])
+    away = ready + np.array([0.35, 0.1, 0.0, 0.05, 0.0, 0.1, 0.0])
+    s = np.linspace(0.0, 1.0, 203)[:, None]
+    return np.vstack([ready + s * (corner - ready), corner + s[1:] * (away - corner)]), [202]
+
+
+SPLINE_CASES = ["random0", "random1", "random2", "corner", "still", "ramp_limit",
+                "middle_limit"]
+
+
+def _spline_case(robot, name: str) -> tuple[np.ndarray, list[int]]:
+    if name.startswith("random"):
+        return _sines_path(robot, int(name[-1])), []
+    if name == "corner":
+        return _corner_path(robot)
+    if name == "still":  # joints 2 and 4 never move: q' = q'' = 0 for them all along
+        return _sines_path(robot, 3, still=(2, 4)), []
+    kind = name.split("_")[0]
+    return _limit_path(robot, kind, 1, True), []
+
+
+@pytest.mark.parametrize("name", SPLINE_CASES)
+def test_compiled_topp_matches_toppra_on_the_same_spline(panda, name):
+    """The compiled TOPP-RA and the toppra package on the same path, grid and limits: the
+    same duration (within 2 %) and the same path velocity at every grid point."""
+    from cortical import topp
+    from cortical.timing import _grid, _path_class, _slopes, _stages, _thin, _toppra
+
+    limits = Limits.of(panda)
+    path, keep = _spline_case(panda, name)
+    pts, s = _thin(path, 0.01, keep)
+    slopes, _, _, kinks = _slopes(s, pts, limits.lower, limits.upper)
+    length = float(s[-1])
+    grid = _grid(length, s[kinks])
+    ones = np.ones(len(grid))
+    x, k = topp.topp(_stages(topp.hermite_curve(s, pts, slopes), grid, limits, ones, ones))
+    ref_grid, ref_sd, _ = _toppra(_path_class()(s, pts, slopes, s[kinks]), length, limits)
+    assert np.array_equal(ref_grid, grid)
+    sd = np.sqrt(x)
+
+    def duration(v):
+        return float(np.sum(2 * np.diff(grid) / np.maximum(v[1:] + v[:-1], 1e-12)))
+
+    assert duration(sd) == pytest.approx(duration(ref_sd), rel=0.02)
+    assert np.max(np.abs(sd - ref_sd)) < 1e-3 * np.max(ref_sd)
+    assert sd[0] == 0.0 and sd[-1] == 0.0 and np.all(k[:, 0] == 0.0)
+    assert np.all(x <= k[:, 1] + 1e-12)
+
+
+@pytest.mark.parametrize("name", SPLINE_CASES)
+def test_compiled_timing_is_within_the_limits_from_rest_to_rest(panda, name):
+    limits = Limits.of(panda)
+    path, keep = _spline_case(panda, name)
+    timed = parameterize(path, limits, keep=keep)
+    assert np.array_equal(timed.positions[0], path[0])
+    assert np.array_equal(timed.positions[-1], path[-1])
+    assert np.all(timed.velocities[[0, -1]] == 0.0) and np.all(timed.accelerations[[0, -1]] == 0)
+    # at rest: the first and last steps move no more than the acceleration limit allows
+    dt = timed.times[1]
+    for step in (timed.positions[1] - timed.positions[0],
+                 timed.positions[-1] - timed.positions[-2]):
+        assert np.all(np.abs(step) <= limits.acceleration * dt**2 + 1e-12)
+    assert np.allclose(np.diff(timed.times), 1e-3)
+    report = kinematic_report(Trajectory(timed.times, timed.positions, panda.joint_names),
+                              limits)
+    assert report.ok, report.summary()
+    assert max(report.max_ratio(k) for k in KINDS[:2]) > 0.99  # at the limits
+    assert _outside(timed.positions, limits.lower, limits.upper) <= 1e-12
+    ref = parameterize(path, limits, TimingSettings(solver="toppra"), keep=keep)
+    assert ref.duration * 0.95 <= timed.duration <= ref.duration + 1e-3
+
+
+def test_compiled_timing_tightens_the_limits_where_they_are_exceeded_only(panda):
+    """On the corner the samples between the grid points exceed a limit: toppra's reference
+    slows the whole motion down, the compiled solver tightens the limits at a few grid points
+    next to the samples over them, and the motion is faster."""
+    limits = Limits.of(panda)
+    path, keep = _corner_path(panda)
+    ref = parameterize(path, limits, TimingSettings(solver="toppra"), keep=keep)
+    timed = parameterize(path, limits, keep=keep)
+    from cortical.timing import _grid
+
+    grid = _grid(path_length(path)[-1], ())
+    assert ref.slowdown > 1.02 and timed.slowdown == 1.0
+    assert timed.passes >= 2 and 0 < timed.tightened < 0.05 * len(grid)
+    assert timed.duration < 0.98 * ref.duration
+    assert kinematic_report(Trajectory(timed.times, timed.positions, panda.joint_names),
+                            limits).ok
+
+
+@pytest.mark.parametrize("name", ["random0", "corner", "ramp_limit"])
+def test_the_jerk_bound_costs_a_few_percent_of_the_duration(panda, name):
+    limits = Limits.of(panda)
+    path, keep = _spline_case(panda, name)
+    plain = parameterize(path, limits, TimingSettings(jerk=False), keep=keep)
+    smooth = parameterize(path, limits, keep=keep)
+    rep = {n: kinematic_report(Trajectory(t.times, t.positions, panda.joint_names), limits)
+           for n, t in (("plain", plain), ("smooth", smooth))}
+    assert rep["plain"].max_ratio("jerk") > 1.2 and rep["smooth"].ok  # the bound is needed
+    assert plain.duration <= smooth.duration <= 1.03 * plain.duration
+
+
+def test_compiled_kernels_match_the_plain_numpy_and_scipy(panda):
+    from cortical import topp
+    from cortical.timing import _box, _path_class, _sample, _slopes, _thin
+
+    limits = Limits.of(panda)
+    path = _sines_path(panda, 5)
+    pts, s = _thin(path, 0.01)
+    slopes, _, _, kinks = _slopes(s, pts, limits.lower, limits.upper)
+    plain = _path_class()(s, pts, slopes, s[kinks])
+    curve = topp.hermite_curve(s, pts, slopes)
+    at = np.r_[np.linspace(0.0, s[-1], 5001), s]
+    at.sort()
+    out = [np.empty((len(at), 7)) for _ in range(3)]
+    topp.curve_at(curve, at, *out)
+    for order in range(3):
+        np.testing.assert_allclose(out[order], plain(at, order), rtol=0, atol=1e-9)
+    # the sampling of a solution, the moving average and the finite differences
+    grid = np.linspace(0.0, s[-1], 400)
+    x = np.sin(np.pi * grid / s[-1]) ** 2 * 4.0
+    mine, ref = topp.sample_motion(grid, x, 1000.0), _sample(plain, grid, np.sqrt(x), 1000.0)
+    for a, b in zip(mine, ref[1:], strict=True):
+        np.testing.assert_allclose(a, b, rtol=0, atol=1e-9)
+    q = plain(mine[0])
+    first, last = q[0], q[-1]
+    np.testing.assert_allclose(topp.moving_average(q, 7, first, last), _box(q, 7, first, last),
+                               rtol=0, atol=1e-10)
+    times = np.arange(len(q)) / 1000.0
+    ratios = topp.peak_ratios(q, 1000.0, limits.velocity, limits.acceleration, limits.jerk)
+    for kind, r in zip(KINDS, ratios, strict=True):
+        fd = np.max(np.abs(finite_differences(times, q)[kind][1]) / getattr(limits, kind), 1)
+        np.testing.assert_allclose(r, fd, rtol=1e-6, atol=1e-9)
+
+
+def test_the_solver_is_one_of_the_two(planar3):
+    with pytest.raises(ValueError, match="solver"):
+        TimingSettings(solver="fast")
+    a = parameterize(_wavy_path(seed=6), Limits.of(planar3), TimingSettings(solver="toppra"))
+    b = parameterize(_wavy_path(seed=6), Limits.of(planar3))
+    assert a.passes == 1 and b.slowdown == 1.0
+    assert b.duration == pytest.approx(a.duration, rel=0.05)

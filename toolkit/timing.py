@@ -74,6 +74,9 @@ _GRID_STEP = 0.002  # [rad] of s between the grid points of TOPP-RA
 # acceleration limit by up to ~3 % and the velocity limit by up to ~2e-5 (measured on Panda
 # plans), which cost a second TOPP-RA run in most plans: it runs with these fractions of them
 _VELOCITY_MARGIN, _ACCELERATION_MARGIN = 0.999, 0.97
+# the compiled solver runs closer to the limits: a second pass costs it a millisecond, and it
+# tightens them only at the grid points next to a sample over a limit
+_COMPILED_MARGINS = (0.999, 0.999)
 _UNITS = {"velocity": "rad/s", "acceleration": "rad/s^2", "jerk": "rad/s^3"}
 # the compiled solver's passes: after each, the limits of the grid points next to a sample over
 # a limit are tightened by its ratio (times this) and the path is parameterized again
@@ -555,8 +558,8 @@ def _parameterize_compiled(curve: _topp.Curve, kinks: np.ndarray, first: np.ndar
     the grid points next to them by the ratio (not the whole motion) and runs again."""
     length = float(curve.knots[-1])
     grid = _grid(length, kinks)
-    fv = np.full(len(grid), _VELOCITY_MARGIN)
-    fa = np.full(len(grid), _ACCELERATION_MARGIN)
+    fv = np.full(len(grid), _COMPILED_MARGINS[0])
+    fa = np.full(len(grid), _COMPILED_MARGINS[1])
     width = _jerk_width(base, rate) if jerk else 1
     order = {"velocity": 1, "acceleration": 2, "jerk": 3}
     for passes in range(1, _PASSES + 1):
@@ -569,7 +572,7 @@ def _parameterize_compiled(curve: _topp.Curve, kinks: np.ndarray, first: np.ndar
             ratios["jerk"] = np.zeros(0)
         worst = max(float(np.max(r, initial=0.0)) for r in ratios.values())
         if worst <= 1.0:
-            tightened = int(np.sum((fv < _VELOCITY_MARGIN) | (fa < _ACCELERATION_MARGIN)))
+            tightened = int(np.sum((fv < _COMPILED_MARGINS[0]) | (fa < _COMPILED_MARGINS[1])))
             return Timed(timed.times, timed.positions, timed.velocities, timed.accelerations,
                          timed.s, 1.0, passes, tightened)
         spread = {k: _topp.spread_ratios(grid, s_raw, r, order[k], width)

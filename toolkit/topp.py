@@ -103,9 +103,9 @@ def curve_at(curve, s, q, d1, d2):
 
 @njit(cache=True)
 def _stage_bands(st, i, k_lo, k_hi, bands):
-    """The bands alpha u + beta x in [lo, hi] of stage i (rows of ``bands`` (2N + 1, 4):
-    alpha >= 0, beta, lo, hi): the acceleration at s_i and at s_{i+1}, and x_{i+1} in
-    [k_lo, k_hi]."""
+    """The bands alpha u + beta x in [lo, hi] of stage i (the rows of ``bands`` (4, 2N + 1):
+    alpha >= 0, beta, lo, hi; a column per band): the acceleration of each joint at s_i and
+    at s_{i+1}, and x_{i+1} in [k_lo, k_hi]."""
     n = st.d1.shape[1]
     ds = st.grid[i + 1] - st.grid[i]
     for j in range(n):
@@ -114,37 +114,29 @@ def _stage_bands(st, i, k_lo, k_hi, bands):
             alpha = st.d1[g, j] + (2 * ds * st.d2[g, j] if side else 0.0)
             beta, a = st.d2[g, j], st.amax[g, j]
             r = 2 * j + side
-            if alpha >= 0:
-                bands[r, 0], bands[r, 1], bands[r, 2], bands[r, 3] = alpha, beta, -a, a
-            else:
-                bands[r, 0], bands[r, 1], bands[r, 2], bands[r, 3] = -alpha, -beta, -a, a
+            sign = 1.0 if alpha >= 0 else -1.0  # the band [-a, a] is its own negative
+            bands[0, r], bands[1, r], bands[2, r], bands[3, r] = sign * alpha, sign * beta, -a, a
     r = 2 * n
-    bands[r, 0], bands[r, 1], bands[r, 2], bands[r, 3] = 2 * ds, 1.0, k_lo, k_hi
+    bands[0, r], bands[1, r], bands[2, r], bands[3, r] = 2 * ds, 1.0, k_lo, k_hi
 
 
 @njit(cache=True)
-def _x_range(bands, xmax):
-    """The least and greatest x in [0, xmax] for which some u meets every band
-    (Fourier-Motzkin: band k's lower bound on u below band m's upper bound, for every pair):
-    (lo, hi), lo > hi when there is none."""
-    lo, hi = 0.0, xmax
-    m = bands.shape[0]
+def _x_max(bands, xmax):
+    """The greatest x in [0, xmax] for which some u meets every band (Fourier-Motzkin: band
+    k's lower bound on u below band p's upper bound, for every pair k, p). Each band holds
+    (u, x) = (0, 0), so every pair's bound holds at x = 0 and only those with x on the left
+    (g > 0 below) bound the set, from above: the set is [0, the returned x]."""
+    hi = xmax
+    alpha, beta, lo, up = bands[0], bands[1], bands[2], bands[3]
+    m = len(alpha)
     for k in range(m):
-        ak, bk, lk = bands[k, 0], bands[k, 1], bands[k, 2]
+        ak, bk, lk = alpha[k], beta[k], lo[k]
         for p in range(m):
-            if p == k:
-                continue
-            ap, bp, hp = bands[p, 0], bands[p, 1], bands[p, 3]
             # ak u >= lk - bk x and ap u <= hp - bp x: (ak bp - ap bk) x <= ak hp - ap lk
-            g = ak * bp - ap * bk
-            rhs = ak * hp - ap * lk
-            if g > 0.0:
-                hi = min(hi, rhs / g)
-            elif g < 0.0:
-                lo = max(lo, rhs / g)
-            elif rhs < -1e-12 * (abs(ak * hp) + abs(ap * lk) + 1e-300):
-                return 1.0, 0.0
-    return lo, hi
+            g = ak * beta[p] - alpha[p] * bk
+            rhs = ak * up[p] - alpha[p] * lk
+            hi = min(hi, rhs / g if g > 0.0 else np.inf)
+    return max(hi, 0.0)
 
 
 @njit(cache=True)
@@ -152,10 +144,10 @@ def _u_max(bands, x):
     """The greatest u that meets every band at x (the least upper bound of the bands with
     alpha > 0)."""
     u = np.inf
-    for k in range(bands.shape[0]):
-        a = bands[k, 0]
+    for k in range(bands.shape[1]):
+        a = bands[0, k]
         if a > 0.0:
-            u = min(u, (bands[k, 3] - bands[k, 1] * x) / a)
+            u = min(u, (bands[3, k] - bands[1, k] * x) / a)
     return u
 
 
@@ -164,24 +156,18 @@ def topp(st):
     """TOPP-RA from rest to rest on the grid of ``st`` (:class:`Stages`).
 
     Returns:
-        x: (G,) sdot^2 at the grid points [rad^2/s^2]; NaN everywhere when the limits admit
-            no motion (some controllable set is empty, or does not hold 0 at the start).
-        k: (G, 2) the controllable sets [lo, hi] of x (the backward pass).
+        x: (G,) sdot^2 at the grid points [rad^2/s^2] (NaN everywhere with NaN input).
+        k: (G, 2) the controllable sets [lo, hi] of x (the backward pass). From rest to
+            rest they all hold x = 0 (u = 0 meets every band there): lo = 0.
     """
     g_count, n = st.d1.shape
-    bands = np.empty((2 * n + 1, 4))
+    bands = np.empty((4, 2 * n + 1))
     k = np.zeros((g_count, 2))
     x = np.full(g_count, np.nan)
     for i in range(g_count - 2, -1, -1):
-        _stage_bands(st, i, k[i + 1, 0], k[i + 1, 1], bands)
-        lo, hi = _x_range(bands, st.xmax[i])
-        if lo > hi:
-            if lo - hi > 1e-9 * max(1.0, abs(hi)):
-                k[: i + 1] = np.nan
-                return x, k
-            lo = hi
-        k[i, 0], k[i, 1] = lo, hi
-    if k[0, 0] > 1e-5:  # toppra's SMALL: rest is not controllable
+        _stage_bands(st, i, 0.0, k[i + 1, 1], bands)
+        k[i, 1] = _x_max(bands, st.xmax[i])
+    if not np.isfinite(k[0, 1]):
         return x, k
     x[0] = 0.0
     for i in range(g_count - 1):
