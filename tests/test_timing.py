@@ -658,3 +658,26 @@ def test_the_solver_is_one_of_the_two(planar3):
     b = parameterize(_wavy_path(seed=6), Limits.of(planar3))
     assert a.passes == 1 and b.slowdown == 1.0
     assert b.duration == pytest.approx(a.duration, rel=0.05)
+
+
+@pytest.mark.parametrize("kind,joint,upper", LIMIT_CASES)
+def test_compiled_motion_stays_in_the_position_box_before_the_rounding_guard(panda, kind,
+                                                                              joint, upper):
+    """The compiled solver's sampled, averaged motion is in the box by itself (as toppra's
+    is, in the test above): the final clip takes off rounding only."""
+    from cortical import topp
+    from cortical.timing import _grid, _once_compiled, _slopes, _stages, _thin
+
+    limits = Limits.of(panda)
+    lo, hi = panda.limits_lower, panda.limits_upper
+    path = _limit_path(panda, kind, joint, upper)
+    pts, s = _thin(path, 0.01)
+    slopes, _, _, kinks = _slopes(s, pts, lo, hi)
+    curve = topp.hermite_curve(s, pts, slopes)
+    grid = _grid(float(s[-1]), s[kinks])
+    ones = np.ones(len(grid))
+    inf = np.full(panda.nq, np.inf)
+    raw, s_raw = _once_compiled(curve, grid, _stages(curve, grid, limits, ones, ones), 1000.0,
+                                4, pts[0], pts[-1], (-inf, inf))
+    assert _outside(raw.positions, lo, hi) <= 1e-12
+    assert np.all(np.diff(s_raw) >= 0) and s_raw[-1] == s[-1]

@@ -15,21 +15,28 @@ rate within the joint limits. :func:`parameterize` does this in three steps:
    leaves the box (the postures' own range where they are outside it), and neither does the
    timed motion: s(t) stays in [0, length] and the moving average of step 3 stays within
    the range of what it averages; the first and last postures are kept exactly.
-2. **Time-optimal under velocity and acceleration limits** (TOPP-RA, Pham & Pham 2018, PyPI
-   ``toppra``): the fastest s(t) whose joint velocities and accelerations stay within the
-   limits at every grid point, starting and ending at rest. Between grid points s(t) has
-   constant acceleration.
+2. **Time-optimal under velocity and acceleration limits** (TOPP-RA, Pham & Pham 2018): the
+   fastest s(t) whose joint velocities and accelerations stay within the limits at every grid
+   point, starting and ending at rest. Between grid points s(t) has constant acceleration.
+   ``solver="compiled"`` (the default) runs :func:`cortical.topp.topp`, whose per-joint box
+   constraints make each step's LPs closed-form (a millisecond a plan); ``solver="toppra"``
+   the PyPI ``toppra`` package, the reference (the same constraints and grid: the same
+   duration to 1e-7).
 3. **Jerk.** TOPP-RA's acceleration switches at once (bang-bang), so its jerk is unbounded.
    The sampled motion is filtered with a moving average of width w = 2 max_j(a_j / j_j) (the
    trajectory padded at rest at both ends): an average keeps every bound on velocity and
    acceleration, and a box of width w bounds the jerk by 2 a_max / w <= j_max. The filter acts
    on every joint alike, so the postures stay on the path to within the path's curvature times
-   w^2 / 24 (micro-radians at 1 kHz), and the motion grows by w.
+   w^2 / 24 (micro-radians at 1 kHz), and the motion grows by w (4 ms on the Panda: a few
+   tenths of a percent of a plan).
 
-The result is checked with the same finite differences as :func:`kinematic_report`; if a
-limit is still exceeded (the constraints hold at grid points only), the motion is slowed
+The result is checked with the same finite differences as :func:`kinematic_report`; the
+constraints hold at grid points only, so a sample between them can exceed a limit by a few
+percent. The compiled solver then tightens the limits at the grid points next to the samples
+over a limit, by their ratio, and runs again (:attr:`Timed.passes`, :attr:`Timed.tightened`):
+the rest of the motion keeps the limits. With ``toppra`` the whole motion is slowed
 uniformly (t -> c t scales velocity by 1/c, acceleration by 1/c^2, jerk by 1/c^3) and
-parameterized again.
+parameterized again (:attr:`Timed.slowdown`).
 
 :func:`kinematic_report` measures any trajectory (the toolkit's own or a CSV from another
 tool) against the limits: per joint the peak velocity, acceleration and jerk (finite
