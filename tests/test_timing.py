@@ -681,3 +681,28 @@ def test_compiled_motion_stays_in_the_position_box_before_the_rounding_guard(pan
                                 4, pts[0], pts[-1], (-inf, inf))
     assert _outside(raw.positions, lo, hi) <= 1e-12
     assert np.all(np.diff(s_raw) >= 0) and s_raw[-1] == s[-1]
+
+
+@pytest.mark.parametrize("name", ["random1", "corner", "still", "middle_limit"])
+def test_newtons_controllable_set_is_the_pairwise_eliminations(panda, name):
+    """Every step of the backward pass: Newton's greatest controllable x against the full
+    Fourier-Motzkin elimination over all pairs of bands."""
+    from cortical import topp
+    from cortical.timing import _grid, _slopes, _stages, _thin
+
+    limits = Limits.of(panda)
+    path, keep = _spline_case(panda, name)
+    pts, s = _thin(path, 0.01, keep)
+    slopes, _, _, kinks = _slopes(s, pts, limits.lower, limits.upper)
+    grid = _grid(float(s[-1]), s[kinks])
+    ones = np.ones(len(grid))
+    st = _stages(topp.hermite_curve(s, pts, slopes), grid, limits, ones, ones)
+    _, k = topp.topp(st)
+    bands = np.empty((4, 15))
+    fast, full = [], []
+    for i in range(len(grid) - 1):
+        topp._stage_bands(st, i, 0.0, k[i + 1, 1], bands)
+        fast.append(topp._x_max_newton(bands, st.xmax[i]))
+        full.append(topp._x_max(bands, st.xmax[i]))
+    np.testing.assert_allclose(fast, full, rtol=1e-9, atol=1e-12)
+    np.testing.assert_allclose(fast, k[:-1, 1], rtol=0, atol=0)

@@ -140,6 +140,52 @@ def _x_max(bands, xmax):
 
 
 @njit(cache=True)
+def _gap(bands, x):
+    """At x: the least upper bound on u of the bands with alpha > 0 minus their greatest lower
+    bound (u exists iff >= 0), and the bands of that lower and that upper bound."""
+    alpha, beta, lo, up = bands[0], bands[1], bands[2], bands[3]
+    low, high, k, p = -np.inf, np.inf, -1, -1
+    for c in range(len(alpha)):
+        a = alpha[c]
+        if a > 0.0:
+            bx = beta[c] * x
+            lc, uc = (lo[c] - bx) / a, (up[c] - bx) / a
+            if lc > low:
+                low, k = lc, c
+            if uc < high:
+                high, p = uc, c
+    return high - low, high, k, p
+
+
+@njit(cache=True)
+def _x_max_newton(bands, xmax):
+    """:func:`_x_max` by Newton's method on gap(x) (:func:`_gap`), a concave piecewise linear
+    function, non-negative at 0 (every band holds (0, 0)): from the right its secant through
+    the active lower and upper band lies above it, so each step's root is still at least the
+    greatest feasible x and the steps stop there after a few pieces (the full pairwise
+    elimination when they stall). The bands with alpha = 0 bound x alone."""
+    alpha, beta, lo, up = bands[0], bands[1], bands[2], bands[3]
+    x = xmax
+    for c in range(len(alpha)):
+        if alpha[c] == 0.0:
+            if beta[c] > 0.0:
+                x = min(x, up[c] / beta[c])
+            elif beta[c] < 0.0:
+                x = min(x, lo[c] / beta[c])
+    x = max(x, 0.0)
+    for _ in range(32):
+        gap, high, k, p = _gap(bands, x)
+        if gap >= -1e-12 * (1.0 + abs(high)):
+            return x
+        g = alpha[k] * beta[p] - alpha[p] * beta[k]
+        step = (alpha[k] * up[p] - alpha[p] * lo[k]) / g if g > 0.0 else -1.0
+        if not (0.0 <= step < x):
+            break
+        x = step
+    return _x_max(bands, xmax)
+
+
+@njit(cache=True)
 def _u_max(bands, x):
     """The greatest u that meets every band at x (the least upper bound of the bands with
     alpha > 0)."""
@@ -166,7 +212,7 @@ def topp(st):
     x = np.full(g_count, np.nan)
     for i in range(g_count - 2, -1, -1):
         _stage_bands(st, i, 0.0, k[i + 1, 1], bands)
-        k[i, 1] = _x_max(bands, st.xmax[i])
+        k[i, 1] = _x_max_newton(bands, st.xmax[i])
     if not np.isfinite(k[0, 1]):
         return x, k
     x[0] = 0.0
