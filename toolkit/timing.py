@@ -340,7 +340,7 @@ def _slopes(s: np.ndarray, pts: np.ndarray, lower: np.ndarray | None,
         inf = np.full(pts.shape[1], np.inf)
         return d, -inf, inf, np.zeros(len(s), bool)
     lo, hi = np.minimum(lower, pts.min(0)), np.maximum(upper, pts.max(0))
-    shape = PchipInterpolator(s, pts)(s, 1)
+    shape = None  # PCHIP's slopes, made when a piece first leaves the box
     h = np.diff(s)
     use = np.zeros(pts.shape, bool)
     while True:  # each round adds a knot to ``use`` or stops: at most K rounds
@@ -352,6 +352,8 @@ def _slopes(s: np.ndarray, pts: np.ndarray, lower: np.ndarray | None,
         if np.array_equal(new, use):
             break  # what is left out of the box is rounding (both ends shape-preserving)
         use = new
+        if shape is None:
+            shape = PchipInterpolator(s, pts)(s, 1)
         d = np.where(use, shape, d)
     changed = np.any(use, axis=1)
     kinks = changed.copy()
@@ -419,13 +421,13 @@ def _grid(length: float, kinks) -> np.ndarray:
     left, right = extra[np.maximum(j - 1, 0)], extra[np.minimum(j, len(extra) - 1)]
     far = np.minimum(np.abs(grid - left), np.abs(right - grid)) >= 0.5 * side
     far[[0, -1]] = True
-    merged = np.unique(np.r_[grid[far], extra])
-    keep = [merged[0]]
-    for x in merged[1:-1]:  # jumps closer than the gap (postures closer than 0.1 mrad)
-        if x - keep[-1] >= 0.5 * side and length - x >= 0.5 * side:
+    # the grid points kept are 2 gaps apart and half a gap from every jump; of jumps closer
+    # than half a gap (postures closer than 0.1 mrad) the first is kept
+    keep = [extra[0]]
+    for x in extra[1:]:
+        if x - keep[-1] >= 0.5 * side:
             keep.append(x)
-    keep.append(length)
-    return np.asarray(keep)
+    return np.unique(np.r_[grid[far], keep])
 
 
 def _toppra(path, length: float, limits: Limits):
