@@ -84,6 +84,10 @@ _VELOCITY_MARGIN, _ACCELERATION_MARGIN = 0.999, 0.97
 # the compiled solver runs closer to the limits: a second pass costs it a millisecond, and it
 # tightens them only at the grid points next to a sample over a limit
 _COMPILED_MARGINS = (0.999, 0.999)
+# ... except next to a jump of the path's q'' (within _KINK_REACH [rad] of s), where the samples
+# between the grid points exceed the acceleration limit by up to 1.6 % (on the benchmark's
+# paths to a position limit): there the acceleration starts at toppra's margin
+_KINK_REACH, _KINK_MARGIN = 0.01, _ACCELERATION_MARGIN
 _UNITS = {"velocity": "rad/s", "acceleration": "rad/s^2", "jerk": "rad/s^3"}
 # the compiled solver's passes: after each, the limits of the grid points next to a sample over
 # a limit are tightened by its ratio (times this) and the path is parameterized again
@@ -569,6 +573,12 @@ def _parameterize_compiled(curve: _topp.Curve, kinks: np.ndarray, first: np.ndar
     grid = _grid(length, kinks)
     fv = np.full(len(grid), _COMPILED_MARGINS[0])
     fa = np.full(len(grid), _COMPILED_MARGINS[1])
+    if len(kinks):
+        i = np.searchsorted(kinks, grid)
+        near = np.minimum(np.abs(grid - kinks[np.maximum(i - 1, 0)]),
+                          np.abs(kinks[np.minimum(i, len(kinks) - 1)] - grid))
+        fa[near <= _KINK_REACH] = _KINK_MARGIN
+    start = fa.copy()
     width = _jerk_width(base, rate) if jerk else 1
     order = {"velocity": 1, "acceleration": 2, "jerk": 3}
     for passes in range(1, _PASSES + 1):
@@ -581,7 +591,7 @@ def _parameterize_compiled(curve: _topp.Curve, kinks: np.ndarray, first: np.ndar
             ratios["jerk"] = np.zeros(0)
         worst = max(float(np.max(r, initial=0.0)) for r in ratios.values())
         if worst <= 1.0:
-            tightened = int(np.sum((fv < _COMPILED_MARGINS[0]) | (fa < _COMPILED_MARGINS[1])))
+            tightened = int(np.sum((fv < _COMPILED_MARGINS[0]) | (fa < start)))
             return Timed(timed.times, timed.positions, timed.velocities, timed.accelerations,
                          timed.s, 1.0, passes, tightened)
         spread = {k: _topp.spread_ratios(grid, s_raw, r, order[k], width)
