@@ -51,12 +51,15 @@ import math
 import sys
 import types
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from . import topp as _topp
 from .errors import TrajectoryError
 from .trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from .topp import Curve, Stages
 
 __all__ = [
     "Limits",
@@ -511,16 +514,25 @@ def _once(path, length: float, limits: Limits, rate: float, jerk: bool,
     return Timed(times, q, qd, qdd, s)
 
 
+def _topp_kernels() -> types.ModuleType:
+    """:mod:`cortical.topp`, imported on first use: numba's import (0.2 s) is not needed to
+    measure a trajectory (:func:`kinematic_report`, ``cortical check``)."""
+    from . import topp
+
+    return topp
+
+
 def _jerk_width(limits: Limits, rate: float) -> int:
     """The jerk bound's moving average in samples: ceil(2 max_j(a_j / j_j) x rate)."""
     width = 2.0 * float(np.max(limits.acceleration / limits.jerk))
     return max(1, int(math.ceil(width * rate - 1e-9)))
 
 
-def _stages(curve: _topp.Curve, grid: np.ndarray, limits: Limits, velocity: np.ndarray,
-            acceleration: np.ndarray) -> _topp.Stages:
+def _stages(curve: Curve, grid: np.ndarray, limits: Limits, velocity: np.ndarray,
+            acceleration: np.ndarray) -> Stages:
     """TOPP's constraints on ``grid`` (G,): the limits times per grid point factors
     ``velocity`` and ``acceleration`` (G,) each."""
+    _topp = _topp_kernels()
     n = curve.coef.shape[2]
     q, d1, d2 = (np.empty((len(grid), n)) for _ in range(3))
     _topp.curve_at(curve, grid, q, d1, d2)
@@ -530,12 +542,13 @@ def _stages(curve: _topp.Curve, grid: np.ndarray, limits: Limits, velocity: np.n
                         limits.acceleration[None, :] * acceleration[:, None])
 
 
-def _once_compiled(curve: _topp.Curve, grid: np.ndarray, st: _topp.Stages, rate: float,
+def _once_compiled(curve: Curve, grid: np.ndarray, st: Stages, rate: float,
                    width: int, first: np.ndarray, last: np.ndarray,
                    box: tuple[np.ndarray, np.ndarray]) -> tuple[Timed, np.ndarray]:
     """One compiled parameterization: TOPP on ``st``, sampled at ``rate``, filtered by the
     moving average of ``width`` samples (1: none). Returns the :class:`Timed` and the path
     position of each sample before the filter (T,)."""
+    _topp = _topp_kernels()
     x, _ = _topp.topp(st)
     if not np.all(np.isfinite(x)):
         raise TrajectoryError("the compiled TOPP found no feasible timing for the path (the "
@@ -564,11 +577,12 @@ def _once_compiled(curve: _topp.Curve, grid: np.ndarray, st: _topp.Stages, rate:
     return Timed(times, q, qd, qdd, s), s_raw
 
 
-def _parameterize_compiled(curve: _topp.Curve, kinks: np.ndarray, first: np.ndarray,
+def _parameterize_compiled(curve: Curve, kinks: np.ndarray, first: np.ndarray,
                            last: np.ndarray, base: Limits, rate: float, jerk: bool,
                            box: tuple[np.ndarray, np.ndarray]) -> Timed:
     """The compiled solver's passes: each over a limit at some samples tightens the limits at
     the grid points next to them by the ratio (not the whole motion) and runs again."""
+    _topp = _topp_kernels()
     length = float(curve.knots[-1])
     grid = _grid(length, kinks)
     fv = np.full(len(grid), _COMPILED_MARGINS[0])
@@ -638,6 +652,7 @@ def parameterize(postures: np.ndarray, limits: Limits, settings: TimingSettings 
     slopes, lo, hi, kinks = _slopes(s, pts, limits.lower, limits.upper)
     base = limits.scaled(settings.scale)
     if settings.solver == "compiled":
+        _topp = _topp_kernels()
         return _parameterize_compiled(_topp.hermite_curve(s, pts, slopes), s[kinks], pts[0],
                                       pts[-1], base, settings.rate, settings.jerk, (lo, hi))
     path = _path_class()(s, pts, slopes, s[kinks])
