@@ -156,13 +156,14 @@ def summary(rows: list[dict]) -> str:
         dur = [r["compiled_duration"] / r["toppra_duration"] for r in rs]
         jerk = [r["compiled_duration"] / r["compiled_duration_no_jerk"] - 1 for r in rs]
         ok = (sum(r["compiled_ok"] for r in rs), sum(r["toppra_ok"] for r in rs))
-        lines.append(
-            f"| {name} ({len(rs)}) | {med('compiled_ms'):.2f} | {med('toppra_ms'):.1f} | "
-            f"{med('ratio'):.1f}x | {med('compiled_duration'):.3f} | "
-            f"{med('toppra_duration'):.3f} | {np.median(dur):.4f} [{min(dur):.4f}, "
-            f"{max(dur):.4f}] | {100 * np.median(jerk):.2f} % (max {100 * max(jerk):.2f} %) "
-            f"| {np.mean([r['compiled_passes'] for r in rs]):.2f} "
-            f"| {ok[0]}/{len(rs)}, {ok[1]}/{len(rs)} |")
+        cells = [f"{name} ({len(rs)})", f"{med('compiled_ms'):.2f}", f"{med('toppra_ms'):.1f}",
+                 f"{med('ratio'):.1f}x", f"{med('compiled_duration'):.3f}",
+                 f"{med('toppra_duration'):.3f}",
+                 f"{np.median(dur):.4f} [{min(dur):.4f}, {max(dur):.4f}]",
+                 f"{100 * np.median(jerk):.2f} % (max {100 * max(jerk):.2f} %)",
+                 f"{np.mean([r['compiled_passes'] for r in rs]):.2f}",
+                 f"{ok[0]}/{len(rs)}, {ok[1]}/{len(rs)}"]
+        lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines)
 
 
