@@ -12,9 +12,13 @@ Numba functions (``cache=True``, compiled on first use and cached on disk, as in
   ``toppra``'s default discretization (interpolation): |q'_i u + q''_i x| <= a at s_i, the same
   at s_{i+1} with x_{i+1} written in (u, x), and x <= (v / |q'_i|)^2. Every constraint is a
   band alpha u + beta x in [lo, hi], so the step's two LPs (the least and greatest x of the
-  controllable set K_i given K_{i+1}) are closed-form: eliminating u (Fourier-Motzkin) leaves
-  one bound on x per pair of bands. The forward pass takes the greatest u that keeps x_{i+1}
-  in K_{i+1}.
+  controllable set K_i given K_{i+1}) are closed-form: from rest to rest (u, x) = (0, 0) meets
+  every band, so the least is 0, and eliminating u (Fourier-Motzkin) leaves one bound on x per
+  pair of bands, of which the greatest x is the least; Newton's method on the gap between the
+  bands' bounds on u finds it in 1 to 3 steps of 2N + 1 bands each (:func:`_x_max_newton`,
+  checked against the elimination over all pairs, :func:`_x_max`). The forward pass takes the
+  greatest u that keeps x_{i+1} in K_{i+1}. Its solution is toppra's (the same grid and
+  limits) to 1e-7 in duration.
 * :func:`sample_motion`: the constant-acceleration s(t) of a solution sampled at a rate.
 * :func:`moving_average`: the jerk bound's box filter, padded at both ends.
 * :func:`peak_ratios` and :func:`spread_ratios`: per sample the largest ratio of the finite
@@ -202,7 +206,8 @@ def topp(st):
     """TOPP-RA from rest to rest on the grid of ``st`` (:class:`Stages`).
 
     Returns:
-        x: (G,) sdot^2 at the grid points [rad^2/s^2] (NaN everywhere with NaN input).
+        x: (G,) sdot^2 at the grid points [rad^2/s^2] (not all finite with input that is
+            not).
         k: (G, 2) the controllable sets [lo, hi] of x (the backward pass). From rest to
             rest they all hold x = 0 (u = 0 meets every band there): lo = 0.
     """
