@@ -84,7 +84,7 @@ _GRID_STEP = 0.002  # [rad] of s between the grid points of TOPP-RA
 # acceleration limit by up to ~3 % and the velocity limit by up to ~2e-5 (measured on Panda
 # plans), which cost a second TOPP-RA run in most plans: it runs with these fractions of them
 _VELOCITY_MARGIN, _ACCELERATION_MARGIN = 0.999, 0.97
-# the compiled solver runs closer to the limits: a second pass costs it a millisecond, and it
+# the compiled solver runs closer to the limits: a second pass costs it half a millisecond, and it
 # tightens them only at the grid points next to a sample over a limit
 _COMPILED_MARGINS = (0.999, 0.999)
 # ... except next to a jump of the path's q'' (within _KINK_REACH [rad] of s), where the samples
