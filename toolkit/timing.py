@@ -500,8 +500,7 @@ def _once(path, length: float, limits: Limits, rate: float, jerk: bool,
     qd = d1 * v[:, None]
     qdd = d2 * (v * v)[:, None] + d1 * a[:, None]
     if jerk:
-        width = 2.0 * float(np.max(limits.acceleration / limits.jerk))
-        n = max(1, int(math.ceil(width * rate - 1e-9)))
+        n = _jerk_width(limits, rate)
         q = _box(q, n, first, last)
         zero = np.zeros(q.shape[1])
         qd, qdd = _box(qd, n, zero, zero), _box(qdd, n, zero, zero)
