@@ -15,21 +15,28 @@ rate within the joint limits. :func:`parameterize` does this in three steps:
    leaves the box (the postures' own range where they are outside it), and neither does the
    timed motion: s(t) stays in [0, length] and the moving average of step 3 stays within
    the range of what it averages; the first and last postures are kept exactly.
-2. **Time-optimal under velocity and acceleration limits** (TOPP-RA, Pham & Pham 2018, PyPI
-   ``toppra``): the fastest s(t) whose joint velocities and accelerations stay within the
-   limits at every grid point, starting and ending at rest. Between grid points s(t) has
-   constant acceleration.
+2. **Time-optimal under velocity and acceleration limits** (TOPP-RA, Pham & Pham 2018): the
+   fastest s(t) whose joint velocities and accelerations stay within the limits at every grid
+   point, starting and ending at rest. Between grid points s(t) has constant acceleration.
+   ``solver="compiled"`` (the default) runs :func:`cortical.topp.topp`, whose per-joint box
+   constraints make each step's LPs closed-form (a millisecond a plan); ``solver="toppra"``
+   the PyPI ``toppra`` package, the reference (the same constraints and grid: the same
+   duration to 1e-7).
 3. **Jerk.** TOPP-RA's acceleration switches at once (bang-bang), so its jerk is unbounded.
    The sampled motion is filtered with a moving average of width w = 2 max_j(a_j / j_j) (the
    trajectory padded at rest at both ends): an average keeps every bound on velocity and
    acceleration, and a box of width w bounds the jerk by 2 a_max / w <= j_max. The filter acts
    on every joint alike, so the postures stay on the path to within the path's curvature times
-   w^2 / 24 (micro-radians at 1 kHz), and the motion grows by w.
+   w^2 / 24 (micro-radians at 1 kHz), and the motion grows by w (4 ms on the Panda: a few
+   tenths of a percent of a plan).
 
-The result is checked with the same finite differences as :func:`kinematic_report`; if a
-limit is still exceeded (the constraints hold at grid points only), the motion is slowed
+The result is checked with the same finite differences as :func:`kinematic_report`; the
+constraints hold at grid points only, so a sample between them can exceed a limit by a few
+percent. The compiled solver then tightens the limits at the grid points next to the samples
+over a limit, by their ratio, and runs again (:attr:`Timed.passes`, :attr:`Timed.tightened`):
+the rest of the motion keeps the limits. With ``toppra`` the whole motion is slowed
 uniformly (t -> c t scales velocity by 1/c, acceleration by 1/c^2, jerk by 1/c^3) and
-parameterized again.
+parameterized again (:attr:`Timed.slowdown`).
 
 :func:`kinematic_report` measures any trajectory (the toolkit's own or a CSV from another
 tool) against the limits: per joint the peak velocity, acceleration and jerk (finite
@@ -44,11 +51,15 @@ import math
 import sys
 import types
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from .errors import TrajectoryError
 from .trajectory import Trajectory
+
+if TYPE_CHECKING:
+    from .topp import Curve, Stages
 
 __all__ = [
     "Limits",
@@ -61,9 +72,11 @@ __all__ = [
     "finite_differences",
     "path_length",
     "TIMING_MODES",
+    "SOLVERS",
 ]
 
 TIMING_MODES = ("limits", "planned")
+SOLVERS = ("compiled", "toppra")
 _KINDS = ("velocity", "acceleration", "jerk")
 _KINK_SIDE = 1e-4  # [rad] of s: the grid point just before a jump of the path's q''
 _GRID_STEP = 0.002  # [rad] of s between the grid points of TOPP-RA
@@ -71,7 +84,17 @@ _GRID_STEP = 0.002  # [rad] of s between the grid points of TOPP-RA
 # acceleration limit by up to ~3 % and the velocity limit by up to ~2e-5 (measured on Panda
 # plans), which cost a second TOPP-RA run in most plans: it runs with these fractions of them
 _VELOCITY_MARGIN, _ACCELERATION_MARGIN = 0.999, 0.97
+# the compiled solver runs closer to the limits: a second pass costs it half a millisecond, and it
+# tightens them only at the grid points next to a sample over a limit
+_COMPILED_MARGINS = (0.999, 0.999)
+# ... except next to a jump of the path's q'' (within _KINK_REACH [rad] of s), where the samples
+# between the grid points exceed the acceleration limit by up to 1.6 % (on the benchmark's
+# paths to a position limit): there the acceleration starts at toppra's margin
+_KINK_REACH, _KINK_MARGIN = 0.01, _ACCELERATION_MARGIN
 _UNITS = {"velocity": "rad/s", "acceleration": "rad/s^2", "jerk": "rad/s^3"}
+# the compiled solver's passes: after each, the limits of the grid points next to a sample over
+# a limit are tightened by its ratio (times this) and the path is parameterized again
+_PASSES, _TIGHTEN = 8, 1.002
 
 
 @dataclass(frozen=True)
@@ -147,12 +170,16 @@ class TimingSettings:
             own timing, resampled at ``rate``; it may exceed the limits).
         jerk: also limit the jerk (mode "limits"); False: velocity and acceleration only.
         scale: fraction of every limit to plan for, in (0, 1].
+        solver: "compiled" (:mod:`cortical.topp`'s TOPP-RA, limits tightened locally where a
+            sample exceeds them) or "toppra" (the ``toppra`` package, the whole motion slowed
+            uniformly when a sample exceeds them: the reference).
     """
 
     rate: float = 1000.0
     mode: str = "limits"
     jerk: bool = True
     scale: float = 1.0
+    solver: str = "compiled"
 
     def __post_init__(self):
         # task files are validated when they load (cortical.task): a bad value here is a
@@ -161,6 +188,8 @@ class TimingSettings:
             raise ValueError(f"rate must be a positive control rate [Hz], got {self.rate!r}")
         if self.mode not in TIMING_MODES:
             raise ValueError(f"mode must be one of {TIMING_MODES}, got {self.mode!r}")
+        if self.solver not in SOLVERS:
+            raise ValueError(f"solver must be one of {SOLVERS}, got {self.solver!r}")
         if not (0 < self.scale <= 1):
             raise ValueError(f"scale must be a fraction of the limits in (0, 1], got "
                              f"{self.scale!r}")
@@ -175,7 +204,11 @@ class Timed:
         positions, velocities, accelerations: (T, N) [rad, rad/s, rad/s^2].
         s: (T,) the path parameter at each sample (joint-space arc length [rad] along the
             input postures, see :func:`path_length`).
-        slowdown: the uniform slowdown applied after the first parameterization (1: none).
+        slowdown: the uniform slowdown applied after the first parameterization (1: none;
+            solver "toppra" only).
+        passes: parameterizations run (solver "compiled": after each one over a limit, the
+            limits are tightened at the grid points next to the samples over it).
+        tightened: grid points whose limits were tightened (solver "compiled").
     """
 
     times: np.ndarray
@@ -184,6 +217,8 @@ class Timed:
     accelerations: np.ndarray
     s: np.ndarray
     slowdown: float = 1.0
+    passes: int = 1
+    tightened: int = 0
 
     @property
     def duration(self) -> float:
@@ -312,7 +347,7 @@ def _slopes(s: np.ndarray, pts: np.ndarray, lower: np.ndarray | None,
         inf = np.full(pts.shape[1], np.inf)
         return d, -inf, inf, np.zeros(len(s), bool)
     lo, hi = np.minimum(lower, pts.min(0)), np.maximum(upper, pts.max(0))
-    shape = PchipInterpolator(s, pts)(s, 1)
+    shape = None  # PCHIP's slopes, made when a piece first leaves the box
     h = np.diff(s)
     use = np.zeros(pts.shape, bool)
     while True:  # each round adds a knot to ``use`` or stops: at most K rounds
@@ -324,6 +359,8 @@ def _slopes(s: np.ndarray, pts: np.ndarray, lower: np.ndarray | None,
         if np.array_equal(new, use):
             break  # what is left out of the box is rounding (both ends shape-preserving)
         use = new
+        if shape is None:
+            shape = PchipInterpolator(s, pts)(s, 1)
         d = np.where(use, shape, d)
     changed = np.any(use, axis=1)
     kinks = changed.copy()
@@ -391,13 +428,13 @@ def _grid(length: float, kinks) -> np.ndarray:
     left, right = extra[np.maximum(j - 1, 0)], extra[np.minimum(j, len(extra) - 1)]
     far = np.minimum(np.abs(grid - left), np.abs(right - grid)) >= 0.5 * side
     far[[0, -1]] = True
-    merged = np.unique(np.r_[grid[far], extra])
-    keep = [merged[0]]
-    for x in merged[1:-1]:  # jumps closer than the gap (postures closer than 0.1 mrad)
-        if x - keep[-1] >= 0.5 * side and length - x >= 0.5 * side:
+    # the grid points kept are 2 gaps apart and half a gap from every jump; of jumps closer
+    # than half a gap (postures closer than 0.1 mrad) the first is kept
+    keep = [extra[0]]
+    for x in extra[1:]:
+        if x - keep[-1] >= 0.5 * side:
             keep.append(x)
-    keep.append(length)
-    return np.asarray(keep)
+    return np.unique(np.r_[grid[far], keep])
 
 
 def _toppra(path, length: float, limits: Limits):
@@ -463,8 +500,7 @@ def _once(path, length: float, limits: Limits, rate: float, jerk: bool,
     qd = d1 * v[:, None]
     qdd = d2 * (v * v)[:, None] + d1 * a[:, None]
     if jerk:
-        width = 2.0 * float(np.max(limits.acceleration / limits.jerk))
-        n = max(1, int(math.ceil(width * rate - 1e-9)))
+        n = _jerk_width(limits, rate)
         q = _box(q, n, first, last)
         zero = np.zeros(q.shape[1])
         qd, qdd = _box(qd, n, zero, zero), _box(qdd, n, zero, zero)
@@ -477,6 +513,109 @@ def _once(path, length: float, limits: Limits, rate: float, jerk: bool,
     return Timed(times, q, qd, qdd, s)
 
 
+def _topp_kernels() -> types.ModuleType:
+    """:mod:`cortical.topp`, imported on first use: numba's import (0.2 s) is not needed to
+    measure a trajectory (:func:`kinematic_report`, ``cortical check``)."""
+    from . import topp
+
+    return topp
+
+
+def _jerk_width(limits: Limits, rate: float) -> int:
+    """The jerk bound's moving average in samples: ceil(2 max_j(a_j / j_j) x rate)."""
+    width = 2.0 * float(np.max(limits.acceleration / limits.jerk))
+    return max(1, int(math.ceil(width * rate - 1e-9)))
+
+
+def _stages(curve: Curve, grid: np.ndarray, limits: Limits, velocity: np.ndarray,
+            acceleration: np.ndarray) -> Stages:
+    """TOPP's constraints on ``grid`` (G,): the limits times per grid point factors
+    ``velocity`` and ``acceleration`` (G,) each."""
+    _topp = _topp_kernels()
+    n = curve.coef.shape[2]
+    q, d1, d2 = (np.empty((len(grid), n)) for _ in range(3))
+    _topp.curve_at(curve, grid, q, d1, d2)
+    with np.errstate(divide="ignore"):
+        xmax = np.min((limits.velocity / np.abs(d1)) ** 2, axis=1) * velocity**2
+    return _topp.Stages(grid, d1, d2, np.minimum(xmax, _topp.X_CAP),
+                        limits.acceleration[None, :] * acceleration[:, None])
+
+
+def _once_compiled(curve: Curve, grid: np.ndarray, st: Stages, rate: float,
+                   width: int, first: np.ndarray, last: np.ndarray,
+                   box: tuple[np.ndarray, np.ndarray]) -> tuple[Timed, np.ndarray]:
+    """One compiled parameterization: TOPP on ``st``, sampled at ``rate``, filtered by the
+    moving average of ``width`` samples (1: none). Returns the :class:`Timed` and the path
+    position of each sample before the filter (T,)."""
+    _topp = _topp_kernels()
+    x, _ = _topp.topp(st)
+    if not np.all(np.isfinite(x)):
+        raise TrajectoryError("the compiled TOPP found no feasible timing for the path (the "
+                              "limits admit no motion along it)")
+    length = float(grid[-1])
+    s_raw, v, a = _topp.sample_motion(grid, x, rate)
+    s_raw = np.clip(s_raw, 0.0, length)
+    n = len(first)
+    out = np.empty((len(s_raw), 3 * n + 1))
+    q, d1, d2 = out[:, :n], out[:, n:2 * n], np.empty((len(s_raw), n))
+    _topp.curve_at(curve, s_raw, q, d1, d2)
+    q[0], q[-1] = first, last  # exactly (the last is the plan's result)
+    out[:, 2 * n:3 * n] = d2 * (v * v)[:, None] + d1 * a[:, None]
+    d1 *= v[:, None]  # now the joint velocities
+    out[:, 3 * n] = s_raw
+    if width > 1:
+        zero = np.zeros(n)
+        out = _topp.moving_average(out, width, np.r_[first, zero, zero, 0.0],
+                                   np.r_[last, zero, zero, length])
+    q, qd, qdd, s = out[:, :n], out[:, n:2 * n], out[:, 2 * n:3 * n], out[:, 3 * n]
+    # the path and an average of it stay in the box; this takes off the rounding only
+    q = np.clip(q, box[0], box[1])
+    q[0], q[-1] = first, last
+    qd[[0, -1]], qdd[[0, -1]] = 0.0, 0.0
+    times = np.arange(len(q)) / rate
+    return Timed(times, q, qd, qdd, s), s_raw
+
+
+def _parameterize_compiled(curve: Curve, kinks: np.ndarray, first: np.ndarray,
+                           last: np.ndarray, base: Limits, rate: float, jerk: bool,
+                           box: tuple[np.ndarray, np.ndarray]) -> Timed:
+    """The compiled solver's passes: each over a limit at some samples tightens the limits at
+    the grid points next to them by the ratio (not the whole motion) and runs again."""
+    _topp = _topp_kernels()
+    length = float(curve.knots[-1])
+    grid = _grid(length, kinks)
+    fv = np.full(len(grid), _COMPILED_MARGINS[0])
+    fa = np.full(len(grid), _COMPILED_MARGINS[1])
+    if len(kinks):
+        i = np.searchsorted(kinks, grid)
+        near = np.minimum(np.abs(grid - kinks[np.maximum(i - 1, 0)]),
+                          np.abs(kinks[np.minimum(i, len(kinks) - 1)] - grid))
+        fa[near <= _KINK_REACH] = _KINK_MARGIN
+    start = fa.copy()
+    width = _jerk_width(base, rate) if jerk else 1
+    order = {"velocity": 1, "acceleration": 2, "jerk": 3}
+    for passes in range(1, _PASSES + 1):
+        st = _stages(curve, grid, base, fv, fa)
+        timed, s_raw = _once_compiled(curve, grid, st, rate, width, first, last, box)
+        ratios = dict(zip(_KINDS, _topp.peak_ratios(timed.positions, rate, base.velocity,
+                                                    base.acceleration, base.jerk),
+                          strict=True))
+        if not jerk:
+            ratios["jerk"] = np.zeros(0)
+        worst = max(float(np.max(r, initial=0.0)) for r in ratios.values())
+        if worst <= 1.0:
+            tightened = int(np.sum((fv < _COMPILED_MARGINS[0]) | (fa < start)))
+            return Timed(timed.times, timed.positions, timed.velocities, timed.accelerations,
+                         timed.s, 1.0, passes, tightened)
+        spread = {k: _topp.spread_ratios(grid, s_raw, r, order[k], width)
+                  for k, r in ratios.items()}
+        fv /= np.where(spread["velocity"] > 1, _TIGHTEN * spread["velocity"], 1.0)
+        over = np.maximum(spread["acceleration"], spread["jerk"])
+        fa /= np.where(over > 1, _TIGHTEN * over, 1.0)
+    raise TrajectoryError(f"the timed path still exceeds a limit by {worst:.3f}x after "
+                          f"{_PASSES} passes tightening the limits where it does")
+
+
 def parameterize(postures: np.ndarray, limits: Limits, settings: TimingSettings | None = None,
                  *, spacing: float = 0.01, keep=()) -> Timed:
     """Time a path to the limits at the settings' rate, from rest to rest.
@@ -484,7 +623,8 @@ def parameterize(postures: np.ndarray, limits: Limits, settings: TimingSettings 
     Args:
         postures: (P, N) the path [rad], in the limits' joint order.
         limits: :class:`Limits`.
-        settings: :class:`TimingSettings` (mode "limits"; ``scale`` and ``jerk`` apply).
+        settings: :class:`TimingSettings` (mode "limits"; ``scale``, ``jerk`` and ``solver``
+            apply).
         spacing: the path runs through postures this far apart along the path [rad]
             (the first, the last, and the first after each ``spacing`` of arc length), so
             the descent's small steps and settling jitter do not become curvature the
@@ -509,8 +649,12 @@ def parameterize(postures: np.ndarray, limits: Limits, settings: TimingSettings 
     if len(pts) == 2:  # a straight segment: a midpoint makes it a spline
         pts, s = np.vstack([pts[0], pts.mean(0), pts[1]]), np.r_[0.0, 0.5 * length, length]
     slopes, lo, hi, kinks = _slopes(s, pts, limits.lower, limits.upper)
-    path = _path_class()(s, pts, slopes, s[kinks])
     base = limits.scaled(settings.scale)
+    if settings.solver == "compiled":
+        _topp = _topp_kernels()
+        return _parameterize_compiled(_topp.hermite_curve(s, pts, slopes), s[kinks], pts[0],
+                                      pts[-1], base, settings.rate, settings.jerk, (lo, hi))
+    path = _path_class()(s, pts, slopes, s[kinks])
     slowdown = 1.0
     for _ in range(6):
         lim = base.scaled(_VELOCITY_MARGIN / slowdown, _ACCELERATION_MARGIN / slowdown**2,
