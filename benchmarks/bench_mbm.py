@@ -68,11 +68,10 @@ from cortical.check import align_postures, check_trajectory  # noqa: E402
 from cortical.errors import LimitError  # noqa: E402
 from cortical.files import atomic_output  # noqa: E402
 from cortical.map import CorticalMap  # noqa: E402
-from cortical.assemble import plan_task  # noqa: E402
-from cortical.warm import WarmPlanner  # noqa: E402
 from cortical.robot import Robot  # noqa: E402
 from cortical.scene import Scene, load_mesh, trimesh_to_fcl  # noqa: E402
 from cortical.task import load_task  # noqa: E402
+from cortical.warm import WarmPlanner  # noqa: E402
 
 ARCHIVE = Path("/work/shared/benchmarks/mbm/panda/problems.tar.bz2")
 ROBOT_FILE = ROOT / "robots" / "panda_mbm.yaml"
