@@ -50,7 +50,7 @@ def settings_from_task(task: Task) -> PlannerSettings:
         refine=task.refine, tolerance=task.tolerance,
         orientation_tolerance=task.orientation_tolerance, restarts=task.restarts, seed=task.seed,
         timing=TimingSettings(rate=task.rate, mode=task.timing.mode, jerk=task.timing.jerk,
-                              scale=task.timing.scale),
+                              scale=task.timing.scale, solver=task.timing.solver),
     )
 
 

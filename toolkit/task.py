@@ -159,6 +159,7 @@ class TimingFile(Strict):
     mode: Literal["limits", "planned"] = "limits"
     jerk: bool = True
     scale: PositiveFloat = Field(1.0, le=1.0)
+    solver: Literal["compiled", "toppra"] = "compiled"
 
 
 class TaskFile(Strict):
