@@ -48,7 +48,7 @@ __all__ = ["walk_nearest", "local_activation", "population_code", "forward_jacob
            "code_forward", "rotation_jacobian", "hand_into", "hand_observables",
            "cover_centers", "cover_centers_many", "chain_point_jacobian", "chain_frame",
            "grouped_gaps", "pair_gaps", "log3", "dls_solve", "place_in_chain",
-           "primitive_distances", "thin_samples",
+           "primitive_distance", "primitive_distances", "thin_samples",
            "entry", "LOGIT_FLOOR"]
 
 LOGIT_FLOOR = -80.0
@@ -1350,6 +1350,35 @@ def place_in_chain(R, t, joints, rotation, translation, objects, Ro, to):
         _compose(R[joints[g]], t[joints[g]], rotation[g], translation[g], Ro[g], to[g])
 
 
+@njit(cache=True, inline="always")
+def primitive_distance(kind, shape, rotation, position, o, x0, x1, x2):
+    """Exact signed distance [m] from the point (x0, x1, x2) (base frame) [m] to primitive
+    obstacle o of the arrays of :func:`primitive_distances`: kind 0 box, 1 sphere, 2 cylinder,
+    3 capsule; shape (O, 3) the box's half sizes or (radius, half length, 0) [m], rotation
+    (O, 3, 3) (obstacle frame -> base), position (O, 3). Inlined (whole arrays and an index:
+    slicing the rows at every call costs ten times the arithmetic)."""
+    d0 = x0 - position[o, 0]
+    d1 = x1 - position[o, 1]
+    d2 = x2 - position[o, 2]
+    x = d0 * rotation[o, 0, 0] + d1 * rotation[o, 1, 0] + d2 * rotation[o, 2, 0]
+    y = d0 * rotation[o, 0, 1] + d1 * rotation[o, 1, 1] + d2 * rotation[o, 2, 1]
+    z = d0 * rotation[o, 0, 2] + d1 * rotation[o, 1, 2] + d2 * rotation[o, 2, 2]
+    if kind == 0:
+        qx, qy, qz = abs(x) - shape[o, 0], abs(y) - shape[o, 1], abs(z) - shape[o, 2]
+        ax, ay, az = max(qx, 0.0), max(qy, 0.0), max(qz, 0.0)
+        return math.sqrt(ax * ax + ay * ay + az * az) + min(max(qx, max(qy, qz)), 0.0)
+    if kind == 1:
+        return math.sqrt(x * x + y * y + z * z) - shape[o, 0]
+    if kind == 2:
+        a = math.sqrt(x * x + y * y) - shape[o, 0]
+        b = abs(z) - shape[o, 1]
+        a0, b0 = max(a, 0.0), max(b, 0.0)
+        return math.sqrt(a0 * a0 + b0 * b0) + min(max(a, b), 0.0)
+    h = shape[o, 1]
+    w = z - min(max(z, -h), h)
+    return math.sqrt(x * x + y * y + w * w) - shape[o, 0]
+
+
 @njit(cache=True)
 def primitive_distances(centers, radius, kinds, shape, rotation, position, out):
     """Signed distance from each sphere's surface to each primitive obstacle:
@@ -1357,33 +1386,16 @@ def primitive_distances(centers, radius, kinds, shape, rotation, position, out):
     3 capsule (-1: not written), shape[o] (3,) the box's half sizes or (radius, half length,
     0) [m], its rotation (3, 3) (obstacle frame -> base) and position (3,). Writes out
     (K, P, O) [m] for the primitives: the exact point distances of
-    :func:`cortical.clearance.obstacle_distance` at the centres minus the radii."""
+    :func:`cortical.clearance.obstacle_distance` at the centres (:func:`primitive_distance`)
+    minus the radii."""
     for o in range(kinds.shape[0]):
         kind = kinds[o]
         if kind < 0:
             continue
         for k in range(centers.shape[0]):
             for p in range(centers.shape[1]):
-                d0 = centers[k, p, 0] - position[o, 0]
-                d1 = centers[k, p, 1] - position[o, 1]
-                d2 = centers[k, p, 2] - position[o, 2]
-                x = d0 * rotation[o, 0, 0] + d1 * rotation[o, 1, 0] + d2 * rotation[o, 2, 0]
-                y = d0 * rotation[o, 0, 1] + d1 * rotation[o, 1, 1] + d2 * rotation[o, 2, 1]
-                z = d0 * rotation[o, 0, 2] + d1 * rotation[o, 1, 2] + d2 * rotation[o, 2, 2]
-                if kind == 0:
-                    qx, qy, qz = abs(x) - shape[o, 0], abs(y) - shape[o, 1], abs(z) - shape[o, 2]
-                    d = (math.sqrt(max(qx, 0.0) ** 2 + max(qy, 0.0) ** 2 + max(qz, 0.0) ** 2)
-                         + min(max(qx, max(qy, qz)), 0.0))
-                elif kind == 1:
-                    d = math.sqrt(x * x + y * y + z * z) - shape[o, 0]
-                elif kind == 2:
-                    a = math.sqrt(x * x + y * y) - shape[o, 0]
-                    b = abs(z) - shape[o, 1]
-                    d = math.sqrt(max(a, 0.0) ** 2 + max(b, 0.0) ** 2) + min(max(a, b), 0.0)
-                else:
-                    h = shape[o, 1]
-                    w = z - min(max(z, -h), h)
-                    d = math.sqrt(x * x + y * y + w * w) - shape[o, 0]
+                d = primitive_distance(kind, shape, rotation, position, o,
+                                       centers[k, p, 0], centers[k, p, 1], centers[k, p, 2])
                 out[k, p, o] = d - radius[p]
 
 
