@@ -110,7 +110,8 @@ class _Body(NamedTuple):
 class _Obstacles(NamedTuple):
     """The scene, per obstacle o: kind (O,) 0-3 the primitives of ``_KINDS``, 4 a triangle
     mesh, 5 a convex mesh; shape (O, 3) half sizes or (radius, half length, 0) [m]; rotation
-    (O, 3, 3), position (O, 3); center, bound: (O, 3), (O,) a ball containing it [m].
+    (O, 3, 3), position (O, 3); center, bound: (O, 3), (O,) a ball containing it [m]
+    (center_t: (3, O) the centres by coordinate).
     Meshes: leaf_first (O + 1,) their leaves; leaf (L, 4) a leaf's ball (centre, radius);
     tri_first (L + 1,) its triangles in tri (T, 3, 3) [m] (base frame); plane_first (O + 1,)
     a convex mesh's face planes (n, n.x) in plane (F, 4)."""
@@ -120,6 +121,7 @@ class _Obstacles(NamedTuple):
     rotation: np.ndarray
     position: np.ndarray
     center: np.ndarray
+    center_t: np.ndarray
     bound: np.ndarray
     leaf_first: np.ndarray
     leaf: np.ndarray
@@ -231,7 +233,7 @@ def _obstacles(scene: Scene, leaf: int = _LEAF) -> _Obstacles:
                                       float).reshape(O, 3, 3),
         position=np.ascontiguousarray([ob.position for ob in scene.obstacles],
                                       float).reshape(O, 3),
-        center=center, bound=bound,
+        center=center, center_t=np.ascontiguousarray(center.T), bound=bound,
         leaf_first=np.array(leaf_first, np.int64),
         leaf=np.array(leaves, float).reshape(-1, 4),
         tri_first=np.array(tri_first, np.int64),
@@ -390,9 +392,9 @@ def _pair_least(c, oc, body, obs, g, o, cap):
     dx = oc[g, 0] - obs.center[o, 0]
     dy = oc[g, 1] - obs.center[o, 1]
     dz = oc[g, 2] - obs.center[o, 2]
-    lb = math.sqrt(dx * dx + dy * dy + dz * dz) - obs.bound[o] - body.ball_radius[g]
-    if lb >= cap:
-        return lb
+    reach = cap + obs.bound[o] + body.ball_radius[g]
+    if reach <= 0.0 or dx * dx + dy * dy + dz * dz >= reach * reach:
+        return cap
     kind = obs.kind[o]
     best = np.inf
     for p in range(body.first[g], body.first[g + 1]):
@@ -404,15 +406,23 @@ def _pair_least(c, oc, body, obs, g, o, cap):
 
 
 @njit(cache=True, inline="always")
-def _scene_least(c, oc, body, obs, cap, floor):
+def _scene_least(c, oc, near, body, obs, cap, floor):
     """Least sphere clearance from the scene [m] of the placed spheres when below ``cap``
-    (else some value >= cap); returns as soon as a value below ``floor`` is found."""
+    (else some value >= cap); returns as soon as a value below ``floor`` is found. Per object,
+    a branch-free pass over the obstacles' bounding balls at ``cap`` (into ``near`` (O,) bool;
+    the compiler vectorizes it) picks the pairs to look at."""
     best = np.inf
+    ox, oy, oz = obs.center_t[0], obs.center_t[1], obs.center_t[2]
     for g in range(body.moving.shape[0]):
         if not body.moving[g]:
             continue
+        x, y, z, rg = oc[g, 0], oc[g, 1], oc[g, 2], cap + body.ball_radius[g]
+        for o in range(near.shape[0]):
+            dx, dy, dz = ox[o] - x, oy[o] - y, oz[o] - z
+            rr = obs.bound[o] + rg
+            near[o] = (rr > 0.0) & (dx * dx + dy * dy + dz * dz < rr * rr)
         for o in range(obs.kind.shape[0]):
-            if obs.kind[o] >= 4:
+            if obs.kind[o] >= 4 or not near[o]:
                 continue
             d = _pair_least(c, oc, body, obs, g, o, min(cap, best + _PAD))
             if d < best:
@@ -436,8 +446,8 @@ def _self_least(c, oc, body, cap, floor):
     for u in range(body.pair_obj.shape[0]):
         g, h = body.pair_obj[u, 0], body.pair_obj[u, 1]
         dx, dy, dz = oc[g, 0] - oc[h, 0], oc[g, 1] - oc[h, 1], oc[g, 2] - oc[h, 2]
-        lb = math.sqrt(dx * dx + dy * dy + dz * dz) - body.ball_radius[g] - body.ball_radius[h]
-        if lb >= min(cap, best + _PAD):
+        reach = min(cap, best + _PAD) + body.ball_radius[g] + body.ball_radius[h]
+        if reach <= 0.0 or dx * dx + dy * dy + dz * dz >= reach * reach:
             continue
         for q in range(body.pair_first[u], body.pair_first[u + 1]):
             a, b = body.pair_a[q], body.pair_b[q]
@@ -453,10 +463,10 @@ def _self_least(c, oc, body, cap, floor):
 
 
 @njit(cache=True, inline="always")
-def _verdict(mu, chain, body, obs, need, R, t, c, oc):
+def _verdict(mu, chain, body, obs, need, R, t, c, oc, near):
     """CLEAR, SCENE or SELF (module constants) of posture mu (N,) at clearance ``need`` [m]."""
     _place(mu, chain, body, R, t, c, oc)
-    if obs.kind.shape[0] > 0 and _scene_least(c, oc, body, obs, need + _PAD, need) < need:
+    if obs.kind.shape[0] > 0 and _scene_least(c, oc, near, body, obs, need + _PAD, need) < need:
         return 1
     if body.pair_obj.shape[0] > 0 and _self_least(c, oc, body, _PAD, 0.0) <= 0.0:
         return 2
@@ -464,19 +474,19 @@ def _verdict(mu, chain, body, obs, need, R, t, c, oc):
 
 
 @njit(cache=True)
-def _verdicts(mu, chain, body, obs, need, R, t, c, oc, out):
+def _verdicts(mu, chain, body, obs, need, R, t, c, oc, near, out):
     """:func:`_verdict` of postures mu (K, N) into out (K,) int64."""
     for k in range(mu.shape[0]):
-        out[k] = _verdict(mu[k], chain, body, obs, need, R, t, c, oc)
+        out[k] = _verdict(mu[k], chain, body, obs, need, R, t, c, oc, near)
 
 
 @njit(cache=True)
-def _least(mu, chain, body, obs, R, t, c, oc, out):
+def _least(mu, chain, body, obs, R, t, c, oc, near, out):
     """Least sphere clearance from the scene and least self gap [m] of postures mu (K, N) into
     out (K, 2) (+inf without obstacles / self pairs)."""
     for k in range(mu.shape[0]):
         _place(mu[k], chain, body, R, t, c, oc)
-        out[k, 0] = _scene_least(c, oc, body, obs, np.inf, -np.inf)
+        out[k, 0] = _scene_least(c, oc, near, body, obs, np.inf, -np.inf)
         out[k, 1] = _self_least(c, oc, body, np.inf, -np.inf)
 
 
@@ -507,7 +517,7 @@ def _scene_bounds(mu, chain, body, obs, cap, R, t, c, oc, out):
 
 
 @njit(cache=True)
-def _scan(a, b, s, order, start, chain, body, obs, need, mu, R, t, c, oc):
+def _scan(a, b, s, order, start, chain, body, obs, need, mu, R, t, c, oc, near):
     """The motion's postures a + s[i] (b - a) for i = order[start], order[start + 1], ...:
     returns (position in ``order`` of the first whose verdict is not CLEAR, that verdict), or
     (len(order), 0) when all are clear."""
@@ -515,7 +525,7 @@ def _scan(a, b, s, order, start, chain, body, obs, need, mu, R, t, c, oc):
         f = s[order[m]]
         for j in range(a.shape[0]):
             mu[j] = a[j] + f * (b[j] - a[j])
-        v = _verdict(mu, chain, body, obs, need, R, t, c, oc)
+        v = _verdict(mu, chain, body, obs, need, R, t, c, oc, near)
         if v != 0:
             return m, v
     return order.shape[0], 0
@@ -625,6 +635,7 @@ class CollisionCore:
         J, P, G = geom.model.njoints, cover.size, len(geom.objects)
         self._R, self._t = np.empty((J, 3, 3)), np.empty((J, 3))
         self._c, self._oc = np.empty((P, 3)), np.empty((G, 3))
+        self._near = np.zeros(len(scene), np.bool_)
         self._mu = np.empty(len(geom.robot.joint_names))
         self._bounds = np.empty((G, len(scene)))
         self._orders: dict[int, np.ndarray] = {}
@@ -638,8 +649,10 @@ class CollisionCore:
             fn = self._entries[kernel] = kernels.entry(kernel, args)
         return fn(*args)
 
-    def _scratch(self) -> tuple:
-        return self._R, self._t, self._c, self._oc
+    def _scratch(self, near: bool = False) -> tuple:
+        """The kernels' buffers: R, t, c, oc (and ``near`` for those that take it)."""
+        base = (self._R, self._t, self._c, self._oc)
+        return (*base, self._near) if near else base
 
     def _postures(self, mu: np.ndarray) -> np.ndarray:
         mu = np.ascontiguousarray(np.atleast_2d(np.asarray(mu, float)))
@@ -656,14 +669,14 @@ class CollisionCore:
         mu = self._postures(mu)
         out = np.empty(len(mu), np.int64)
         self._call(_verdicts, mu, self._chain, self._body, self._obs, float(clearance),
-                   *self._scratch(), out)
+                   *self._scratch(True), out)
         return out
 
     def least(self, mu: np.ndarray) -> Clearances:
         """Least sphere clearances of postures mu (K, N) [rad] (no early exit)."""
         mu = self._postures(mu)
         out = np.empty((len(mu), 2))
-        self._call(_least, mu, self._chain, self._body, self._obs, *self._scratch(), out)
+        self._call(_least, mu, self._chain, self._body, self._obs, *self._scratch(True), out)
         return Clearances(out[:, 0], out[:, 1])
 
     def scene_exact(self, mu: np.ndarray, clearance: float) -> np.ndarray:
@@ -739,7 +752,7 @@ class CollisionCore:
         pos, uncleared, n_exact = 0, [], 0
         while True:
             pos, v = self._call(_scan, a, b, s, order, pos, self._chain, self._body, self._obs,
-                                need, self._mu, *self._scratch())
+                                need, self._mu, *self._scratch(True))
             if pos >= len(order):
                 return Motion(True, -1, np.array(uncleared, np.int64), len(order), n + 1,
                               n_exact)
