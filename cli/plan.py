@@ -151,6 +151,7 @@ def print_summary(result, out: Path) -> None:
                      f"t = {col.get('min_clearance_time'):.2f} s)")
         print(f"  collision check     {'clean' if col.get('ok') else 'COLLIDING'}; minimum "
               f"clearance to obstacles {mm(col.get('min_clearance'))}{where}, to itself "
+              f"{'>= ' if col.get('min_self_clearance_bound') else ''}"
               f"{mm(col.get('min_self_clearance'))}")
         for kind, items in (("collision", col.get("collisions")),
                             ("self-collision", col.get("self_collisions"))):

@@ -197,14 +197,16 @@ def final_check(robot, task: Task, result: PlanResult) -> PlanResult:
     cover chooses the pairs python-fcl measures): its report in the trajectory's
     ``meta.collision`` and as ``result.collision``; a colliding plan is not reached and its
     status is "colliding". A robot without collision geometry (and a task without obstacles)
-    is not checked."""
+    is not checked. The clearance to the obstacles is python-fcl's; the robot's to itself
+    the sphere cover's lower bound of it (``min_self_clearance_bound``), contacts exact."""
     try:
         geometry = robot.collision_geometry
     except RobotError:
         if task.obstacles:
             raise
         return result
-    report = check_trajectory(geometry, Scene(task.obstacles), result.trajectory)
+    report = check_trajectory(geometry, Scene(task.obstacles), result.trajectory,
+                              clearance="obstacles")
     traj = result.trajectory.with_meta(collision=report.to_dict())
     status = result.status
     if not report.ok:

@@ -40,6 +40,8 @@ class CollisionReport:
         min_clearance_link, min_clearance_other: the pair at the smallest clearance.
         min_self_clearance: smallest distance between checked self pairs [m].
         min_self_clearance_time: when it occurs [s].
+        min_self_clearance_bound: True when min_self_clearance is the sphere cover's lower
+            bound of it (``clearance="obstacles"`` or False), not python-fcl's distance.
         collisions: (time [s], link, obstacle) at the start of each contact episode of a pair.
         self_collisions: (time [s], link, link) likewise.
         checked_postures: number of postures checked (samples and interpolated ones).
@@ -58,6 +60,7 @@ class CollisionReport:
     collisions: list = field(default_factory=list)
     self_collisions: list = field(default_factory=list)
     checked_postures: int = 0
+    min_self_clearance_bound: bool = False
     samples: int = 0
     max_link_step: float = 0.01
     seconds: float = 0.0
@@ -83,6 +86,7 @@ class CollisionReport:
             "min_clearance_other": self.min_clearance_other,
             "min_self_clearance": num(self.min_self_clearance),
             "min_self_clearance_time": num(self.min_self_clearance_time),
+            "min_self_clearance_bound": self.min_self_clearance_bound,
             "collisions": [[float(t), a, b] for t, a, b in self.collisions],
             "self_collisions": [[float(t), a, b] for t, a, b in self.self_collisions],
             "checked_postures": self.checked_postures,
@@ -103,8 +107,9 @@ class CollisionReport:
         else:
             lines.append("  no obstacles")
         if math.isfinite(self.min_self_clearance):
-            lines.append(f"  min self clearance: {1000 * self.min_self_clearance:.1f} mm at "
-                         f"t = {self.min_self_clearance_time:.3f} s")
+            at_least = ">= " if self.min_self_clearance_bound else ""
+            lines.append(f"  min self clearance: {at_least}{1000 * self.min_self_clearance:.1f} "
+                         f"mm at t = {self.min_self_clearance_time:.3f} s")
         for t, a, b in self.collisions:
             lines.append(f"  COLLISION at t = {t:.3f} s: {a} - {b}")
         for t, a, b in self.self_collisions:
@@ -481,7 +486,10 @@ def _check_culled(geometry: RobotGeometry, cover, scene: Scene, times: np.ndarra
         # the pairs in contact (bound <= _GUARD) are measured already: in penetration the
         # spheres do not bound the depth, so they all count; elsewhere the bound holds
         best = measured[kind]
-        if not clearance:  # a lower bound
+        exact = clearance is True or (clearance == "obstacles" and kind == 0)
+        if not exact and clearance is not False and best[0] <= 0:
+            return best  # in contact: the depth measured (the spheres do not bound it)
+        if not exact:  # a lower bound
             i = int(np.argmin(flat))
             return min(best, (float(flat[i]), *divmod(i, lb.shape[1])))
         for i in np.argsort(flat, kind="stable"):
@@ -518,6 +526,8 @@ def _check_culled(geometry: RobotGeometry, cover, scene: Scene, times: np.ndarra
         d, k, _ = smallest(lb_self, self_d, 1)
         if k >= 0:
             out.update(min_self_clearance=d, min_self_clearance_time=float(times[k]))
+        if clearance is not True and d > 0:  # the spheres' bound (contacts stay exact)
+            out["min_self_clearance_bound"] = True
     active, active_self, last = set(), set(), -2
     for k in sorted(set(hits) | set(hits_self)):  # the postures in between touch nothing
         if k != last + 1:
@@ -553,7 +563,10 @@ def check_trajectory(geometry: RobotGeometry, scene: Scene | None, trajectory: T
             none.
         clearance: measure the smallest clearances exactly; without, only the contacts are
             exact and (with a cover) the clearances are the cover's lower bounds of them
-            (for a yes / no check).
+            (for a yes / no check); ``"obstacles"``: the clearance to the obstacles exact,
+            the robot's to itself the cover's lower bound (the plan's final check: the
+            exact self clearance measures thousands of pairs whose loose bounds lie below
+            it).
     """
     if cover is None:
         from .clearance import known_cover

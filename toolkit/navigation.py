@@ -58,6 +58,7 @@ from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
 from .clearance import self_clearance, sphere_distances
+from .collide import Checker
 from .errors import NoPathError
 from .search import BLOCKED, FREE, UNCERTAIN, UNKNOWN, MapGraph, SceneGraph
 
@@ -261,6 +262,34 @@ class _Checker:
             if not self.clear(dense[k], clearance)[0]:
                 return False
         return True
+
+
+class _CoreChecker(Checker):
+    """The compiled collision core's checker (:class:`cortical.collide.Checker`), with the
+    least clearances the lazy search's verdicts ask (:meth:`_Checker.least`)."""
+
+    def least(self, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """(K,) the spheres' least clearance to the scene at postures mu (K, N) [m], and (K,)
+        bool: clear of the robot itself (the spheres, python-fcl where they overlap)."""
+        mu = np.atleast_2d(mu)
+        self.postures_checked += len(mu)
+        c = self.core.least(mu)
+        ok = c.self > 0
+        if not ok.all():
+            from .check import self_touching
+
+            bad = np.flatnonzero(~ok)
+            ok[bad] = ~self_touching(self.cover, mu[bad])
+        return np.asarray(c.scene, float), ok
+
+
+def checker_for(cover, scene, clearance: float):
+    """The navigation's posture and motion checker: the compiled collision core
+    (:mod:`cortical.collide`) when the robot's joints form its compiled chain, else the
+    sphere cover in numpy (:class:`_Checker`); the same answers (tested)."""
+    if cover.geometry.chain is not None:
+        return _CoreChecker(cover, scene, clearance)
+    return _Checker(cover, scene, clearance)
 
 
 _element_clearance: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
@@ -549,7 +578,7 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
     s = settings or NavigationSettings()
     t0 = time.perf_counter()
     info: dict = {}
-    checker = _Checker(cover, scene, s.clearance)
+    checker = checker_for(cover, scene, s.clearance)
     start = np.asarray(start, float)
     t1 = time.perf_counter()
     joints = getattr(target, "joints", None)

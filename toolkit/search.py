@@ -219,28 +219,27 @@ class SceneGraph:
         if k > 0 and len(postures):
             links = self._nearest(postures, ids, k)
         else:
-            links = []
+            links = np.zeros((0, 2), np.int64)
         self.extra = np.vstack([self.extra, postures])
         self.extra_state = np.r_[self.extra_state, np.asarray(state, np.int8)]
         self.source = np.r_[self.source, np.full(len(postures), source, np.int8)]
         self._extra_tree = None
-        for a, b in links:
-            self.link(a, b)
+        self._link_new(links)
         return ids
 
-    def _nearest(self, postures: np.ndarray, ids: np.ndarray, k: int) -> list[tuple[int, int]]:
+    def _nearest(self, postures: np.ndarray, ids: np.ndarray, k: int) -> np.ndarray:
         """Each new node's k nearest nodes that are not blocked: the map's elements, the nodes
         appended before and the new ones among themselves."""
         M = self.graph.size
         K = len(postures)
         cand_idx, cand_d = [], []
-        d, idx = self.graph.tree.query(postures, k=min(M, 3 * k))
+        d, idx = self.graph.tree.query(postures, k=min(M, k + 2))
         cand_idx.append(np.reshape(idx, (K, -1)))
         cand_d.append(np.reshape(d, (K, -1)))
         if len(self.extra):
             tree = self._extra_tree or cKDTree(self.extra)
             self._extra_tree = tree
-            de, ie = tree.query(postures, k=min(len(self.extra), 3 * k))
+            de, ie = tree.query(postures, k=min(len(self.extra), 2 * k))
             cand_idx.append(np.reshape(ie, (K, -1)) + M)
             cand_d.append(np.reshape(de, (K, -1)))
         if K > 1:
@@ -255,7 +254,20 @@ class SceneGraph:
         ok = (ci != ids[:, None]) & (st[ci] != BLOCKED)
         ok &= np.cumsum(ok, axis=1) <= k
         rows = np.broadcast_to(ids[:, None], ci.shape)[ok]
-        return list(zip(rows.tolist(), ci[ok].tolist(), strict=True))
+        return np.stack([rows, ci[ok]], axis=1)
+
+    def _link_new(self, pairs: np.ndarray) -> None:
+        """Add the connections (L, 2) of new nodes (each pair once, whichever way it came)."""
+        if not len(pairs):
+            return
+        lo, hi = np.minimum(pairs[:, 0], pairs[:, 1]), np.maximum(pairs[:, 0], pairs[:, 1])
+        both = np.unique(np.stack([lo, hi], axis=1), axis=0).tolist()
+        both = [p for p in map(tuple, both) if p not in self._link_index]
+        first = len(self.links)
+        self._link_index.update(zip(both, range(first, first + len(both)), strict=True))
+        self.links.extend(both)
+        self.link_state.extend([UNKNOWN] * len(both))
+        self._built = None
 
     def link(self, a: int, b: int) -> None:
         """Add the connection a - b (at least one of them an appended node)."""
