@@ -492,7 +492,12 @@ def _check_culled(geometry: RobotGeometry, cover, scene: Scene, times: np.ndarra
         if not exact:  # a lower bound
             i = int(np.argmin(flat))
             return min(best, (float(flat[i]), *divmod(i, lb.shape[1])))
-        for i in np.argsort(flat, kind="stable"):
+        # the candidates: bounds no greater than a distance known (the least bound's pair's)
+        i0 = int(np.argmin(flat))
+        k0, c0 = divmod(i0, lb.shape[1])
+        cap = min(best[0], dist(k0, c0)) + _GUARD
+        cand = np.flatnonzero(flat <= cap)
+        for i in cand[np.argsort(flat[cand], kind="stable")]:
             if flat[i] - _GUARD > best[0]:
                 break
             k, col = divmod(int(i), lb.shape[1])

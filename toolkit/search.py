@@ -37,6 +37,7 @@ from .kernels import _pop, _push
 __all__ = ["MapGraph", "SceneGraph", "FOUND", "PENDING", "NONE"]
 
 FOUND, PENDING, NONE = 0, 1, 2
+_KEY = 1 << 31  # a connection's key a * _KEY + b (a < b node ids)
 UNKNOWN, FREE, BLOCKED, UNCERTAIN = 0, 1, 2, 3
 
 
@@ -180,9 +181,9 @@ class SceneGraph:
         self.extra = np.zeros((0, graph.motor.shape[1]))
         self.extra_state = np.zeros(0, np.int8)
         self.source = np.zeros(0, np.int8)  # per appended node: 0 start/goal, 1 grown, 2 bridge
-        self.links: list[tuple[int, int]] = []  # connections touching appended nodes
-        self.link_state: list[int] = []
-        self._link_index: dict[tuple[int, int], int] = {}
+        self.links = np.zeros((0, 2), np.int64)  # connections touching appended nodes, a < b
+        self.link_state = np.zeros(0, np.int8)
+        self._link_keys = None  # (sorted keys a * _KEY + b, their link indices), lazily
         self._built = None
         self._extra_tree = None
 
@@ -257,27 +258,33 @@ class SceneGraph:
         return np.stack([rows, ci[ok]], axis=1)
 
     def _link_new(self, pairs: np.ndarray) -> None:
-        """Add the connections (L, 2) of new nodes (each pair once, whichever way it came)."""
+        """Add the connections (L, 2) (each pair once, whichever way it came; pairs already
+        connected are left as they are)."""
         if not len(pairs):
             return
+        pairs = np.asarray(pairs, np.int64).reshape(-1, 2)
         lo, hi = np.minimum(pairs[:, 0], pairs[:, 1]), np.maximum(pairs[:, 0], pairs[:, 1])
-        both = np.unique(np.stack([lo, hi], axis=1), axis=0).tolist()
-        both = [p for p in map(tuple, both) if p not in self._link_index]
-        first = len(self.links)
-        self._link_index.update(zip(both, range(first, first + len(both)), strict=True))
-        self.links.extend(both)
-        self.link_state.extend([UNKNOWN] * len(both))
+        key, first = np.unique(lo * _KEY + hi, return_index=True)
+        if len(self.links):
+            known, _ = self._keys()
+            at = np.minimum(np.searchsorted(known, key), len(known) - 1)
+            fresh = known[at] != key
+            key, first = key[fresh], first[fresh]
+        self.links = np.vstack([self.links, np.stack([lo[first], hi[first]], axis=1)])
+        self.link_state = np.r_[self.link_state, np.zeros(len(key), np.int8)]
+        self._link_keys = None
         self._built = None
 
     def link(self, a: int, b: int) -> None:
         """Add the connection a - b (at least one of them an appended node)."""
-        pair = (min(a, b), max(a, b))
-        if pair in self._link_index:
-            return
-        self._link_index[pair] = len(self.links)
-        self.links.append(pair)
-        self.link_state.append(UNKNOWN)
-        self._built = None
+        self._link_new(np.array([[a, b]], np.int64))
+
+    def _keys(self) -> tuple[np.ndarray, np.ndarray]:
+        if self._link_keys is None:
+            key = self.links[:, 0] * _KEY + self.links[:, 1]
+            order = np.argsort(key, kind="stable")
+            self._link_keys = (key[order], order)
+        return self._link_keys
 
     def truncate(self) -> None:
         """Drop the appended nodes and their connections (a new target of the same scene);
@@ -285,8 +292,9 @@ class SceneGraph:
         self.extra = self.extra[:0]
         self.extra_state = self.extra_state[:0]
         self.source = self.source[:0]
-        self.links, self.link_state = [], []
-        self._link_index = {}
+        self.links = np.zeros((0, 2), np.int64)
+        self.link_state = np.zeros(0, np.int8)
+        self._link_keys = None
         self._built = None
         self._extra_tree = None
 
@@ -297,9 +305,8 @@ class SceneGraph:
         rows = np.repeat(np.arange(g.size), np.diff(g.indptr))
         for e in np.flatnonzero(self.edge_state == FREE):
             out.add((int(rows[e]), int(g.indices[e])))
-        for (a, b), st in zip(self.links, self.link_state, strict=True):
-            if st == FREE:
-                out.update({(a, b), (b, a)})
+        for a, b in self.links[self.link_state == FREE].tolist():
+            out.update({(a, b), (b, a)})
         return out
 
     def known_edges(self) -> np.ndarray:
@@ -310,9 +317,7 @@ class SceneGraph:
         st = self.node_state()
         keep = (rows < g.indices) & (self.edge_state != BLOCKED)
         e = np.stack([rows[keep], g.indices[keep]], axis=1)
-        links = np.asarray(self.links, np.int64).reshape(-1, 2)
-        ls = np.asarray(self.link_state, np.int8)
-        e = np.vstack([e, links[ls != BLOCKED]]) if len(links) else e
+        e = np.vstack([e, self.links[self.link_state != BLOCKED]])
         ok = (st[e[:, 0]] != BLOCKED) & (st[e[:, 1]] != BLOCKED)
         return e[ok]
 
@@ -326,7 +331,7 @@ class SceneGraph:
         g = self.graph
         M, V = g.size, self.size
         L = len(self.links)
-        links = np.asarray(self.links, np.int64).reshape(-1, 2)
+        links = self.links
         nodes = self.nodes(np.arange(V))
         lw = np.maximum(np.linalg.norm(nodes[links[:, 0]] - nodes[links[:, 1]], axis=1), 1e-12)
         src_m = np.repeat(np.arange(M), np.diff(g.indptr))
@@ -366,10 +371,12 @@ class SceneGraph:
 
     def _key_of(self, a: int, b: int) -> int:
         """The map's entry a -> b (>= 0), or -1 - the index of the appended link a - b."""
-        pair = (min(a, b), max(a, b))
-        i = self._link_index.get(pair)
-        if i is not None:
-            return -1 - i
+        if len(self.links):
+            key = min(a, b) * _KEY + max(a, b)
+            known, order = self._keys()
+            at = int(np.searchsorted(known, key))
+            if at < len(known) and known[at] == key:
+                return -1 - int(order[at])
         g = self.graph
         if a < g.size and b < g.size:
             hit = np.flatnonzero(g.indices[g.indptr[a]:g.indptr[a + 1]] == b)

@@ -15,6 +15,7 @@ import time
 from pathlib import Path
 
 from .assemble import plan_task
+from .clearance import cover_for_map
 from .errors import MapError
 from .map import CorticalMap
 from .navigation import map_graph
@@ -34,7 +35,7 @@ class WarmPlanner:
             or None (``hand: exact`` tasks).
 
     Attributes:
-        graph: the map's search graph (built once, here).
+        graph: the map's search graph (built once, here); cover: the robot's sphere cover.
         plans: plans made so far; setup_seconds: what building it took [s].
     """
 
@@ -42,6 +43,10 @@ class WarmPlanner:
         t0 = time.perf_counter()
         self.robot, self.cmap = robot, cmap
         self.graph = map_graph(robot, cmap) if cmap is not None else None
+        # the sphere cover, held: the memo of cortical.clearance keeps a cover only while
+        # someone does, and the collision core's arrays are kept on it
+        self.cover = cover_for_map(robot.collision_geometry, cmap) if cmap is not None \
+            else None
         self.plans = 0
         self.setup_seconds = time.perf_counter() - t0
 
