@@ -234,7 +234,7 @@ class SceneGraph:
         M = self.graph.size
         K = len(postures)
         cand_idx, cand_d = [], []
-        d, idx = self.graph.tree.query(postures, k=min(M, k + 2))
+        d, idx = self.graph.tree.query(postures, k=min(M, min(k, 4)))  # the map: a few
         cand_idx.append(np.reshape(idx, (K, -1)))
         cand_d.append(np.reshape(d, (K, -1)))
         if len(self.extra):
