@@ -193,7 +193,7 @@ def test_motion_equals_the_dense_posture_answer(bodies, name):
         assert m.free == bool(want.all()) == new.segment_free(a, b, step)
         assert old.segment_free(a, b, step) == m.free
         if not m.free:
-            assert not want[m.contact] and m.contact == m.uncleared[-1]
+            assert not want[m.contact] and m.contact in m.uncleared
             assert m.checked <= len(dense)
         outcomes.append(m.free)
     assert 5 <= sum(outcomes) <= len(outcomes) - 5

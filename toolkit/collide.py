@@ -598,9 +598,10 @@ class Motion:
 
     free: whether every dense posture is clear. contact: the dense index of the posture found
     blocked, or -1. uncleared: (u,) dense indices the spheres could not clear, in the order
-    met (each then decided by python-fcl with ``exact``; the last one is ``contact`` when the
-    motion is blocked). checked: postures looked at (<= n + 1: the search stops at the first
-    blocked one). postures: n + 1. exact: postures python-fcl decided.
+    met (each then decided by python-fcl with ``exact``; ``contact`` is one of them).
+    checked: postures the spheres looked at (<= n + 1: the search stops at the first posture
+    blocked by the scene). postures: n + 1. exact: postures python-fcl decided against the
+    scene.
     """
 
     free: bool
@@ -716,6 +717,8 @@ class CollisionCore:
         mu = self._postures(mu)
         v = self.verdicts(mu, clearance)
         ok = v == CLEAR
+        if ok.all():
+            return Decision(ok, v, 0, 0)
         n_exact = 0
         self_check = v == SELF
         if exact:
@@ -737,10 +740,14 @@ class CollisionCore:
     def motion(self, a: np.ndarray, b: np.ndarray, step: float, clearance: float = 0.0, *,
                exact: bool = True) -> Motion:
         """The straight joint motion a -> b (N,) [rad] at its dense postures (no joint moving
-        more than ``step`` [rad] between two, :func:`motion_fractions`), coarse to fine
-        (:func:`coarse_to_fine`), stopping at the first posture blocked: the spheres at every
-        posture, and where they cannot clear it the decision of :meth:`decide` (python-fcl
-        with ``exact``). Free iff every dense posture is clear by :meth:`decide`."""
+        more than ``step`` [rad] between two, :func:`motion_fractions`): free iff every dense
+        posture is clear by :meth:`decide`.
+
+        The spheres check the postures coarse to fine (:func:`coarse_to_fine`). A posture
+        whose spheres reach into the scene is decided at once (python-fcl with ``exact``,
+        else blocked): a contact ends the search. The postures whose self spheres overlap are
+        decided together at the end (one :func:`cortical.check.self_touching` call, the
+        first touching one in the order met is the contact)."""
         a = np.ascontiguousarray(a, float)
         b = np.ascontiguousarray(b, float)
         s = motion_fractions(a, b, step)
@@ -749,21 +756,32 @@ class CollisionCore:
         if order is None:
             order = self._orders[n] = coarse_to_fine(n)
         need = float(clearance)
-        pos, uncleared, n_exact = 0, [], 0
+        pos, uncleared, selfish, n_exact = 0, [], [], 0
         while True:
             pos, v = self._call(_scan, a, b, s, order, pos, self._chain, self._body, self._obs,
                                 need, self._mu, *self._scratch(True))
             if pos >= len(order):
-                return Motion(True, -1, np.array(uncleared, np.int64), len(order), n + 1,
-                              n_exact)
+                break
             i = int(order[pos])
             uncleared.append(i)
-            q = a + s[i] * (b - a)
-            d = self.decide(q, need, exact=exact)
-            n_exact += d.exact
-            if not d.clear[0]:
-                return Motion(False, i, np.array(uncleared, np.int64), pos + 1, n + 1, n_exact)
             pos += 1
+            if v == SELF:
+                selfish.append(i)
+                continue
+            q = a + s[i] * (b - a)
+            if exact:
+                n_exact += 1
+            if not exact or not self.scene_exact(q, need)[0]:
+                return Motion(False, i, np.array(uncleared, np.int64), pos, n + 1, n_exact)
+            if not self.self_clear(q):
+                selfish.append(i)
+        if selfish:
+            touching = self_touching(self.cover, a + s[selfish][:, None] * (b - a))
+            if touching.any():
+                i = selfish[int(np.argmax(touching))]
+                return Motion(False, i, np.array(uncleared, np.int64), len(order), n + 1,
+                              n_exact)
+        return Motion(True, -1, np.array(uncleared, np.int64), len(order), n + 1, n_exact)
 
     def __repr__(self) -> str:
         return (f"CollisionCore({self.cover.geometry.robot.name!r}, {self.cover.size} spheres, "
