@@ -35,6 +35,7 @@ import time  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
+from bench_clearance import workspace_obstacles  # noqa: E402
 
 from cortical.clearance import self_clearance, sphere_cover, sphere_distances  # noqa: E402
 from cortical.collide import CLEAR, SCENE, Checker, CollisionCore  # noqa: E402
@@ -81,24 +82,21 @@ def cell_obstacles(rng: np.random.Generator) -> list[dict]:
     return out
 
 
+PANDA_REACH = 1.27  # [m] the largest distance of a Panda sphere centre from the base
+
+
 def random_obstacles(rng: np.random.Generator, count: int, reach: float) -> list[dict]:
-    """Seeded primitives of every kind around a robot of reach ``reach`` [m]."""
-    kinds = ("box", "sphere", "cylinder", "capsule")
-    out = []
-    for i in range(count):
-        kind = kinds[i % 4]
-        rad, ang = rng.uniform(0.3, 1.0) * reach, rng.uniform(-math.pi, math.pi)
-        d = {"type": kind, "position": [rad * math.cos(ang), rad * math.sin(ang),
-                                        float(rng.uniform(0.05, 1.0) * reach)],
-             "rpy": rng.uniform(-math.pi, math.pi, 3).tolist()}
-        if kind == "box":
-            d["size"] = (rng.uniform(0.05, 0.3, 3) * reach).tolist()
-        elif kind == "sphere":
-            d["radius"] = float(rng.uniform(0.03, 0.12) * reach)
-        else:
-            d["radius"] = float(rng.uniform(0.02, 0.08) * reach)
-            d["length"] = float(rng.uniform(0.1, 0.4) * reach)
-        out.append(d)
+    """bench_clearance's seeded workspace primitives (every kind, placed for the Panda),
+    scaled to a robot of reach ``reach`` [m]."""
+    f = reach / PANDA_REACH
+    out = workspace_obstacles(rng, count)
+    for d in out:
+        for key in ("position", "size"):
+            if key in d:
+                d[key] = [f * v for v in d[key]]
+        for key in ("radius", "length"):
+            if key in d:
+                d[key] *= f
     return out
 
 
@@ -263,7 +261,7 @@ def main(argv=None) -> None:
     p.add_argument("--fcl", type=int, default=400, help="postures timed with python-fcl")
     p.add_argument("--motions", type=int, default=300)
     p.add_argument("--obstacles", type=int, default=10, help="per-robot random scene")
-    p.add_argument("--conservative", type=int, default=800, help="postures per robot")
+    p.add_argument("--conservative", type=int, default=2000, help="postures per robot")
     p.add_argument("--robot", action="append", choices=ROBOTS)
     p.add_argument("--out", type=Path, default=ROOT / "benchmarks" / "results" / "collide.json")
     args = p.parse_args(argv)

@@ -4,12 +4,12 @@ navigation's checker and python-fcl."""
 from __future__ import annotations
 
 import inspect
-import math
 from pathlib import Path
 
 import numpy as np
 import pytest
 import trimesh
+from test_clearance import random_obstacles  # seeded primitives of every kind
 
 from cortical.clearance import scene_clearance, self_clearance, sphere_cover, sphere_distances
 from cortical.collide import (
@@ -37,27 +37,6 @@ def bodies():
         robot = Robot.from_file(ROBOTS / f"{name}.yaml")
         geom = robot.collision_geometry
         out[name] = (robot, geom, sphere_cover(geom))
-    return out
-
-
-def random_obstacles(rng, count: int, reach: float = 0.8, low: float = 0.0,
-                     kinds=("box", "sphere", "cylinder", "capsule")) -> list[dict]:
-    """Seeded obstacles of every primitive kind around the arm (base frame) [m]."""
-    out = []
-    for i in range(count):
-        kind = kinds[i % len(kinds)]
-        rad, ang = rng.uniform(0.2, reach), rng.uniform(-math.pi, math.pi)
-        d = {"type": kind, "position": [rad * math.cos(ang), rad * math.sin(ang),
-                                        float(rng.uniform(low, 0.9))],
-             "rpy": rng.uniform(-math.pi, math.pi, 3).tolist()}
-        if kind == "box":
-            d["size"] = rng.uniform(0.03, 0.3, 3).tolist()
-        elif kind == "sphere":
-            d["radius"] = float(rng.uniform(0.03, 0.12))
-        else:
-            d["radius"] = float(rng.uniform(0.02, 0.08))
-            d["length"] = float(rng.uniform(0.05, 0.4))
-        out.append(d)
     return out
 
 

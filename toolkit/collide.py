@@ -270,6 +270,13 @@ def _segment_distance(ax, ay, az, bx, by, bz, px, py, pz):
     return math.sqrt(dx * dx + dy * dy + dz * dz)
 
 
+@njit(cache=True, inline="always")
+def _dots(abx, aby, abz, acx, acy, acz, wx, wy, wz):
+    """(ab.w, ac.w, |w|^2) of 3-vectors given by components."""
+    return (abx * wx + aby * wy + abz * wz, acx * wx + acy * wy + acz * wz,
+            wx * wx + wy * wy + wz * wz)
+
+
 @njit(cache=True, error_model="numpy")
 def _triangle_distance(tri, i, px, py, pz):
     """Distance [m] from p to the triangle tri[i] (3, 3) (its vertices, rows): the closest point by
@@ -286,24 +293,18 @@ def _triangle_distance(tri, i, px, py, pz):
         return min(_segment_distance(ax, ay, az, bx, by, bz, px, py, pz),
                    _segment_distance(bx, by, bz, cx, cy, cz, px, py, pz),
                    _segment_distance(cx, cy, cz, ax, ay, az, px, py, pz))
-    apx, apy, apz = px - ax, py - ay, pz - az
-    d1 = abx * apx + aby * apy + abz * apz
-    d2 = acx * apx + acy * apy + acz * apz
+    d1, d2, a2 = _dots(abx, aby, abz, acx, acy, acz, px - ax, py - ay, pz - az)
     if d1 <= 0.0 and d2 <= 0.0:
-        return math.sqrt(apx * apx + apy * apy + apz * apz)
-    bpx, bpy, bpz = px - bx, py - by, pz - bz
-    d3 = abx * bpx + aby * bpy + abz * bpz
-    d4 = acx * bpx + acy * bpy + acz * bpz
+        return math.sqrt(a2)
+    d3, d4, b2 = _dots(abx, aby, abz, acx, acy, acz, px - bx, py - by, pz - bz)
     if d3 >= 0.0 and d4 <= d3:
-        return math.sqrt(bpx * bpx + bpy * bpy + bpz * bpz)
+        return math.sqrt(b2)
     vc = d1 * d4 - d3 * d2
     if vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
         return _segment_distance(ax, ay, az, bx, by, bz, px, py, pz)
-    cpx, cpy, cpz = px - cx, py - cy, pz - cz
-    d5 = abx * cpx + aby * cpy + abz * cpz
-    d6 = acx * cpx + acy * cpy + acz * cpz
+    d5, d6, c2 = _dots(abx, aby, abz, acx, acy, acz, px - cx, py - cy, pz - cz)
     if d6 >= 0.0 and d5 <= d6:
-        return math.sqrt(cpx * cpx + cpy * cpy + cpz * cpz)
+        return math.sqrt(c2)
     vb = d5 * d2 - d1 * d6
     if vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
         return _segment_distance(ax, ay, az, cx, cy, cz, px, py, pz)
@@ -311,7 +312,8 @@ def _triangle_distance(tri, i, px, py, pz):
     if va <= 0.0 and d4 - d3 >= 0.0 and d5 - d6 >= 0.0:
         return _segment_distance(bx, by, bz, cx, cy, cz, px, py, pz)
     # inside the face region: the distance to the plane
-    return abs(nx * apx + ny * apy + nz * apz) / math.sqrt(nx * nx + ny * ny + nz * nz)
+    return (abs(nx * (px - ax) + ny * (py - ay) + nz * (pz - az))
+            / math.sqrt(nx * nx + ny * ny + nz * nz))
 
 
 @njit(cache=True, error_model="numpy")
