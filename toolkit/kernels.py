@@ -1068,7 +1068,7 @@ def hand_observables(J6, H, with_rotation):
 
 
 # ---------------------------------------------------------------------------- sphere cover
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _compose(Rp, tp, rotation, translation, R, t):
     """A placement (Rp (3, 3), tp (3,)) composed with a fixed one (rotation, translation)
     given in its frame, written into R (3, 3), t (3,): R = Rp rotation, t = tp + Rp
@@ -1099,7 +1099,6 @@ def cover_centers(mu, parent, rotation, translation, prismatic, axis, column, ne
     placement[j] * motion(q_j), Rodrigues' formula, as Pinocchio's forward kinematics) and
     the centres out (P, 3) [m]."""
     J = parent.shape[0]
-    Rj = np.empty((3, 3))
     for a in range(3):
         for b in range(3):
             R[0, a, b] = 1.0 if a == b else 0.0
@@ -1107,13 +1106,14 @@ def cover_centers(mu, parent, rotation, translation, prismatic, axis, column, ne
     for j in range(1, J):
         p = parent[j]
         q = mu[column[j]] if column[j] >= 0 else neutral[j]
-        _compose(R[p], t[p], rotation[j], translation[j], Rj, t[j])
+        # R[j] = R[p] rotation[j] first (the parent's placement composed with the joint's),
+        # then times the joint's motion, row by row (no scratch matrix: an allocation per
+        # posture costs as much as two joints)
+        _compose(R[p], t[p], rotation[j], translation[j], R[j], t[j])
         x, y, z = axis[j, 0], axis[j, 1], axis[j, 2]
         if prismatic[j]:
             for a in range(3):
-                t[j, a] += (Rj[a, 0] * x + Rj[a, 1] * y + Rj[a, 2] * z) * q
-                for b in range(3):
-                    R[j, a, b] = Rj[a, b]
+                t[j, a] += (R[j, a, 0] * x + R[j, a, 1] * y + R[j, a, 2] * z) * q
             continue
         c, s = math.cos(q), math.sin(q)
         k = 1.0 - c
@@ -1121,7 +1121,7 @@ def cover_centers(mu, parent, rotation, translation, prismatic, axis, column, ne
         m10, m11, m12 = y * x * k + z * s, c + y * y * k, y * z * k - x * s
         m20, m21, m22 = z * x * k - y * s, z * y * k + x * s, c + z * z * k
         for a in range(3):
-            r0, r1, r2 = Rj[a, 0], Rj[a, 1], Rj[a, 2]
+            r0, r1, r2 = R[j, a, 0], R[j, a, 1], R[j, a, 2]
             R[j, a, 0] = r0 * m00 + r1 * m10 + r2 * m20
             R[j, a, 1] = r0 * m01 + r1 * m11 + r2 * m21
             R[j, a, 2] = r0 * m02 + r1 * m12 + r2 * m22
