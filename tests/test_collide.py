@@ -231,3 +231,26 @@ def test_mesh_obstacles_are_conservative(bodies, tmp_path):
     exact = core.scene_exact(mu[:150], 0.0)
     want = np.array([geom.scene_distance(m, scene).distance >= -1e-9 for m in mu[:150]])
     assert np.array_equal(exact, want)
+
+
+def test_the_navigation_finds_the_same_route_with_either_checker(planar3, monkeypatch):
+    """navigation.navigate with collide.Checker in place of its _Checker (the one-line switch)
+    returns the same route, through the lazy repairs of a wall across the straight way."""
+    from cortical import navigation
+    from cortical.lateral import lateral_of
+    from cortical.task import TargetSpec
+    from cortical.training import train
+
+    cmap = train(planar3)
+    geometry = planar3.collision_geometry
+    scene = Scene(parse_obstacles([{"type": "box", "size": [0.1, 1.2, 0.3],
+                                    "position": [0.6, 2.1, 0.0]}]))
+    args = (planar3, cmap, lateral_of(cmap)[0], sphere_cover(geometry), geometry, scene,
+            planar3.postures["home"], TargetSpec(np.array([0.2, 2.0, 0.0])), planar3.lower,
+            planar3.upper)
+    old = navigation.navigate(*args, navigation.NavigationSettings(seed=3))
+    monkeypatch.setattr(navigation, "_Checker", Checker)
+    new = navigation.navigate(*args, navigation.NavigationSettings(seed=3))
+    assert old.info["repairs"] > 0
+    assert new.info["repairs"] == old.info["repairs"]
+    assert np.array_equal(new.postures, old.postures)
