@@ -633,7 +633,10 @@ class CollisionCore:
                              "and prismatic joints (geometry.chain is None)")
         self.cover, self.scene = cover, scene
         self._chain = _Chain(*geom.chain)
-        self._body = _body(cover)
+        body = cover._cache.get("collide_body")  # the cover's own cache: 3 ms of SLSQP balls
+        if body is None:
+            body = cover._cache["collide_body"] = _body(cover)
+        self._body = body
         self._obs = _obstacles(scene)
         J, P, G = geom.model.njoints, cover.size, len(geom.objects)
         self._R, self._t = np.empty((J, 3, 3)), np.empty((J, 3))
