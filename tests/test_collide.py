@@ -4,12 +4,12 @@ navigation's checker and python-fcl."""
 from __future__ import annotations
 
 import inspect
-import math
 from pathlib import Path
 
 import numpy as np
 import pytest
 import trimesh
+from test_clearance import random_obstacles  # seeded primitives of every kind
 
 from cortical.clearance import scene_clearance, self_clearance, sphere_cover, sphere_distances
 from cortical.collide import (
@@ -37,27 +37,6 @@ def bodies():
         robot = Robot.from_file(ROBOTS / f"{name}.yaml")
         geom = robot.collision_geometry
         out[name] = (robot, geom, sphere_cover(geom))
-    return out
-
-
-def random_obstacles(rng, count: int, reach: float = 0.8, low: float = 0.0,
-                     kinds=("box", "sphere", "cylinder", "capsule")) -> list[dict]:
-    """Seeded obstacles of every primitive kind around the arm (base frame) [m]."""
-    out = []
-    for i in range(count):
-        kind = kinds[i % len(kinds)]
-        rad, ang = rng.uniform(0.2, reach), rng.uniform(-math.pi, math.pi)
-        d = {"type": kind, "position": [rad * math.cos(ang), rad * math.sin(ang),
-                                        float(rng.uniform(low, 0.9))],
-             "rpy": rng.uniform(-math.pi, math.pi, 3).tolist()}
-        if kind == "box":
-            d["size"] = rng.uniform(0.03, 0.3, 3).tolist()
-        elif kind == "sphere":
-            d["radius"] = float(rng.uniform(0.03, 0.12))
-        else:
-            d["radius"] = float(rng.uniform(0.02, 0.08))
-            d["length"] = float(rng.uniform(0.05, 0.4))
-        out.append(d)
     return out
 
 
@@ -193,7 +172,7 @@ def test_motion_equals_the_dense_posture_answer(bodies, name):
         assert m.free == bool(want.all()) == new.segment_free(a, b, step)
         assert old.segment_free(a, b, step) == m.free
         if not m.free:
-            assert not want[m.contact] and m.contact == m.uncleared[-1]
+            assert not want[m.contact] and m.contact in m.uncleared
             assert m.checked <= len(dense)
         outcomes.append(m.free)
     assert 5 <= sum(outcomes) <= len(outcomes) - 5
@@ -252,3 +231,26 @@ def test_mesh_obstacles_are_conservative(bodies, tmp_path):
     exact = core.scene_exact(mu[:150], 0.0)
     want = np.array([geom.scene_distance(m, scene).distance >= -1e-9 for m in mu[:150]])
     assert np.array_equal(exact, want)
+
+
+def test_the_navigation_finds_the_same_route_with_either_checker(planar3, monkeypatch):
+    """navigation.navigate with collide.Checker in place of its _Checker (the one-line switch)
+    returns the same route, through the lazy repairs of a wall across the straight way."""
+    from cortical import navigation
+    from cortical.lateral import lateral_of
+    from cortical.task import TargetSpec
+    from cortical.training import train
+
+    cmap = train(planar3)
+    geometry = planar3.collision_geometry
+    scene = Scene(parse_obstacles([{"type": "box", "size": [0.1, 1.2, 0.3],
+                                    "position": [0.6, 2.1, 0.0]}]))
+    args = (planar3, cmap, lateral_of(cmap)[0], sphere_cover(geometry), geometry, scene,
+            planar3.postures["home"], TargetSpec(np.array([0.2, 2.0, 0.0])), planar3.lower,
+            planar3.upper)
+    old = navigation.navigate(*args, navigation.NavigationSettings(seed=3))
+    monkeypatch.setattr(navigation, "_Checker", Checker)
+    new = navigation.navigate(*args, navigation.NavigationSettings(seed=3))
+    assert old.info["repairs"] > 0
+    assert new.info["repairs"] == old.info["repairs"]
+    assert np.array_equal(new.postures, old.postures)

@@ -270,6 +270,13 @@ def _segment_distance(ax, ay, az, bx, by, bz, px, py, pz):
     return math.sqrt(dx * dx + dy * dy + dz * dz)
 
 
+@njit(cache=True, inline="always")
+def _dots(abx, aby, abz, acx, acy, acz, wx, wy, wz):
+    """(ab.w, ac.w, |w|^2) of 3-vectors given by components."""
+    return (abx * wx + aby * wy + abz * wz, acx * wx + acy * wy + acz * wz,
+            wx * wx + wy * wy + wz * wz)
+
+
 @njit(cache=True, error_model="numpy")
 def _triangle_distance(tri, i, px, py, pz):
     """Distance [m] from p to the triangle tri[i] (3, 3) (its vertices, rows): the closest point by
@@ -286,24 +293,18 @@ def _triangle_distance(tri, i, px, py, pz):
         return min(_segment_distance(ax, ay, az, bx, by, bz, px, py, pz),
                    _segment_distance(bx, by, bz, cx, cy, cz, px, py, pz),
                    _segment_distance(cx, cy, cz, ax, ay, az, px, py, pz))
-    apx, apy, apz = px - ax, py - ay, pz - az
-    d1 = abx * apx + aby * apy + abz * apz
-    d2 = acx * apx + acy * apy + acz * apz
+    d1, d2, a2 = _dots(abx, aby, abz, acx, acy, acz, px - ax, py - ay, pz - az)
     if d1 <= 0.0 and d2 <= 0.0:
-        return math.sqrt(apx * apx + apy * apy + apz * apz)
-    bpx, bpy, bpz = px - bx, py - by, pz - bz
-    d3 = abx * bpx + aby * bpy + abz * bpz
-    d4 = acx * bpx + acy * bpy + acz * bpz
+        return math.sqrt(a2)
+    d3, d4, b2 = _dots(abx, aby, abz, acx, acy, acz, px - bx, py - by, pz - bz)
     if d3 >= 0.0 and d4 <= d3:
-        return math.sqrt(bpx * bpx + bpy * bpy + bpz * bpz)
+        return math.sqrt(b2)
     vc = d1 * d4 - d3 * d2
     if vc <= 0.0 and d1 >= 0.0 and d3 <= 0.0:
         return _segment_distance(ax, ay, az, bx, by, bz, px, py, pz)
-    cpx, cpy, cpz = px - cx, py - cy, pz - cz
-    d5 = abx * cpx + aby * cpy + abz * cpz
-    d6 = acx * cpx + acy * cpy + acz * cpz
+    d5, d6, c2 = _dots(abx, aby, abz, acx, acy, acz, px - cx, py - cy, pz - cz)
     if d6 >= 0.0 and d5 <= d6:
-        return math.sqrt(cpx * cpx + cpy * cpy + cpz * cpz)
+        return math.sqrt(c2)
     vb = d5 * d2 - d1 * d6
     if vb <= 0.0 and d2 >= 0.0 and d6 <= 0.0:
         return _segment_distance(ax, ay, az, cx, cy, cz, px, py, pz)
@@ -311,7 +312,8 @@ def _triangle_distance(tri, i, px, py, pz):
     if va <= 0.0 and d4 - d3 >= 0.0 and d5 - d6 >= 0.0:
         return _segment_distance(bx, by, bz, cx, cy, cz, px, py, pz)
     # inside the face region: the distance to the plane
-    return abs(nx * apx + ny * apy + nz * apz) / math.sqrt(nx * nx + ny * ny + nz * nz)
+    return (abs(nx * (px - ax) + ny * (py - ay) + nz * (pz - az))
+            / math.sqrt(nx * nx + ny * ny + nz * nz))
 
 
 @njit(cache=True, error_model="numpy")
@@ -598,9 +600,10 @@ class Motion:
 
     free: whether every dense posture is clear. contact: the dense index of the posture found
     blocked, or -1. uncleared: (u,) dense indices the spheres could not clear, in the order
-    met (each then decided by python-fcl with ``exact``; the last one is ``contact`` when the
-    motion is blocked). checked: postures looked at (<= n + 1: the search stops at the first
-    blocked one). postures: n + 1. exact: postures python-fcl decided.
+    met (each then decided by python-fcl with ``exact``; ``contact`` is one of them).
+    checked: postures the spheres looked at (<= n + 1: the search stops at the first posture
+    blocked by the scene). postures: n + 1. exact: postures python-fcl decided against the
+    scene.
     """
 
     free: bool
@@ -630,7 +633,7 @@ class CollisionCore:
                              "and prismatic joints (geometry.chain is None)")
         self.cover, self.scene = cover, scene
         self._chain = _Chain(*geom.chain)
-        body = cover._cache.get("collide_body")  # the cover's own arrays: once per cover
+        body = cover._cache.get("collide_body")  # the cover's own cache: 3 ms of SLSQP balls
         if body is None:
             body = cover._cache["collide_body"] = _body(cover)
         self._body = body
@@ -719,6 +722,8 @@ class CollisionCore:
         mu = self._postures(mu)
         v = self.verdicts(mu, clearance)
         ok = v == CLEAR
+        if ok.all():
+            return Decision(ok, v, 0, 0)
         n_exact = 0
         self_check = v == SELF
         if exact:
@@ -740,10 +745,14 @@ class CollisionCore:
     def motion(self, a: np.ndarray, b: np.ndarray, step: float, clearance: float = 0.0, *,
                exact: bool = True) -> Motion:
         """The straight joint motion a -> b (N,) [rad] at its dense postures (no joint moving
-        more than ``step`` [rad] between two, :func:`motion_fractions`), coarse to fine
-        (:func:`coarse_to_fine`), stopping at the first posture blocked: the spheres at every
-        posture, and where they cannot clear it the decision of :meth:`decide` (python-fcl
-        with ``exact``). Free iff every dense posture is clear by :meth:`decide`."""
+        more than ``step`` [rad] between two, :func:`motion_fractions`): free iff every dense
+        posture is clear by :meth:`decide`.
+
+        The spheres check the postures coarse to fine (:func:`coarse_to_fine`). A posture
+        whose spheres reach into the scene is decided at once (python-fcl with ``exact``,
+        else blocked): a contact ends the search. The postures whose self spheres overlap are
+        decided together at the end (one :func:`cortical.check.self_touching` call, the
+        first touching one in the order met is the contact)."""
         a = np.ascontiguousarray(a, float)
         b = np.ascontiguousarray(b, float)
         s = motion_fractions(a, b, step)
@@ -752,21 +761,32 @@ class CollisionCore:
         if order is None:
             order = self._orders[n] = coarse_to_fine(n)
         need = float(clearance)
-        pos, uncleared, n_exact = 0, [], 0
+        pos, uncleared, selfish, n_exact = 0, [], [], 0
         while True:
             pos, v = self._call(_scan, a, b, s, order, pos, self._chain, self._body, self._obs,
                                 need, self._mu, *self._scratch(True))
             if pos >= len(order):
-                return Motion(True, -1, np.array(uncleared, np.int64), len(order), n + 1,
-                              n_exact)
+                break
             i = int(order[pos])
             uncleared.append(i)
-            q = a + s[i] * (b - a)
-            d = self.decide(q, need, exact=exact)
-            n_exact += d.exact
-            if not d.clear[0]:
-                return Motion(False, i, np.array(uncleared, np.int64), pos + 1, n + 1, n_exact)
             pos += 1
+            if v == SELF:
+                selfish.append(i)
+                continue
+            q = a + s[i] * (b - a)
+            if exact:
+                n_exact += 1
+            if not exact or not self.scene_exact(q, need)[0]:
+                return Motion(False, i, np.array(uncleared, np.int64), pos, n + 1, n_exact)
+            if not self.self_clear(q):
+                selfish.append(i)
+        if selfish:
+            touching = self_touching(self.cover, a + s[selfish][:, None] * (b - a))
+            if touching.any():
+                i = selfish[int(np.argmax(touching))]
+                return Motion(False, i, np.array(uncleared, np.int64), len(order), n + 1,
+                              n_exact)
+        return Motion(True, -1, np.array(uncleared, np.int64), len(order), n + 1, n_exact)
 
     def __repr__(self) -> str:
         return (f"CollisionCore({self.cover.geometry.robot.name!r}, {self.cover.size} spheres, "
