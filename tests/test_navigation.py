@@ -224,3 +224,17 @@ def test_the_route_is_followed_when_the_descent_along_it_ends_off_the_target(
     hits = [int(np.argmin(np.max(np.abs(P - q), axis=1))) for q in route.postures]
     assert hits == sorted(hits)
     assert max(np.min(np.max(np.abs(P - q), axis=1)) for q in route.postures) < 0.05
+
+
+def test_a_spent_time_budget_ends_the_navigation_and_says_so(planar3, planar3_nav, tmp_path):
+    """The task's time budget (a MoveIt request's allowed_planning_time) bounds the search:
+    spent before a way is found, the plan is no_path and names the budget; a budget that
+    suffices changes nothing."""
+    cmap, path = planar3_nav
+    tight = plan_task(_wall_task(tmp_path, path, time_budget=1e-9), robot=planar3, cmap=cmap)
+    assert tight.status == "no_path" and not tight.reached
+    assert "time budget of 1e-09 s ran out" in tight.summary["message"]
+    ample = plan_task(_wall_task(tmp_path, path, time_budget=60.0), robot=planar3, cmap=cmap)
+    free = plan_task(_wall_task(tmp_path, path), robot=planar3, cmap=cmap)
+    assert ample.reached and free.reached
+    assert np.array_equal(ample.trajectory.postures, free.trajectory.postures)

@@ -114,10 +114,10 @@ def uses_navigation(task: Task, cmap: CorticalMap | None) -> bool:
 def navigation_settings(task: Task) -> NavigationSettings:
     """The navigation's settings of a task: the keys its ``navigation:`` block gives (the
     others keep :class:`cortical.navigation.NavigationSettings`' defaults), the goal postures
-    keeping the joint-limit field's margin."""
+    keeping the joint-limit field's margin, the task's time budget its own."""
     limits = task.fields.joint_limits
     given = task.navigation.model_dump(exclude_none=True, exclude={"weight"})
-    return NavigationSettings(**given,
+    return NavigationSettings(**given, budget=task.time_budget,
                               limit_margin=limits.margin if limits is not None else 0.0)
 
 

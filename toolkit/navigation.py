@@ -50,7 +50,7 @@ from __future__ import annotations
 import math
 import time
 import weakref
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -97,6 +97,9 @@ class NavigationSettings:
             posture whose own clearance is below ``clearance`` (a grasp), the clearance
             asked of elements and connections falls linearly to that posture's own, so the
             way can reach into where the goal sits.
+        budget: the time the navigation may take [s] (the task's ``time_budget``, a MoveIt
+            request's ``allowed_planning_time``): the lazy search and the bridge stop when it
+            is spent, and the plan says so (``no_path``). None: no limit.
     """
 
     goals: int = 8
@@ -114,6 +117,7 @@ class NavigationSettings:
     seed: int = 0
     search: str = "lazy"
     funnel: float = 0.5
+    budget: float | None = None
 
 
 @dataclass(frozen=True)
@@ -843,18 +847,24 @@ def _lazy_route(robot, cmap, lateral, geometry, scene, checker: _Checker, start,
     phi = None
     for sources, cost in rounds:
         for attempt in range(attempts):
+            _within_budget(s, t0, "the lazy search")
             if attempt:
                 grown += _grow_lazy(sg, start, goals, lower, upper, s, rng,
                                     spread=0.25 * (attempt + 1))
-            path, phi = _lazy_way(sg, start_id, sources, cost, decide, checker, need, s, counts)
+            path, phi = _lazy_way(sg, start_id, sources, cost, decide, checker, need, s, counts,
+                                  t0)
             if path is not None:
                 break
         if path is not None:
             break
     if path is None and s.bridge > 0:
         adapter = _BridgeGraph(sg)
+        _within_budget(s, t0, "the lazy search")
+        left = s if s.budget is None else replace(s, budget=s.budget - (time.perf_counter() - t0))
         path = _bridge(adapter, start_id, goal_ids, sg.free_pairs(), need, checker, lower,
-                       upper, s, rng, info, funnel)
+                       upper, left, rng, info, funnel)
+        if path is None:
+            _within_budget(s, t0, "the bridge")
         adapter.commit()
     info.update(repairs=counts["searches"] - 1 if path is not None else counts["searches"],
                 grown=grown, graph_seconds=time.perf_counter() - t2, nodes=sg.size,
@@ -895,13 +905,22 @@ def _lazy_route(robot, cmap, lateral, geometry, scene, checker: _Checker, start,
                  sg.nodes(np.arange(V)), sg.known_edges(), node_field, np.asarray(goal_ids))
 
 
+def _within_budget(s: NavigationSettings, t0: float, what: str) -> None:
+    """Raise NoPathError when the navigation's time budget (``s.budget`` [s], from ``t0``,
+    ``time.perf_counter``) is spent."""
+    if s.budget is not None and time.perf_counter() - t0 > s.budget:
+        raise NoPathError(f"the time budget of {s.budget:g} s ran out in {what}, before a "
+                          "way was found")
+
+
 def _lazy_way(sg: SceneGraph, start_id: int, sources, cost, decide, checker: _Checker,
-              need: dict, s: NavigationSettings, counts: dict):
+              need: dict, s: NavigationSettings, counts: dict, t0: float):
     """Searches until the way found is clear (its uncertain elements decided by python-fcl,
     its connections checked densely), at most ``s.repairs`` repairs. Returns (node path or
     None, phi on the graph's nodes)."""
     phi = None
     for _ in range(s.repairs + 1):
+        _within_budget(s, t0, "the lazy search")
         counts["searches"] += 1
         path, phi, asked = sg.search(start_id, sources, cost, decide)
         counts["asked"] += asked
@@ -1100,6 +1119,8 @@ def _bridge(graph: _Graph, start_id: int, goal_ids, checked: set, need: dict,
     result = None
     rounds = 0
     while rounds < s.bridge:
+        if s.budget is not None and rounds % 50 == 0 and time.perf_counter() - t0 > s.budget:
+            break  # the time budget (from the bridge's start: the caller checks its own)
         rounds += 1
         q = rng.uniform(lower, upper)
         v, _ = extend(active, q)
