@@ -4,10 +4,10 @@ navigation's checker and python-fcl."""
 from __future__ import annotations
 
 import inspect
-from pathlib import Path
 
 import numpy as np
 import pytest
+import test_clearance
 import trimesh
 from test_clearance import random_obstacles  # seeded primitives of every kind
 
@@ -22,22 +22,10 @@ from cortical.collide import (
     motion_fractions,
 )
 from cortical.navigation import _Checker, segment_postures
-from cortical.robot import Robot
 from cortical.scene import Scene, parse_obstacles
 
-ROBOTS = Path(__file__).resolve().parents[1] / "robots"
 NAMES = ("panda", "ur5")
-
-
-@pytest.fixture(scope="module")
-def bodies():
-    """name -> (robot, geometry, cover), built once for the module."""
-    out = {}
-    for name in NAMES:
-        robot = Robot.from_file(ROBOTS / f"{name}.yaml")
-        geom = robot.collision_geometry
-        out[name] = (robot, geom, sphere_cover(geom))
-    return out
+bodies = test_clearance.bodies  # the module-scoped fixture: name -> (robot, geometry, cover)
 
 
 def numpy_verdicts(cover, scene, mu, need):
