@@ -85,11 +85,12 @@ def test_static_base_is_left_out_of_the_scene(bodies):
 
 
 # ---------------------------------------------------------------------------- python-fcl
-def test_no_posture_called_clear_is_in_contact(bodies):
-    """Thousands of random Panda postures among 30 primitives: every one the spheres call
-    clear (and every one the checker calls clear) is free for python-fcl; the checker's
-    answer at clearance 0 is python-fcl's wherever fcl is not at a touching tie."""
-    robot, geom, cover = bodies["panda"]
+@pytest.mark.parametrize("name", NAMES)
+def test_no_posture_called_clear_is_in_contact(bodies, name):
+    """Thousands of random postures among 30 primitives: every one the spheres call clear (and
+    every one the checker calls clear) is free for python-fcl; the checker's answer at
+    clearance 0 is python-fcl's wherever fcl is not at a touching tie."""
+    robot, geom, cover = bodies[name]
     rng = np.random.default_rng(104)
     scene = Scene(parse_obstacles(random_obstacles(rng, 30, low=0.05)))
     checker = Checker(cover, scene, 0.0)
