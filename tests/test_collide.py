@@ -4,10 +4,10 @@ navigation's checker and python-fcl."""
 from __future__ import annotations
 
 import inspect
-from pathlib import Path
 
 import numpy as np
 import pytest
+import test_clearance
 import trimesh
 from test_clearance import random_obstacles  # seeded primitives of every kind
 
@@ -22,22 +22,10 @@ from cortical.collide import (
     motion_fractions,
 )
 from cortical.navigation import _Checker, segment_postures
-from cortical.robot import Robot
 from cortical.scene import Scene, parse_obstacles
 
-ROBOTS = Path(__file__).resolve().parents[1] / "robots"
 NAMES = ("panda", "ur5")
-
-
-@pytest.fixture(scope="module")
-def bodies():
-    """name -> (robot, geometry, cover), built once for the module."""
-    out = {}
-    for name in NAMES:
-        robot = Robot.from_file(ROBOTS / f"{name}.yaml")
-        geom = robot.collision_geometry
-        out[name] = (robot, geom, sphere_cover(geom))
-    return out
+bodies = test_clearance.bodies  # the module-scoped fixture: name -> (robot, geometry, cover)
 
 
 def numpy_verdicts(cover, scene, mu, need):
@@ -97,11 +85,12 @@ def test_static_base_is_left_out_of_the_scene(bodies):
 
 
 # ---------------------------------------------------------------------------- python-fcl
-def test_no_posture_called_clear_is_in_contact(bodies):
-    """Thousands of random Panda postures among 30 primitives: every one the spheres call
-    clear (and every one the checker calls clear) is free for python-fcl; the checker's
-    answer at clearance 0 is python-fcl's wherever fcl is not at a touching tie."""
-    robot, geom, cover = bodies["panda"]
+@pytest.mark.parametrize("name", NAMES)
+def test_no_posture_called_clear_is_in_contact(bodies, name):
+    """Thousands of random postures among 30 primitives: every one the spheres call clear (and
+    every one the checker calls clear) is free for python-fcl; the checker's answer at
+    clearance 0 is python-fcl's wherever fcl is not at a touching tie."""
+    robot, geom, cover = bodies[name]
     rng = np.random.default_rng(104)
     scene = Scene(parse_obstacles(random_obstacles(rng, 30, low=0.05)))
     checker = Checker(cover, scene, 0.0)
