@@ -86,9 +86,11 @@ def plan_many(tasks: Sequence, robot=None, cmap=None, progress=None, robots: dic
     task, in order."""
     from .map import CorticalMap
     from .robot import Robot
+    from .warm import WarmPlanner
 
     robots = {} if robots is None else robots
     maps: dict = {}
+    warms: dict = {}
     planners, starts, metas = [], [], []
     for task in tasks:
         r = robot
@@ -109,7 +111,14 @@ def plan_many(tasks: Sequence, robot=None, cmap=None, progress=None, robots: dic
             if key not in maps:
                 maps[key] = CorticalMap.load(task.map_file, robot=r)
             m = maps[key]
-        planner, start, meta = task_planner(task, r, m, **overrides)
+        warm = None
+        if m is not None:  # the map's search graph and the cover, once per map
+            wkey = (id(r), id(m))
+            if wkey not in warms:
+                warms[wkey] = WarmPlanner(r, m)
+            warm = warms[wkey]
+        planner, start, meta = task_planner(task, r, m, graph=None if warm is None
+                                            else warm.graph, **overrides)
         planners.append(planner)
         starts.append(start)
         metas.append(meta)
