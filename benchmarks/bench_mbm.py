@@ -270,6 +270,15 @@ def score(robot: Robot, geometry, scene: Scene, mesh: MeshCheck, postures: np.nd
             "mesh_collision": mesh_hit}
 
 
+def _route_nodes(result) -> dict:
+    """The inner nodes of the plan's routes by source (map elements, grown, bridge)."""
+    out = {"map": 0, "grown": 0, "bridge": 0}
+    for leg in result.summary.get("navigation") or []:
+        for k, v in (leg.get("route") or {}).items():
+            out[k] = out.get(k, 0) + int(v)
+    return out
+
+
 def fallbacks_of(result) -> list[str]:
     """The fallbacks a plan used, as the planner names them (``result.fallbacks`` or the
     summary's ``fallbacks`` once the planner records them), else []."""
@@ -325,7 +334,8 @@ class Bench:
         over = wall > self.args.time_cap
         row.update(seconds=wall, status=result.status, planner_reached=bool(result.reached),
                    over_cap=over, fallbacks=fallbacks_of(result),
-                   virtual_target=result.summary.get("virtual_target"))
+                   virtual_target=result.summary.get("virtual_target"),
+                   route=_route_nodes(result))
         row["success"] = bool(row["success"] and not over)
         return row
 
