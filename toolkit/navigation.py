@@ -60,6 +60,7 @@ from scipy.spatial import cKDTree
 from .clearance import self_clearance, sphere_distances
 from .collide import Checker
 from .errors import NoPathError
+from .fields import barrier
 from .search import BLOCKED, FREE, UNCERTAIN, UNKNOWN, MapGraph, SceneGraph
 
 __all__ = ["NavigationSettings", "Route", "NoPathError", "navigate",
@@ -97,6 +98,8 @@ class NavigationSettings:
             posture whose own clearance is below ``clearance`` (a grasp), the clearance
             asked of elements and connections falls linearly to that posture's own, so the
             way can reach into where the goal sits.
+        greedy: the lazy search's A* heuristic weight (1: the shortest way over the graph,
+            phi exact on the settled nodes; above 1 fewer elements asked, a longer way).
         budget: the time the navigation may take [s] (the task's ``time_budget``, a MoveIt
             request's ``allowed_planning_time``): the lazy search and the bridge stop when it
             is spent, and the plan says so (``no_path``). None: no limit.
@@ -117,6 +120,7 @@ class NavigationSettings:
     seed: int = 0
     search: str = "lazy"
     funnel: float = 0.5
+    greedy: float = 1.0
     budget: float | None = None
 
 
@@ -394,7 +398,7 @@ def _goals_in(robot, target, geometry, scene, checker: _Checker, lower, upper, s
             shift, q = q - wrapped, wrapped
         if not info["converged"] or any(np.max(np.abs(q - g)) < 0.2 for g in out):
             continue
-        if geometry.collides(q, scene):  # in contact: rarely worth clearing
+        if not checker.clear(q, 0.0)[0]:  # in contact: rarely worth clearing
             continue
         cleared = _clearer(robot, q, target, repel, lower, upper, checker)
         if checker.clear(cleared, goal_clearance)[0]:
@@ -435,7 +439,7 @@ def _clearer(robot, q: np.ndarray, target, repel, lower, upper, checker: _Checke
     for _ in range(iterations):
         if checker.clear(q, 2 * checker.clearance, exact=False)[0]:
             break
-        g = sum(f.exact(robot, q, None)[1] for f in repel)
+        g = _sphere_push(checker.cover, repel, q)
         if not np.any(g):
             break
         _, J = robot.hand_jacobian(q)
@@ -451,6 +455,31 @@ def _clearer(robot, q: np.ndarray, target, repel, lower, upper, checker: _Checke
             break
         best = q
     return best
+
+
+def _sphere_push(cover, repel, q: np.ndarray) -> np.ndarray:
+    """(N,) the gradient of the repulsion fields ``repel`` (the scene's, then the robot's
+    own) on the sphere cover alone at posture q [rad]: the spheres' distances (lower bounds of
+    the exact ones) pushed apart, rho'(d) n^T J per sphere within each field's margin (no
+    python-fcl: the goal's clearance is then confirmed by the checker)."""
+    c, J = cover.centers_jacobian(q)
+    scene_field, self_field = repel
+    g = np.zeros(len(q))
+    d, G, _ = scene_field._distances(q, c, J, scene_field.margin)
+    if d is not None:
+        g += scene_field.weight * (barrier(d, scene_field.margin)[1] @ G)
+    pairs = cover.self_pairs
+    if len(pairs):
+        a, b = pairs[:, 0], pairs[:, 1]
+        diff = c[a] - c[b]
+        dist = np.linalg.norm(diff, axis=1)
+        gap = dist - cover.radius[a] - cover.radius[b]
+        near = gap < self_field.margin
+        if np.any(near):
+            n = diff[near] / np.maximum(dist[near], 1e-12)[:, None]
+            Gs = np.einsum("nk,nkj->nj", n, J[a[near]] - J[b[near]])
+            g += self_field.weight * (barrier(gap[near], self_field.margin)[1] @ Gs)
+    return g
 
 
 def navigation_field(adjacency: sp.csr_matrix, sources: np.ndarray, source_cost: np.ndarray
@@ -922,7 +951,7 @@ def _lazy_way(sg: SceneGraph, start_id: int, sources, cost, decide, checker: _Ch
     for _ in range(s.repairs + 1):
         _within_budget(s, t0, "the lazy search")
         counts["searches"] += 1
-        path, phi, asked = sg.search(start_id, sources, cost, decide)
+        path, phi, asked = sg.search(start_id, sources, cost, decide, eps=s.greedy)
         counts["asked"] += asked
         if path is None:
             return None, phi

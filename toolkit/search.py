@@ -42,17 +42,17 @@ UNKNOWN, FREE, BLOCKED, UNCERTAIN = 0, 1, 2, 3
 
 
 @njit(cache=True)
-def _heuristic(motor, v, start):
+def _heuristic(motor, v, start, eps):
     s = 0.0
     for j in range(motor.shape[1]):
         d = motor[v, j] - start[j]
         s += d * d
-    return math.sqrt(s)
+    return eps * math.sqrt(s)
 
 
 @njit(cache=True)
 def astar_resume(indptr, indices, weight, edge_state, motor, start, start_id, node_state,
-                 g, parent, closed, waiting, hf, hi, n_heap, pending, max_pending):
+                 g, parent, closed, waiting, hf, hi, n_heap, pending, max_pending, eps):
     """Resume A* over the graph (CSR ``indptr``/``indices``, ``weight`` [rad] and
     ``edge_state`` per entry: 2 blocked) from the goals (already pushed on the heap) towards
     ``start_id``; the heap (hf, hi) holds f = g + |mu - start|.
@@ -81,7 +81,7 @@ def astar_resume(indptr, indices, weight, edge_state, motor, start, start_id, no
         if st == 2:
             closed[v] = True
             continue
-        if f > g[v] + _heuristic(motor, v, start) + 1e-9:
+        if f > g[v] + _heuristic(motor, v, start, eps) + 1e-9:
             continue  # a stale entry
         closed[v] = True
         if v == start_id:
@@ -96,21 +96,21 @@ def astar_resume(indptr, indices, weight, edge_state, motor, start, start_id, no
             if t < g[u]:
                 g[u] = t
                 parent[u] = v
-                n_heap = _push(hf, hi, n_heap, t + _heuristic(motor, u, start), u, 1)
+                n_heap = _push(hf, hi, n_heap, t + _heuristic(motor, u, start, eps), u, 1)
     if n_pend > 0:
         return PENDING, n_pend, n_heap
     return NONE, 0, n_heap
 
 
 @njit(cache=True)
-def push_nodes(nodes, node_state, waiting, g, motor, start, hf, hi, n_heap):
+def push_nodes(nodes, node_state, waiting, g, motor, start, hf, hi, n_heap, eps):
     """After a batch was decided: the free ones among ``nodes`` back on the heap (their g and
     parent are already set); every one of them no longer waiting. Returns the heap size."""
     for k in range(nodes.shape[0]):
         v = nodes[k]
         waiting[v] = False
         if (node_state[v] == 1 or node_state[v] == 3) and np.isfinite(g[v]):
-            n_heap = _push(hf, hi, n_heap, g[v] + _heuristic(motor, v, start), v, 1)
+            n_heap = _push(hf, hi, n_heap, g[v] + _heuristic(motor, v, start, eps), v, 1)
     return n_heap
 
 
@@ -386,7 +386,7 @@ class SceneGraph:
 
     # ------------------------------------------------------------------ the search
     def search(self, start_id: int, goal_ids: np.ndarray, goal_cost: np.ndarray, decide,
-               batch: int = 64) -> tuple[list[int] | None, np.ndarray, int]:
+               batch: int = 64, eps: float = 1.0) -> tuple[list[int] | None, np.ndarray, int]:
         """A* from the goals to the start over the nodes not blocked and the connections not
         blocked; ``decide(ids)`` returns the states (1 free, 2 blocked, 3 uncertain) of the
         nodes the search asks about (a batch at a time). Returns (the node path start ->
@@ -409,21 +409,22 @@ class SceneGraph:
             v = int(v)
             if c < g[v]:
                 g[v] = float(c)
-                n_heap = _push(hf, hi, n_heap, g[v] + float(np.linalg.norm(nodes[v] - start)),
-                               v, 1)
+                n_heap = _push(hf, hi, n_heap,
+                               g[v] + eps * float(np.linalg.norm(nodes[v] - start)), v, 1)
         pending = np.empty(batch, np.int64)
         asked = 0
         while True:
             status, n, n_heap = astar_resume(indptr, indices, weight, es, nodes, start,
                                              start_id, st, g, parent, closed, waiting, hf, hi,
-                                             n_heap, pending, batch)
+                                             n_heap, pending, batch, float(eps))
             if status == PENDING:
                 ids = pending[:n].copy()
                 values = np.asarray(decide(ids), np.int8)
                 st[ids] = values
                 self.set_state(ids, values)
                 asked += n
-                n_heap = push_nodes(ids, st, waiting, g, nodes, start, hf, hi, n_heap)
+                n_heap = push_nodes(ids, st, waiting, g, nodes, start, hf, hi, n_heap,
+                                    float(eps))
                 continue
             if status == NONE:
                 return None, g, asked

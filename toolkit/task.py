@@ -150,6 +150,7 @@ class NavigationFile(Strict):
     seed: Int = Field(None, ge=0)
     search: Literal["lazy", "full"] = None
     funnel: FiniteFloat = Field(None, ge=0)
+    greedy: FiniteFloat = Field(None, ge=1)
 
 
 class TimingFile(Strict):
