@@ -339,6 +339,19 @@ def test_centers_jacobian_matches_central_differences(bodies, name):
         assert np.max(np.abs(J)) > 0.1
 
 
+@pytest.mark.parametrize("name", ["panda", "ur5", "xarm7"])
+def test_the_compiled_centers_jacobian_is_pinocchios(bodies, name):
+    """The cover's compiled chain Jacobian (kernels.cover_centers_jacobian) against the one
+    from Pinocchio's joint Jacobians, at random postures."""
+    robot, geom, cover = bodies[name]
+    assert cover._kin is not None
+    for m in robot.sample(5, np.random.default_rng(18)):
+        c, J = cover._compiled_jacobian(m)
+        cp, Jp = cover._pinocchio_jacobian(m)
+        assert np.max(np.abs(c - cp)) < 1e-12
+        assert np.max(np.abs(J - Jp)) < 1e-12
+
+
 def test_centers_agree_with_the_geometry_placements(bodies):
     robot, geom, cover = bodies["xarm7"]
     m = robot.sample(1, np.random.default_rng(16))[0]

@@ -642,6 +642,34 @@ class SphereCover:
         last = self._cache.get("jacobian")
         if last is not None and np.array_equal(last[0], mu):
             return last[1], last[2]
+        if self._kin is not None:  # the compiled chain (tested equal to Pinocchio's)
+            c, jac = self._compiled_jacobian(mu)
+        else:
+            c, jac = self._pinocchio_jacobian(mu)
+        c.setflags(write=False)
+        jac.setflags(write=False)
+        self._cache["jacobian"] = (mu.copy(), c, jac)
+        return c, jac
+
+    def _compiled_jacobian(self, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Centres (P, 3) and Jacobian (P, 3, N) by :func:`cortical.kernels.cover_centers_
+        jacobian` on the cover's compiled chain."""
+        from . import kernels
+
+        J = self.geometry.model.njoints
+        N = len(self.geometry.robot.joint_names)
+        c, jac = np.empty((self.size, 3)), np.empty((self.size, 3, N))
+        args = (np.ascontiguousarray(mu, float), *self._kin, self.joint, self.local,
+                np.empty((J, 3, 3)), np.empty((J, 3)), c, jac)
+        fn = self._cache.get("jacobian_kernel")
+        if fn is None:
+            fn = self._cache["jacobian_kernel"] = kernels.entry(kernels.cover_centers_jacobian,
+                                                                args)
+        fn(*args)
+        return c, jac
+
+    def _pinocchio_jacobian(self, mu: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Centres (P, 3) and Jacobian (P, 3, N) from Pinocchio's joint Jacobians."""
         geom, data = self.geometry, self._data
         q = geom.robot.configuration(mu)
         pin.computeJointJacobians(geom.model, data, q)
@@ -667,9 +695,6 @@ class SphereCover:
             skew[:, 1, 0], skew[:, 1, 2] = r[:, 2], -r[:, 0]
             skew[:, 2, 0], skew[:, 2, 1] = -r[:, 1], r[:, 0]
             jac[sel] = J[:3][None] - np.einsum("pab,bn->pan", skew, J[3:])
-        c.setflags(write=False)
-        jac.setflags(write=False)
-        self._cache["jacobian"] = (mu.copy(), c, jac)
         return c, jac
 
     def object_balls(self) -> tuple[np.ndarray, np.ndarray]:

@@ -1190,6 +1190,17 @@ def chain_point_jacobian(R, t, parent, prismatic, axis, column, joint, point, J)
 
 
 @njit(cache=True)
+def cover_centers_jacobian(mu, parent, rotation, translation, prismatic, axis, column, neutral,
+                           joint, local, R, t, out, jac):
+    """:func:`cover_centers` at one posture mu (N,) [rad] and the centres' Jacobian
+    jac (P, 3, N) [m/rad] (:func:`chain_point_jacobian` of each centre on its joint)."""
+    cover_centers(mu, parent, rotation, translation, prismatic, axis, column, neutral, joint,
+                  local, R, t, out)
+    for p in range(joint.shape[0]):
+        chain_point_jacobian(R, t, parent, prismatic, axis, column, joint[p], out[p], jac[p])
+
+
+@njit(cache=True)
 def chain_frame(mu, parent, rotation, translation, prismatic, axis, column, neutral, joint,
                 frame_rotation, frame_translation, R, t, J6, H):
     """A frame's Jacobian and placement on the chain, as Pinocchio's
