@@ -101,7 +101,9 @@ def refine(robot, mu: np.ndarray, target: TargetSpec, lower: np.ndarray, upper: 
     robot has one; else (or with ``compiled=False``) in Python on Pinocchio's
     ``computeFrameJacobian``. Both are the same iteration; their postures agree to rounding.
 
-    Returns (posture (N,), info dict: iterations, converged, restarts_used, error).
+    Returns (posture (N,), info dict: iterations, converged, restarts_used, error; and
+    ``restart``, when the posture returned is a restart's: ``"map"`` (one of ``seeds``) or
+    ``"random"`` (a random posture: :attr:`cortical.fallbacks.Fallback.RANDOM_RESTART`)).
     """
     chain = robot.end_effector_chain if compiled else None
     if chain is not None:
@@ -117,6 +119,7 @@ def refine(robot, mu: np.ndarray, target: TargetSpec, lower: np.ndarray, upper: 
     starts = []
     if not ok and seeds is not None:
         starts = list(np.atleast_2d(seeds() if callable(seeds) else seeds))
+    from_map = len(starts)  # starts[:from_map]: the map's candidates; then random postures
     if not ok and restarts:
         rng = np.random.default_rng(seed)
         starts += list(rng.uniform(lower, upper, size=(restarts, len(lower))))
@@ -124,11 +127,12 @@ def refine(robot, mu: np.ndarray, target: TargetSpec, lower: np.ndarray, upper: 
         q2, its2, ok2, score2 = solve(q0)
         info["iterations"] += its2
         info["restarts_used"] = r + 1
-        if ok2:
-            q, ok = q2, True
-            break
-        if score2 < score:  # none converged (yet): the best of all attempts
+        if ok2 or score2 < score:  # converged, or (none yet) the best of all attempts
             q, score = q2, score2
+            info["restart"] = "map" if r < from_map else "random"
+        if ok2:
+            ok = True
+            break
     info["converged"] = ok
     if info["restarts_used"]:  # a restart's answer, the whole turns nearest to mu
         q = nearest_turn(q, mu, lower, upper, robot.periodic)

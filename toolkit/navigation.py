@@ -338,7 +338,8 @@ def free_elements(cmap, cover, scene, clearance: float, self_clearance=None) -> 
 
 def goal_postures(robot, cmap, target, geometry, scene, checker: _Checker, lower, upper, *,
                   count: int = 8, seed: int = 0, start: np.ndarray | None = None,
-                  goal_clearance: float = 0.0, limit_margin: float = 0.0) -> np.ndarray:
+                  goal_clearance: float = 0.0, limit_margin: float = 0.0,
+                  info: dict | None = None) -> np.ndarray:
     """Up to ``count`` distinct collision-free postures (G, N) that put the hand on ``target``.
 
     Candidates: the start posture (the inverse-kinematics branch nearest to it), the map's
@@ -350,6 +351,8 @@ def goal_postures(robot, cmap, target, geometry, scene, checker: _Checker, lower
     The refinement first keeps ``limit_margin`` [rad] (at most a quarter of each joint's
     range) from the joint limits, where the joint-limit field does not act, so the descent can
     rest at the goal; only when no goal is found there does it use the whole box.
+    ``info`` gets ``uncleared_goals`` (their count) when the goals are converged postures the
+    clearing could not improve (a fallback: :attr:`cortical.fallbacks.Fallback.UNCLEARED_GOAL`).
     """
     from .inverse import candidate_postures
 
@@ -361,14 +364,14 @@ def goal_postures(robot, cmap, target, geometry, scene, checker: _Checker, lower
     boxes = [(lower + m, upper - m)] if limit_margin > 0 else []
     for lo, hi in boxes + [(lower, upper)]:
         out = _goals_in(robot, target, geometry, scene, checker, lo, hi, seeds, count,
-                        goal_clearance, start)
+                        goal_clearance, start, info)
         if len(out):
             return out
     return out
 
 
 def _goals_in(robot, target, geometry, scene, checker: _Checker, lower, upper, seeds, count,
-              goal_clearance, start=None) -> np.ndarray:
+              goal_clearance, start=None, info: dict | None = None) -> np.ndarray:
     """The goal postures found from ``seeds`` inside the box [lower, upper], each joint that
     turns freely a whole number of turns nearest to ``start`` (:func:`nearest_turn`: the same
     placement, without a swing round a full turn); after them (beyond ``count``), the goals
@@ -413,6 +416,8 @@ def _goals_in(robot, target, geometry, scene, checker: _Checker, lower, upper, s
         if (np.any(shift != 0.0) and np.all(other >= lower) and np.all(other <= upper)
                 and not any(np.max(np.abs(other - h)) < 0.2 for h in out)):
             out.append(other)
+    if not out and fallback and info is not None:  # flagged: the plan counts this fallback
+        info["uncleared_goals"] = len(fallback)
     return np.array(out or fallback).reshape(-1, len(lower))
 
 
@@ -592,7 +597,8 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
     else:
         goals = goal_postures(robot, cmap, target, geometry, scene, checker, lower, upper,
                               count=s.goals, seed=s.seed, start=start,
-                              goal_clearance=s.goal_clearance, limit_margin=s.limit_margin)
+                              goal_clearance=s.goal_clearance, limit_margin=s.limit_margin,
+                              info=info)
     info["goal_seconds"] = time.perf_counter() - t1
     info["goals"] = len(goals)
     if not len(goals):
@@ -684,6 +690,7 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
                 break
         if path is not None:
             break
+    first_bridged = len(graph.nodes)  # the bridge's postures are appended from here
     if path is None and s.bridge > 0:
         # a narrow passage the growth did not open (a goal deep in a compartment): the two
         # sides of the graph are joined by trees grown from each towards the other
@@ -701,6 +708,10 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
             f"{len(goals)} goal postures ({100 * info['free_fraction']:.0f} % of {cmap.size} "
             f"elements free, {grown} added, {repairs} repairs); the way may be too narrow for the "
             f"navigation's clearance ({1000 * s.clearance:.0f} mm), or not exist; try {advice}")
+    inner = np.asarray(path[1:-1], np.int64)  # the way's nodes by source, as the lazy search's
+    info["route"] = {"map": int(np.sum(inner < cmap.size)), "grown": int(np.sum(
+        (inner >= cmap.size + len(special)) & (inner < first_bridged))),
+        "bridge": int(np.sum(inner >= first_bridged))}
     t3 = time.perf_counter()
     waypoints = graph.nodes[path]
     short = _shortcut(waypoints, checker, s, rng)

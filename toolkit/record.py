@@ -13,13 +13,15 @@ from __future__ import annotations
 
 import time
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
 import pinocchio as pin
 
 from .descent import Descent
+from .fallbacks import Fallback, fallbacks_of, names
+from .records import NavigationRecord, RefineRecord, TimingRecord
 from .timing import Limits, TimingSettings, kinematic_report, parameterize, path_length, retime
 from .trajectory import Trajectory
 
@@ -56,6 +58,8 @@ class PlanSummary(Mapping):
         refine, timing, kinematics, planned_peaks: the records of the refinement, the
         timing, the motion-limit check and the descent's own peaks (mappings); navigation:
         the routes' records; message: why not reached; batched: plans in the lockstep batch.
+        fallbacks: the fallbacks of the method the plan used
+        (:class:`cortical.fallbacks.Fallback` values, sorted; [] for none).
     """
 
     reached: bool
@@ -91,6 +95,7 @@ class PlanSummary(Mapping):
     navigation: list | None = None
     message: str | None = None
     batched: int | None = None
+    fallbacks: list = field(default_factory=list)
 
     _OPTIONAL: ClassVar[tuple[str, ...]] = ("orientation_error", "joint_error",
                                             "waypoint_errors",
@@ -129,7 +134,13 @@ class PlanResult:
     ``planned`` the descent's own samples at its own timing (``dt`` apart). ``collision``:
     the dense check of the executed trajectory (:func:`cortical.assemble.final_check`, which
     :func:`cortical.assemble.plan_task` runs): a plan is reached only when it is clean, and a
-    colliding one has ``status`` "colliding"."""
+    colliding one has ``status`` "colliding".
+
+    The typed records of its stages (:mod:`cortical.records`; the summary holds their
+    mappings): ``navigation`` (a :class:`cortical.records.NavigationRecord` per route),
+    ``refine`` (:class:`cortical.records.RefineRecord`, None when it did not run) and
+    ``timing`` (:class:`cortical.records.TimingRecord`). ``fallbacks``: the fallbacks of the
+    method that made the plan (:class:`cortical.fallbacks.Fallback`), whatever its status."""
 
     trajectory: Trajectory
     summary: PlanSummary
@@ -138,6 +149,10 @@ class PlanResult:
     routes: tuple = ()  # the navigation's cortical.navigation.Route per target, if it ran
     planned: Trajectory | None = None  # the descent's own samples and timing (the plan)
     collision: object = None  # the final check's cortical.check.CollisionReport, once run
+    fallbacks: frozenset[Fallback] = frozenset()
+    navigation: tuple[NavigationRecord, ...] = ()
+    refine: RefineRecord | None = None
+    timing: TimingRecord | None = None
 
     @property
     def final_error(self) -> float:
@@ -184,17 +199,20 @@ def record(robot, settings, d: Descent, targets, *, gain: float | None, compiled
                          np.asarray(d.virtual_targets), np.asarray(d.potentials, float))
     summary = summarize(robot, planned, targets, d.segments, d.start_rotation,
                         tolerance=s.tolerance, orientation_tolerance=s.orientation_tolerance)
+    refine = _refine_record(d)
+    nav = tuple(NavigationRecord.from_dict(r) for r in d.routes)
+    fallbacks = fallbacks_of(refine, nav)
     summary.update(_descent_keys(d), gain=gain, hand_mode=s.hand, gradient=s.gradient,
-                   compiled=compiled,
-                   virtual_target="navigation" if navigation else "straight")
-    if d.routes:
-        summary["navigation"] = [{k: v for k, v in r.items() if k != "postures"}
-                                 for r in d.routes]
+                   compiled=compiled, refine=refine.to_dict() if refine else None,
+                   virtual_target="navigation" if navigation else "straight",
+                   fallbacks=names(fallbacks))
+    if nav:
+        summary["navigation"] = [n.to_dict() for n in nav]
     if d.no_path is not None:
         summary["reached"] = False
         summary["message"] = d.no_path
     # the record: the path timed to the robot's limits at the control rate
-    traj, kin = _timed_keys(robot, s, planned, targets, summary)
+    traj, kin, timing = _timed_keys(robot, s, planned, targets, summary)
     if not kin.ok and summary["reached"]:
         summary["reached"] = False
         k, j, r, tk = kin.violations()[0]
@@ -211,33 +229,41 @@ def record(robot, settings, d: Descent, targets, *, gain: float | None, compiled
         summary["batched"] = batched
     typed = PlanSummary.from_dict(summary)
     out = typed.to_dict()
-    traj = traj.with_meta(status=status, summary=out, limits=robot.motion_limits)
+    traj = traj.with_meta(status=status, summary=out, limits=robot.motion_limits,
+                          fallbacks=out["fallbacks"])
     if d.routes:
         traj = traj.with_meta(navigation=d.routes)
-    planned = planned.with_meta(status=status, summary=out)
-    return PlanResult(traj, typed, reached, status, tuple(d.route_objects), planned)
+    planned = planned.with_meta(status=status, summary=out, fallbacks=out["fallbacks"])
+    return PlanResult(traj, typed, reached, status, tuple(d.route_objects), planned,
+                      fallbacks=fallbacks, navigation=nav, refine=refine, timing=timing)
+
+
+def _refine_record(d: Descent) -> RefineRecord | None:
+    """The refinement's record (the last target's, with the waypoints' it finished), or
+    None when it did not run."""
+    refined = dict(d.refine or {})
+    if d.waypoint_refines:  # what the refinement did at the waypoints it finished
+        refined["waypoints"] = list(d.waypoint_refines)
+    return RefineRecord.from_dict(refined) if refined else None
 
 
 def _descent_keys(d: Descent) -> dict:
-    """The summary's record of the descent's steps and times (and the refinement's)."""
+    """The summary's record of the descent's steps and times."""
     refine_seconds = d.refine.get("seconds", 0.0) if d.refine else 0.0
     # the descent's steps alone: the navigation's route searches and the waypoints'
     # refinements (inside the descent's time) are in their own records
     other = d.navigation_seconds + sum(w.get("seconds", 0.0) for w in d.waypoint_refines)
-    refined = dict(d.refine or {})
-    if d.waypoint_refines:  # what the refinement did at the waypoints it finished
-        refined["waypoints"] = list(d.waypoint_refines)
     return dict(steps=d.steps, descent_seconds=d.seconds,
                 plan_seconds=d.seconds + refine_seconds,
                 plan_cpu_seconds=d.cpu_seconds + d.refine_cpu_seconds,
-                step_seconds=max(d.seconds - other, 0.0) / max(d.steps, 1),
-                refine=refined or None)
+                step_seconds=max(d.seconds - other, 0.0) / max(d.steps, 1))
 
 
 def _timed_keys(robot, s, planned: Trajectory, targets, summary: dict):
     """The executed trajectory (:func:`timed`, passing the waypoints exactly) and its
     motion-limit report; ``summary`` gets the timing's record, the durations, the peaks and
-    the waypoints as the trajectory passes them. Returns (trajectory, report)."""
+    the waypoints as the trajectory passes them. Returns (trajectory, report, the timing's
+    :class:`cortical.records.TimingRecord`)."""
     t2 = time.perf_counter()
     visits = (_visits(_position_scores(planned.hand, [t.position for t in targets[:-1]],
                                        s.tolerance))
@@ -245,19 +271,18 @@ def _timed_keys(robot, s, planned: Trajectory, targets, summary: dict):
     traj = timed(robot, s.timing, planned, keep=visits)
     kin = kinematic_report(traj, Limits.of(robot))
     own = kinematic_report(planned, Limits.of(robot))  # the descent's own timing
+    timing = TimingRecord(s.timing.mode, s.timing.rate, s.timing.jerk, s.timing.scale,
+                          time.perf_counter() - t2)
     summary.update(planned_duration=planned.duration, duration=traj.duration,
                    planned_peaks={k: own.max_ratio(k) for k in
                                   ("velocity", "acceleration", "jerk")},
-                   timing={"mode": s.timing.mode, "rate": s.timing.rate,
-                           "jerk": s.timing.jerk, "scale": s.timing.scale,
-                           "seconds": time.perf_counter() - t2},
-                   kinematics=kin.to_dict(), within_motion_limits=kin.ok)
+                   timing=timing.to_dict(), kinematics=kin.to_dict(), within_motion_limits=kin.ok)
     if len(targets) > 1:  # the waypoints as the executed trajectory passes them
         summary["waypoint_errors"] = waypoint_errors(robot, traj, targets, s.tolerance,
                                                      s.orientation_tolerance)
         if not all(w["reached"] for w in summary["waypoint_errors"]):
             summary["reached"] = False
-    return traj, kin
+    return traj, kin, timing
 
 
 def summarize(robot, traj: Trajectory, targets, segments, start_rotation, *,
