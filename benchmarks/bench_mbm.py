@@ -62,6 +62,12 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 
+from fallback_counts import (  # noqa: E402
+    count_fallbacks,
+    fallback_cell,
+    fallbacks_of,
+    route_sources_of,
+)
 from ompl_peer import path_trajectory, plan_rrtconnect_joints  # noqa: E402
 
 from cortical.check import align_postures, check_trajectory  # noqa: E402
@@ -270,15 +276,6 @@ def score(robot: Robot, geometry, scene: Scene, mesh: MeshCheck, postures: np.nd
             "mesh_collision": mesh_hit}
 
 
-def fallbacks_of(result) -> list[str]:
-    """The fallbacks a plan used, as the planner names them (``result.fallbacks`` or the
-    summary's ``fallbacks`` once the planner records them), else []."""
-    named = getattr(result, "fallbacks", None)
-    if named is None:
-        named = result.summary.get("fallbacks") if hasattr(result.summary, "get") else None
-    return [str(getattr(f, "name", f)) for f in (named or ())]
-
-
 # ---------------------------------------------------------------------------- one problem
 class Bench:
     """Robot, map and geometry loaded once; one problem at a time."""
@@ -325,6 +322,7 @@ class Bench:
         over = wall > self.args.time_cap
         row.update(seconds=wall, status=result.status, planner_reached=bool(result.reached),
                    over_cap=over, fallbacks=fallbacks_of(result),
+                   route=route_sources_of(result),
                    virtual_target=result.summary.get("virtual_target"))
         row["success"] = bool(row["success"] and not over)
         return row
@@ -382,7 +380,8 @@ def _pct(values, q) -> float:
 def summarize(rows: list[dict]) -> dict:
     """Per family (and 'all'): problems, invalid in our model, per planner solved (of the
     valid ones), median and p95 planning time [s] over the valid problems, the toolkit's
-    median over OMPL's, the toolkit's plans with fallbacks."""
+    median over OMPL's, the toolkit's plans with fallbacks (``fallbacks``) and by kind
+    (``fallbacks_by_kind``: :func:`count_fallbacks`, the plans over grown elements apart)."""
     out = {}
     families = sorted({r["family"] for r in rows})
     for fam in [*families, "all"]:
@@ -398,6 +397,7 @@ def summarize(rows: list[dict]) -> dict:
                            bool(r[name].get("clear") and r[name].get("reached")
                                 and not r[name].get("mesh_clear")) for r in valid)}
         s["toolkit"]["fallbacks"] = sum(bool(r["toolkit"].get("fallbacks")) for r in valid)
+        s["toolkit"]["fallbacks_by_kind"] = count_fallbacks([r["toolkit"] for r in valid])
         m = s["ompl"]["median_seconds"]
         s["median_ratio"] = s["toolkit"]["median_seconds"] / m if m and math.isfinite(m) \
             else math.nan
@@ -411,8 +411,8 @@ def table(summary: dict) -> str:
 
     lines = ["| family | problems | invalid in our model | toolkit solved | OMPL solved "
              "| toolkit median [s] | toolkit p95 [s] | OMPL median [s] | OMPL p95 [s] "
-             "| median ratio | toolkit fallbacks |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "| median ratio | toolkit fallbacks | by kind |",
+             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|"]
     for fam, s in summary.items():
         valid = s["problems"] - s["invalid"]
         t, o = s["toolkit"], s["ompl"]
@@ -420,7 +420,7 @@ def table(summary: dict) -> str:
                      f"| {o['solved']}/{valid} | {num(t['median_seconds'])} "
                      f"| {num(t['p95_seconds'])} | {num(o['median_seconds'])} "
                      f"| {num(o['p95_seconds'])} | {num(s['median_ratio'], '.2f')} "
-                     f"| {t['fallbacks']} |")
+                     f"| {t['fallbacks']} | {fallback_cell(t.get('fallbacks_by_kind') or {})} |")
     return "\n".join(lines)
 
 

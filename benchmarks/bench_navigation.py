@@ -43,6 +43,12 @@ import numpy as np  # noqa: E402
 HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 
+from fallback_counts import (  # noqa: E402
+    count_fallbacks,
+    fallback_cell,
+    fallbacks_of,
+    route_sources_of,
+)
 from ompl_peer import evaluate, path_trajectory, plan_rrtconnect  # noqa: E402
 
 from cortical.files import atomic_output  # noqa: E402
@@ -99,7 +105,8 @@ def run_toolkit(path: Path, bodies: _Bodies) -> dict:
                   task.targets[-1].position)
     seconds = result.summary.get("plan_seconds")
     ev.update(seconds=float(wall if seconds is None else seconds), wall_seconds=wall,
-              status=getattr(result, "status", None))
+              status=getattr(result, "status", None), fallbacks=fallbacks_of(result),
+              route=route_sources_of(result))
     return ev
 
 
@@ -194,6 +201,9 @@ def summarize(rows: list[dict]) -> dict:
         if name == "toolkit":
             out[name]["median_wall_seconds"] = _pct([r.get("wall_seconds") for r in rs], 50)
             out[name]["p95_wall_seconds"] = _pct([r.get("wall_seconds") for r in rs], 95)
+            out[name]["fallbacks"] = sum(bool(r.get("fallbacks")) for r in rs)
+            out[name]["fallbacks_by_kind"] = count_fallbacks(rs)
+            out[name]["success_with_fallbacks"] = sum(bool(r.get("fallbacks")) for r in ok)
     ref = out["ompl"]
     for name in PLANNERS:
         s = out[name]
@@ -236,6 +246,9 @@ def table(robot: str, s: dict) -> str:
     lines.append(f"toolkit plan_task wall time (field set-up included): median "
                  f"{num(t['median_wall_seconds'], '.3f')} s, p95 "
                  f"{num(t['p95_wall_seconds'], '.3f')} s")
+    lines.append(f"toolkit fallbacks of the method: {t.get('fallbacks', 0)} plans "
+                 f"({t.get('success_with_fallbacks', 0)} of the successes): "
+                 f"{fallback_cell(t.get('fallbacks_by_kind') or {})}")
     lines += ["", "| family | scenes | toolkit | OMPL |", "|---|---:|---:|---:|"]
     for f, c in s["families"].items():
         lines.append(f"| {f} | {c['scenes']} | {c['toolkit']} | {c['ompl']} |")

@@ -114,7 +114,7 @@ def print_summary(result, out: Path) -> None:
                 cells.append("inf" if r is None else f"{r:.2f}x @ {tk:.2f} s")
             print(f"    {name:<20} " + " ".join(f"{c:>16}" for c in cells))
     for nav in s.get("navigation") or ():
-        print(f"  navigation          {nav['path_elements']} elements on the graph path, "
+        print(f"  navigation          {route_nodes(nav)}, "
               f"{nav['length']:.2f} rad after shortcuts, {nav['goals']} goal postures"
               + (f" (+{nav['turned_goals']} whole turns away)" if nav.get("turned_goals")
                  else "") + ", "
@@ -125,6 +125,9 @@ def print_summary(result, out: Path) -> None:
             print(f"    the free graph did not join start and goal: a random-tree bridge of "
                   f"{bridge['nodes']} postures {'joined' if bridge['joined'] else 'did not join'}"
                   " them (its postures are on the graph path)")
+        if nav.get("uncleared_goals"):
+            print(f"    the goal postures could not be cleared: {nav['uncleared_goals']} "
+                  "converged ones kept as they are")
         if nav.get("lateral") == "computed on load":
             print("  note: the map file has no lateral connections; they were computed on "
                   "load (retrain the map to store them)")
@@ -159,7 +162,25 @@ def print_summary(result, out: Path) -> None:
                 print(f"    {kind} from t = {c[0]:.3f} s: {c[1]} / {c[2]}")
             if items and len(items) > 5:
                 print(f"    ... and {len(items) - 5} more {kind} pairs")
+    print(fallbacks_line(s.get("fallbacks") or ()))
     print(f"status: {result.status}; wrote {out}")
+
+
+def route_nodes(nav: dict) -> str:
+    """A route's inner nodes by source (``route over 7 map elements, 3 grown, 0 bridge``),
+    from a summary's navigation entry; the older records' element count without them."""
+    r = nav.get("route")
+    if r is None:
+        return f"{nav['path_elements']} elements on the graph path"
+    return f"route over {r['map']} map elements, {r['grown']} grown, {r['bridge']} bridge"
+
+
+def fallbacks_line(names) -> str:
+    """``fallbacks: bridge, route followed`` (or ``fallbacks: none``) from a summary's
+    ``fallbacks``."""
+    from ..fallbacks import label
+
+    return "fallbacks: " + (", ".join(label(n) for n in names) if names else "none")
 
 
 def task_files(paths: list[Path]) -> list[Path]:
