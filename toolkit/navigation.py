@@ -371,7 +371,7 @@ def goal_postures(robot, cmap, target, geometry, scene, checker: _Checker, lower
 
 
 def _goals_in(robot, target, geometry, scene, checker: _Checker, lower, upper, seeds, count,
-              goal_clearance, start=None, info: dict | None = None) -> np.ndarray:
+              goal_clearance, start=None, flags: dict | None = None) -> np.ndarray:
     """The goal postures found from ``seeds`` inside the box [lower, upper], each joint that
     turns freely a whole number of turns nearest to ``start`` (:func:`nearest_turn`: the same
     placement, without a swing round a full turn); after them (beyond ``count``), the goals
@@ -416,8 +416,8 @@ def _goals_in(robot, target, geometry, scene, checker: _Checker, lower, upper, s
         if (np.any(shift != 0.0) and np.all(other >= lower) and np.all(other <= upper)
                 and not any(np.max(np.abs(other - h)) < 0.2 for h in out)):
             out.append(other)
-    if not out and fallback and info is not None:  # flagged: the plan counts this fallback
-        info["uncleared_goals"] = len(fallback)
+    if not out and fallback and flags is not None:  # flagged: the plan counts this fallback
+        flags["uncleared_goals"] = len(fallback)
     return np.array(out or fallback).reshape(-1, len(lower))
 
 
