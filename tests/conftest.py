@@ -6,8 +6,10 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 
 from cortical.robot import Robot
+from cortical.task import load_task
 from cortical.training import train
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -60,3 +62,26 @@ def panda_map(panda):
 @pytest.fixture()
 def rng():
     return np.random.default_rng(1234)
+
+
+@pytest.fixture(scope="session")
+def planar3_nav(planar3, tmp_path_factory):
+    """A 900-element planar3 map (the robot file's settings) saved where a task can name it:
+    (map, its file)."""
+    folder = tmp_path_factory.mktemp("nav")
+    cmap = train(planar3)
+    path = folder / "planar3.npz"
+    cmap.save(path)
+    return cmap, path
+
+
+def wall_task(tmp_path, map_path, **changes):
+    """tasks/planar3_wall.yaml on the map file ``map_path``, its keys replaced by
+    ``changes``, written to ``tmp_path`` and loaded."""
+    doc = yaml.safe_load((TASKS / "planar3_wall.yaml").read_text())
+    doc["robot"] = str(ROBOTS / "planar3.yaml")
+    doc["map"] = str(map_path)
+    doc.update(changes)
+    path = tmp_path / "wall.yaml"
+    path.write_text(yaml.safe_dump(doc))
+    return load_task(path)

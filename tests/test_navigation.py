@@ -9,36 +9,14 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-import yaml
-from conftest import ROBOTS, TASKS
+from conftest import wall_task as _wall_task
 
 from cortical.assemble import plan_task
 from cortical.check import check_trajectory
 from cortical.lateral import lateral_of
 from cortical.navigation import NavigationSettings, NoPathError, navigate
 from cortical.scene import Scene, parse_obstacles
-from cortical.task import TargetSpec, load_task
-from cortical.training import train
-
-
-@pytest.fixture(scope="module")
-def planar3_nav(planar3, tmp_path_factory):
-    """A 900-element planar3 map (the robot file's settings) saved where a task can name it."""
-    folder = tmp_path_factory.mktemp("nav")
-    cmap = train(planar3)
-    path = folder / "planar3.npz"
-    cmap.save(path)
-    return cmap, path
-
-
-def _wall_task(tmp_path, map_path, **changes):
-    doc = yaml.safe_load((TASKS / "planar3_wall.yaml").read_text())
-    doc["robot"] = str(ROBOTS / "planar3.yaml")
-    doc["map"] = str(map_path)
-    doc.update(changes)
-    path = tmp_path / "wall.yaml"
-    path.write_text(yaml.safe_dump(doc))
-    return load_task(path)
+from cortical.task import TargetSpec
 
 
 def _dense_ok(robot, task, traj):
