@@ -117,7 +117,9 @@ def test_pillars_through_the_cli(panda_small, tmp_path, capsys):
     text = capsys.readouterr().out
     lines = text.splitlines()
     assert lines[0].startswith("reached: final hand error")
-    assert any(re.match(r"\s+navigation\s+\d+ elements on the graph path", li) for li in lines)
+    assert any(re.match(r"\s+navigation\s+route over \d+ map elements, \d+ grown, \d+ bridge",
+                        li) for li in lines), text
+    assert re.search(r"^fallbacks: ", text, re.M), text
     assert any(re.match(r"\s+collision check\s+clean;", li) for li in lines), text
     saved = Trajectory.load(out)
     assert saved.meta["status"] == "reached"
