@@ -255,9 +255,11 @@ def run_many(args: argparse.Namespace, files: list[Path]) -> int:
         traj.save(out)
         ok_all &= res.reached
         s = res.summary
+        used = s.get("fallbacks")  # named when there are any
         print(f"{task.file.name}: {traj.meta['status']}, final hand error "
               f"{s['final_error'] * 1000:.3f} mm, {s['steps']} steps, duration "
-              f"{s['duration']:.2f} s; wrote {out}")
+              f"{s['duration']:.2f} s" + (f" ({fallbacks_line(used)})" if used else "")
+              + f"; wrote {out}")
     n_ok = sum(r.reached for r in results)
     print(f"{n_ok}/{len(results)} reached ({len(results)} plans in lockstep)")
     return 0 if ok_all else 1
