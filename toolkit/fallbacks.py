@@ -14,7 +14,10 @@ Not fallbacks, and so not named here:
 * the walk's KD-tree look-up when the bubble walk fails (the same nearest element, found
   slower), lateral connections computed on load (the same connections), the funnel's lower
   clearance at a tight goal (the navigation's setting), random seeds among the navigation's
-  goal candidates (its search for goal postures).
+  goal candidates (its search for goal postures);
+* goal postures within the joint-limit field's margin when none outside it reaches the target
+  (the margin is kept "when it can": the plain reach around the planar3 wall has its goals
+  there).
 """
 
 from __future__ import annotations
