@@ -8,7 +8,8 @@ The public API, imported on first use (``import cortical`` itself stays cheap)::
     result.reached, result.summary["final_error"], result.trajectory
 
 ``plan_task`` and ``load_task`` (task files), ``Planner`` and ``PlannerSettings`` (the planner
-itself), ``PlanResult`` (what it returns), ``CorticalMap`` (the map) and ``Robot`` (the robot).
+itself), ``PlanResult`` (what it returns), ``Fallback`` (the fallbacks of the method it names),
+``CorticalMap`` (the map) and ``Robot`` (the robot).
 """
 
 from __future__ import annotations
@@ -24,6 +25,7 @@ _HOMES = {
     "Planner": "planner",
     "PlannerSettings": "descent",
     "PlanResult": "record",
+    "Fallback": "fallbacks",
     "CorticalMap": "map",
     "Robot": "robot",
 }
