@@ -37,6 +37,7 @@ from .kernels import _pop, _push
 __all__ = ["MapGraph", "SceneGraph", "FOUND", "PENDING", "NONE"]
 
 FOUND, PENDING, NONE = 0, 1, 2
+_EPS = 1.0  # the appended nodes' neighbours: approximate k nearest (scipy's eps)
 _KEY = 1 << 31  # a connection's key a * _KEY + b (a < b node ids)
 UNKNOWN, FREE, BLOCKED, UNCERTAIN = 0, 1, 2, 3
 
@@ -234,17 +235,18 @@ class SceneGraph:
         M = self.graph.size
         K = len(postures)
         cand_idx, cand_d = [], []
-        d, idx = self.graph.tree.query(postures, k=min(M, min(k, 4)))  # the map: a few
+        # approximate nearest (within 1 + _EPS of the exact distances; 3x faster in 7-D)
+        d, idx = self.graph.tree.query(postures, k=min(M, min(k, 4)), eps=_EPS)  # a few
         cand_idx.append(np.reshape(idx, (K, -1)))
         cand_d.append(np.reshape(d, (K, -1)))
         if len(self.extra):
             tree = self._extra_tree or cKDTree(self.extra)
             self._extra_tree = tree
-            de, ie = tree.query(postures, k=min(len(self.extra), 2 * k))
+            de, ie = tree.query(postures, k=min(len(self.extra), 2 * k), eps=_EPS)
             cand_idx.append(np.reshape(ie, (K, -1)) + M)
             cand_d.append(np.reshape(de, (K, -1)))
         if K > 1:
-            dn, inn = cKDTree(postures).query(postures, k=min(K, k + 1))
+            dn, inn = cKDTree(postures).query(postures, k=min(K, k + 1), eps=_EPS)
             cand_idx.append(np.reshape(inn, (K, -1)) + ids[0])
             cand_d.append(np.reshape(dn, (K, -1)))
         ci = np.hstack(cand_idx)
