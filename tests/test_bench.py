@@ -317,3 +317,64 @@ def test_chain_dls_peer_is_the_refinement_without_the_map(panda):
         if run.converged:
             M = panda.hand_pose(run.path[-1])
             assert np.linalg.norm(M.translation - p.position) < 1e-5
+
+
+# ---- the OMPL peer's validity checkers (benchmarks/ompl_peer.py)
+def _ompl_peer():
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    import ompl_peer
+
+    return ompl_peer
+
+
+def _table_scene():
+    from pathlib import Path
+
+    from cortical.scene import Scene, parse_obstacles
+
+    task = Path(__file__).resolve().parents[1] / "benchmarks" / "scenes" / "panda" / \
+        "003_table.yaml"
+    import yaml
+
+    return Scene(parse_obstacles(yaml.safe_load(task.read_text())["obstacles"]))
+
+
+def test_ompl_core_checker_agrees_with_python_fcl(panda):
+    """The OMPL peer's two state checkers give the same yes/no on 300 random postures of a
+    table scene (obstacles and self-collision), some free and some not, the core's motion
+    answer is the dense postures' answer."""
+    peer = _ompl_peer()
+    geometry, scene = panda.collision_geometry, _table_scene()
+    core = peer.StateChecker(geometry, scene, "core")
+    fcl = peer.StateChecker(geometry, scene, "fcl")
+    rng = np.random.default_rng(7)
+    mu = rng.uniform(panda.limits_lower, panda.limits_upper, size=(300, panda.nq))
+    a = np.array([core.valid(q) for q in mu])
+    b = np.array([fcl.valid(q) for q in mu])
+    assert np.array_equal(a, b)
+    assert 30 < a.sum() < 270 and core.calls == fcl.calls == 300
+    for q0, q1 in zip(mu[:10], mu[10:20], strict=True):
+        n = int(np.ceil(np.max(np.abs(q1 - q0)) / 0.01))
+        dense = q0 + np.linspace(0, 1, n + 1)[:, None] * (q1 - q0)
+        assert core.motion(q0, q1, 0.01) == all(fcl.valid(q) for q in dense)
+
+
+def test_ompl_peer_plans_clear_paths_with_either_checker(panda):
+    """OMPL RRTConnect on the core checker and its motion validator, and on python-fcl with
+    OMPL's discrete validator: both paths pass the benchmark's dense check (python-fcl)."""
+    peer = _ompl_peer()
+    geometry, scene = panda.collision_geometry, _table_scene()
+    start = np.array([-0.57578, 0.63857, -0.57643, -1.86412, -0.03584, 2.28904, 0.833])
+    target = np.array([0.5926, -0.1423, 0.2221])
+    for checker, motion in (("core", "core"), ("core", "discrete"), ("fcl", "discrete")):
+        r = peer.plan_rrtconnect(panda, geometry, scene, start, target, time_limit=20.0,
+                                 checker=checker, motion=motion)
+        assert r.solved and (r.checker, r.motion) == (checker, motion)
+        assert (r.motion_checks > 0) == (motion == "core")
+        assert r.plan_cpu_seconds > 0 and r.total_seconds >= r.plan_seconds
+        traj = peer.path_trajectory(r.postures, panda.joint_names)
+        ev = peer.evaluate(panda, geometry, scene, traj, target)
+        assert ev["success"], (checker, motion, ev)
