@@ -16,20 +16,36 @@ Each problem is planned
   planning time = wall time of ``plan_task`` from the loaded task to the timed trajectory, in a
   warm process: one plan of the first problem runs before, untimed in the statistics, and is
   reported apart ("first plan");
-* by OMPL RRTConnect (``ompl_peer.plan_rrtconnect_joints``) to the joint goal, motion checked
-  at 0.01 rad, with the same time cap (``--time-cap``); its time is set-up + solve +
-  simplification + interpolation.
+* by OMPL RRTConnect (``ompl_peer.plan_rrtconnect_joints``) to the joint goal, with the same
+  time cap (``--time-cap``, wall: OMPL's solve gets what is left of it after its set-up, its
+  simplification at most what is left then); its time is the checker's set-up + OMPL's set-up
+  + solve + simplification + interpolation. Its rows (``--planners``, :data:`OMPL_ROWS`):
+  ``ompl``: the toolkit's collision core as the state checker (``cortical.collide.Checker``
+  at clearance 0: spheres, python-fcl where they cannot clear) and a motion validator on
+  ``core.motion`` (dense postures <= 0.01 rad apart, coarse to fine); ``ompl-discrete``: the
+  same state checker under OMPL's discrete motion validator (0.01 rad, Euclidean);
+  ``ompl-fcl``: python-fcl on every state under OMPL's discrete validator (the previous
+  peer). A warm-up plan of the first problem runs untimed for each, as for the toolkit.
+
+Clocks: ``seconds`` is wall time (``time.perf_counter``), the clock of the cap;
+``cpu_seconds`` the CPU time of the process (``time.process_time``); the validity-check cost
+(``check_us``) is CPU time per posture of each state checker on 100 random postures within the
+joint limits in each problem's scene. The results file (``--out``, default
+``benchmarks/results/mbm.json``) records the seed, the commit, the machine and each column's
+clock and budget; ``python benchmarks/tables.py benchmarks/results/mbm.json`` renders its
+table (:func:`tables.mbm`).
 
 Both are scored the same way: the toolkit's dense check (``cortical.check.check_trajectory``
 at <= 1 cm link and <= 0.01 rad joint steps, obstacles and self-collision), an independent
 python-fcl check on the URDF's exact collision meshes (:class:`MeshCheck`, postures every
 <= 0.01 rad of the largest joint), the goal reached (joint goal: every joint within
 ``JOINT_TOLERANCE``; pose goal: the hand within ``POSITION_TOLERANCE`` and
-``ORIENTATION_TOLERANCE``), every posture within the joint limits, and for the toolkit its
-time within the cap. Problems whose start or goal already collides in the toolkit's collision
-model, or lies outside the URDF's joint limits (``load_task`` refuses it: a LimitError), are
-counted apart ("invalid in our model") and left out of the solved counts; ``--validity`` only
-counts them, for every problem, without planning.
+``ORIENTATION_TOLERANCE``), every posture within the joint limits, and the plan's wall time
+within the cap (for every row: a plan that ends past the cap is a failure). Problems whose
+start or goal already collides in the toolkit's collision model, or lies outside the URDF's
+joint limits (``load_task`` refuses it: a LimitError), are counted apart ("invalid in our
+model") and left out of the solved counts; ``--validity`` only counts them, for every problem,
+without planning.
 
     python benchmarks/bench_mbm.py --pose --limit 2            # 2 problems per family
     python benchmarks/bench_mbm.py --families box cage --limit 10 --time-cap 10
@@ -62,8 +78,10 @@ HERE = Path(__file__).resolve().parent
 ROOT = HERE.parent
 sys.path.insert(0, str(HERE))
 
-from ompl_peer import path_trajectory, plan_rrtconnect_joints  # noqa: E402
+import tables  # noqa: E402
+from ompl_peer import StateChecker, path_trajectory, plan_rrtconnect_joints  # noqa: E402
 
+from cortical.bench import provenance  # noqa: E402
 from cortical.check import align_postures, check_trajectory  # noqa: E402
 from cortical.errors import LimitError  # noqa: E402
 from cortical.files import atomic_output  # noqa: E402
@@ -81,7 +99,10 @@ JOINT_TOLERANCE = 0.01  # [rad] largest joint error of a reached joint goal
 POSITION_TOLERANCE = 0.01  # [m] hand error of a reached pose goal
 ORIENTATION_TOLERANCE = 0.05  # [rad] hand rotation error of a reached pose goal
 CHECK_STEP = 0.01  # [rad] largest joint step between two postures of the mesh check
-PLANNERS = ("toolkit", "ompl")
+OMPL_ROWS = {"ompl": ("core", "core"), "ompl-discrete": ("core", "discrete"),
+             "ompl-fcl": ("fcl", "discrete")}  # row: (state checker, motion validation)
+PLANNERS = ("toolkit", *OMPL_ROWS)
+CHECK_POSTURES = 100  # random postures per problem of the validity-check cost
 
 TASK_TEMPLATE = """\
 # MotionBenchMaker {family} problem {index} (benchmarks/bench_mbm.py)
@@ -296,6 +317,9 @@ class Bench:
         self.cmap = CorticalMap.load(self.map_file, robot=self.robot)
         self.warm = WarmPlanner(self.robot, self.cmap)  # the map's search graph kept
         self.geometry = self.robot.collision_geometry
+        from cortical.clearance import cover_for_map
+
+        self.cover = cover_for_map(self.geometry, self.cmap)  # the map's, as the toolkit's
         g = self.geometry
         self.self_pairs = {frozenset((g.links[a], g.links[b])) for a, b in g.self_pairs}
 
@@ -316,28 +340,56 @@ class Bench:
         return task.replace(time_budget=self.args.time_cap), goal, pose
 
     def toolkit(self, task, scene, mesh, goal, pose) -> dict:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         result = self.warm.plan(task)
-        wall = time.perf_counter() - t0
+        wall, cpu = time.perf_counter() - t0, time.process_time() - c0
         traj = result.trajectory
         postures = align_postures(traj, self.robot.joint_names)
         row = score(self.robot, self.geometry, scene, mesh, postures, traj, goal, pose)
         over = wall > self.args.time_cap
-        row.update(seconds=wall, status=result.status, planner_reached=bool(result.reached),
+        row.update(seconds=wall, cpu_seconds=cpu, status=result.status,
+                   planner_reached=bool(result.reached),
                    over_cap=over, fallbacks=fallbacks_of(result),
                    virtual_target=result.summary.get("virtual_target"))
         row["success"] = bool(row["success"] and not over)
         return row
 
-    def ompl(self, task, scene, mesh, goal, seed) -> dict:
-        start = np.asarray(task.start, float)
-        r = plan_rrtconnect_joints(self.robot, self.geometry, scene, start, goal,
-                                   time_limit=self.args.time_cap, joint_step=0.01, seed=seed)
+    def plan_ompl(self, name: str, task, scene, goal, seed):
+        """One OMPL plan of row ``name`` (:data:`OMPL_ROWS`) under the time cap."""
+        checker, motion = OMPL_ROWS[name]
+        return plan_rrtconnect_joints(self.robot, self.geometry, scene,
+                                      np.asarray(task.start, float), goal,
+                                      time_limit=self.args.time_cap, joint_step=0.01,
+                                      seed=seed, checker=checker, motion=motion,
+                                      cover=self.cover)
+
+    def ompl(self, name: str, task, scene, mesh, goal, seed) -> dict:
+        r = self.plan_ompl(name, task, scene, goal, seed)
         traj = None if r.postures is None else path_trajectory(r.postures,
                                                                self.robot.joint_names)
         row = score(self.robot, self.geometry, scene, mesh, r.postures, traj, goal, None)
-        row.update(seconds=r.total_seconds, status=r.status, validity_checks=r.validity_checks)
+        over = r.total_seconds > self.args.time_cap
+        row.update(seconds=r.total_seconds, cpu_seconds=r.total_cpu_seconds, status=r.status,
+                   over_cap=over, validity_checks=r.validity_checks,
+                   motion_checks=r.motion_checks, checker=r.checker, motion=r.motion)
+        row["success"] = bool(row["success"] and not over)
         return row
+
+    def check_cost(self, scene, seed: int) -> dict:
+        """CPU microseconds per posture of each state checker (core, fcl) on
+        :data:`CHECK_POSTURES` random postures within the joint limits (``default_rng(seed)``),
+        the checker built first (untimed); and the fraction found free (the same for both)."""
+        rng = np.random.default_rng(seed)
+        mu = rng.uniform(self.robot.limits_lower, self.robot.limits_upper,
+                         size=(CHECK_POSTURES, self.robot.nq))
+        out = {}
+        for kind in ("core", "fcl"):
+            states = StateChecker(self.geometry, scene, kind, self.cover)
+            c0 = time.process_time()
+            free = [states.valid(q) for q in mu]
+            out[f"{kind}_us"] = 1e6 * (time.process_time() - c0) / len(mu)
+            out["free"] = float(np.mean(free))
+        return out
 
     def problem(self, family: str, index: int, seed: int) -> dict:
         row: dict = {"family": family, "problem": index}
@@ -358,13 +410,15 @@ class Bench:
                                (("start", mesh.collides(start)), ("goal", mesh.collides(goal)))
                                if v}
         row["obstacles"] = len(task.obstacles)
+        if any(n in OMPL_ROWS for n in self.args.planners):
+            row["check_us"] = self.check_cost(scene, seed)
         for name in PLANNERS:
             if name not in self.args.planners:
                 row[name] = {"success": False, "seconds": math.nan, "status": "not run"}
                 continue
             try:
                 row[name] = (self.toolkit(task, scene, mesh, goal, pose) if name == "toolkit"
-                             else self.ompl(task, scene, mesh, goal, seed))
+                             else self.ompl(name, task, scene, mesh, goal, seed))
             except Exception as exc:  # a planner's failure is a result, not the bench's end
                 if self.args.debug:
                     traceback.print_exc()
@@ -379,10 +433,12 @@ def _pct(values, q) -> float:
     return float(np.percentile(v, q)) if v else math.nan
 
 
-def summarize(rows: list[dict]) -> dict:
-    """Per family (and 'all'): problems, invalid in our model, per planner solved (of the
-    valid ones), median and p95 planning time [s] over the valid problems, the toolkit's
-    median over OMPL's, the toolkit's plans with fallbacks."""
+def summarize(rows: list[dict], planners=PLANNERS) -> dict:
+    """Per family (and 'all'): problems, invalid in our model, per planner run solved (of the
+    valid ones), median and p95 planning wall time [s] and median CPU time [s] over the valid
+    problems, the median CPU time of a plan per validity check [us] (OMPL's overhead in it),
+    the toolkit's plans with fallbacks, the plans over the cap, the toolkit's median wall time
+    over each OMPL row's (``ratio``), the median validity-check cost [us] (CPU)."""
     out = {}
     families = sorted({r["family"] for r in rows})
     for fam in [*families, "all"]:
@@ -390,38 +446,30 @@ def summarize(rows: list[dict]) -> dict:
         valid = [r for r in rs if not r["invalid"]]
         s = {"problems": len(rs), "invalid": len(rs) - len(valid),
              "mesh_invalid": sum(bool(r["mesh_invalid"]) for r in rs)}
-        for name in PLANNERS:
+        for name in planners:
             secs = [r[name]["seconds"] for r in valid]
             s[name] = {"solved": sum(bool(r[name]["success"]) for r in valid),
                        "median_seconds": _pct(secs, 50), "p95_seconds": _pct(secs, 95),
+                       "median_cpu_seconds": _pct([r[name].get("cpu_seconds") for r in valid],
+                                                  50),
+                       "over_cap": sum(bool(r[name].get("over_cap")) for r in valid),
+                       "median_cpu_us_per_check": _pct(
+                           [1e6 * r[name]["cpu_seconds"] / r[name]["validity_checks"]
+                            for r in valid if r[name].get("validity_checks")], 50),
                        "solved_by_dense_check_only": sum(
                            bool(r[name].get("clear") and r[name].get("reached")
                                 and not r[name].get("mesh_clear")) for r in valid)}
-        s["toolkit"]["fallbacks"] = sum(bool(r["toolkit"].get("fallbacks")) for r in valid)
-        m = s["ompl"]["median_seconds"]
-        s["median_ratio"] = s["toolkit"]["median_seconds"] / m if m and math.isfinite(m) \
-            else math.nan
+        if "toolkit" in planners:
+            s["toolkit"]["fallbacks"] = sum(bool(r["toolkit"].get("fallbacks")) for r in valid)
+            t = s["toolkit"]["median_seconds"]
+            s["ratio"] = {name: t / s[name]["median_seconds"] if s[name]["median_seconds"]
+                          and math.isfinite(s[name]["median_seconds"]) else math.nan
+                          for name in planners if name in OMPL_ROWS}
+        costs = [r["check_us"] for r in valid if r.get("check_us")]
+        if costs:
+            s["check_us"] = {k: _pct([c[k] for c in costs], 50) for k in ("core_us", "fcl_us")}
         out[fam] = s
     return out
-
-
-def table(summary: dict) -> str:
-    def num(x, fmt=".3f"):
-        return "-" if x is None or not math.isfinite(x) else format(x, fmt)
-
-    lines = ["| family | problems | invalid in our model | toolkit solved | OMPL solved "
-             "| toolkit median [s] | toolkit p95 [s] | OMPL median [s] | OMPL p95 [s] "
-             "| median ratio | toolkit fallbacks |",
-             "|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|"]
-    for fam, s in summary.items():
-        valid = s["problems"] - s["invalid"]
-        t, o = s["toolkit"], s["ompl"]
-        lines.append(f"| {fam} | {s['problems']} | {s['invalid']} | {t['solved']}/{valid} "
-                     f"| {o['solved']}/{valid} | {num(t['median_seconds'])} "
-                     f"| {num(t['p95_seconds'])} | {num(o['median_seconds'])} "
-                     f"| {num(o['p95_seconds'])} | {num(s['median_ratio'], '.2f')} "
-                     f"| {t['fallbacks']} |")
-    return "\n".join(lines)
 
 
 def _mark(r: dict) -> str:
@@ -492,7 +540,8 @@ def main(argv=None) -> int:
     p.add_argument("--families", nargs="+", choices=FAMILIES, default=list(FAMILIES))
     p.add_argument("--limit", type=int, default=None, help="first N problems per family")
     p.add_argument("--time-cap", type=float, default=10.0,
-                   help="time cap of both planners [s] (OMPL's time limit)")
+                   help="time cap of every planner [s] (wall): a plan past it is a failure; "
+                   "OMPL's solve gets what is left of it")
     p.add_argument("--seed", type=int, default=0, help="OMPL seed (plus the problem's rank)")
     p.add_argument("--pose", action="store_true",
                    help="the toolkit plans to the goal posture's hand pose (a pose target)")
@@ -506,7 +555,9 @@ def main(argv=None) -> int:
     p.add_argument("--validity", action="store_true", help="only count the problems whose "
                    "start or goal collides in our model (and on the exact meshes); no planning")
     p.add_argument("--planners", nargs="+", choices=PLANNERS, default=list(PLANNERS),
-                   help="the planners to run (default: both)")
+                   help="the rows to run (default: all; ompl: the collision core with its "
+                   "motion validator, ompl-discrete: the core with OMPL's discrete validator, "
+                   "ompl-fcl: python-fcl with OMPL's discrete validator)")
     p.add_argument("--debug", action="store_true", help="print tracebacks of planner errors")
     args = p.parse_args(argv)
 
@@ -533,6 +584,17 @@ def main(argv=None) -> int:
                      "seconds": time.perf_counter() - t0}
         print(f"first plan (cold process, not in the statistics): {first['seconds']:.2f} s, "
               f"{first['status']}", flush=True)
+        for name in (n for n in args.planners if n in OMPL_ROWS):  # the same warm-up
+            t0 = time.perf_counter()
+            try:
+                task, goal, _ = bench.task(*work[0])
+                r = bench.plan_ompl(name, task, Scene(task.obstacles), goal, args.seed)
+                first[name] = {"status": r.status, "seconds": time.perf_counter() - t0}
+            except Exception as exc:
+                first[name] = {"status": "error", "error": f"{type(exc).__name__}: {exc}",
+                               "seconds": time.perf_counter() - t0}
+            print(f"first {name} plan (untimed): {first[name]['seconds']:.2f} s, "
+                  f"{first[name]['status']}", flush=True)
     rows = []
     t_all = time.perf_counter()
     for k, (family, index) in enumerate(work):
@@ -543,10 +605,19 @@ def main(argv=None) -> int:
                            for n in args.planners)
         print(f"  [{k + 1:3d}/{len(work)}] {family:17s} {index:04d}  {cells}{bad}   "
               f"({time.perf_counter() - t_all:.0f} s)", flush=True)
-    summary = summarize(rows)
-    print()
-    print(table(summary))
-    doc = {"benchmark": "MotionBenchMaker Panda", "mode": mode, "seed": args.seed,
+    summary = summarize(rows, args.planners)
+    cap = f"{args.time_cap:g} s cap (wall), a plan past it a failure"
+    columns = {"seconds": {"clock": "wall (time.perf_counter)", "budget": cap},
+               "cpu_seconds": {"clock": "CPU of the process (time.process_time)",
+                               "budget": cap},
+               "check_us": {"clock": "CPU of the process (time.process_time)",
+                            "budget": f"{CHECK_POSTURES} random postures per problem"}}
+    doc = {"benchmark": "mbm", "title": "MotionBenchMaker Panda", "mode": mode,
+           **provenance(args.seed, columns), "planners": args.planners,
+           "ompl_rows": {n: {"checker": c, "motion": m} for n, (c, m) in OMPL_ROWS.items()
+                         if n in args.planners},
+           "command": "python benchmarks/bench_mbm.py " + " ".join(argv if argv is not None
+                                                                  else sys.argv[1:]),
            "time_cap": args.time_cap, "families": args.families, "limit": args.limit,
            "robot_file": str(args.robot), "map_file": str(bench.map_file),
            "rules": {"joint_tolerance": JOINT_TOLERANCE,
@@ -554,6 +625,8 @@ def main(argv=None) -> int:
                      "orientation_tolerance": ORIENTATION_TOLERANCE,
                      "check_step": CHECK_STEP, "edge_resolution": 0.01},
            "first_plan": first, "summary": summary, "problems": rows}
+    print()
+    print(tables.mbm(_plain(doc)))
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     with atomic_output(out, "w") as f:

@@ -72,7 +72,39 @@ __all__ = [
     "run_bench",
     "summarize_results",
     "format_table",
+    "provenance",
 ]
+
+
+# ---------------------------------------------------------------------------- results files
+def provenance(seed: int | None = None, columns: dict | None = None) -> dict:
+    """What a results file records about its run: ``seed``; ``commit`` (``git rev-parse HEAD``
+    of the source tree, None outside a git checkout) and ``dirty`` (uncommitted changes);
+    ``machine`` (``os.cpu_count()``, ``platform.platform()``, the processor, Python, the
+    ``OMP_NUM_THREADS`` setting); ``date`` (UTC, ISO 8601); ``columns``: per column (or row)
+    its clock and budget, e.g. ``{"seconds": {"clock": "wall", "budget": "10 s cap"}}``."""
+    import datetime
+    import os
+    import platform
+    import subprocess
+
+    here = Path(__file__).resolve().parent
+    commit = dirty = None
+    try:
+        commit = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"], check=True,
+                                capture_output=True, text=True, timeout=10).stdout.strip()
+        dirty = bool(subprocess.run(["git", "-C", str(here), "status", "--porcelain",
+                                     "--untracked-files=no"], check=True, capture_output=True,
+                                    text=True, timeout=10).stdout.strip())
+    except (OSError, subprocess.SubprocessError):
+        pass
+    return {"seed": seed, "commit": commit, "dirty": dirty,
+            "machine": {"cpu_count": os.cpu_count(), "platform": platform.platform(),
+                        "processor": platform.processor() or platform.machine(),
+                        "python": platform.python_version(),
+                        "omp_num_threads": os.environ.get("OMP_NUM_THREADS")},
+            "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+            "columns": columns or {}}
 
 
 # ---------------------------------------------------------------------------- large maps
