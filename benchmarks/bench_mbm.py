@@ -436,7 +436,8 @@ def _pct(values, q) -> float:
 def summarize(rows: list[dict], planners=PLANNERS) -> dict:
     """Per family (and 'all'): problems, invalid in our model, per planner run solved (of the
     valid ones), median and p95 planning wall time [s] and median CPU time [s] over the valid
-    problems, the median CPU time of a plan per validity check [us] (OMPL's overhead in it),
+    problems, the median CPU time of a plan per validity check [us] (OMPL's overhead in it;
+    the rows with OMPL's discrete motion validator, where every check is a state check),
     the toolkit's plans with fallbacks, the plans over the cap, the toolkit's median wall time
     over each OMPL row's (``ratio``), the median validity-check cost [us] (CPU)."""
     out = {}
@@ -455,7 +456,8 @@ def summarize(rows: list[dict], planners=PLANNERS) -> dict:
                        "over_cap": sum(bool(r[name].get("over_cap")) for r in valid),
                        "median_cpu_us_per_check": _pct(
                            [1e6 * r[name]["cpu_seconds"] / r[name]["validity_checks"]
-                            for r in valid if r[name].get("validity_checks")], 50),
+                            for r in valid if r[name].get("validity_checks")
+                            and r[name].get("motion") == "discrete"], 50),
                        "solved_by_dense_check_only": sum(
                            bool(r[name].get("clear") and r[name].get("reached")
                                 and not r[name].get("mesh_clear")) for r in valid)}

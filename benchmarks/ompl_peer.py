@@ -53,6 +53,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from cortical.check import check_trajectory
+from cortical.collide import CLEAR
 from cortical.trajectory import Trajectory
 
 __all__ = ["CHECKERS", "MOTIONS", "PeerResult", "StateChecker", "core_motion_validator",
@@ -95,10 +96,14 @@ class StateChecker:
                                    0.0)
 
     def valid(self, q: np.ndarray) -> bool:
-        """Whether posture q (N,) [rad] is clear of the scene and of the robot itself."""
+        """Whether posture q (N,) [rad] is clear of the scene and of the robot itself (core:
+        the sphere verdict alone when it is CLEAR -- ``decide``'s first step, without its
+        bookkeeping --, else ``Checker.clear``)."""
         self.calls += 1
         if self.checker is None:
             return not self.geometry.collides(q, self.scene)
+        if self.checker.core.verdicts(q)[0] == CLEAR:
+            return True
         return bool(self.checker.clear(q)[0])
 
     def motion(self, a: np.ndarray, b: np.ndarray, step: float) -> bool:

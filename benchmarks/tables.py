@@ -9,8 +9,8 @@ says which command and file produced it.
     python benchmarks/tables.py benchmarks/results/*.json            # every table, to stdout
     python benchmarks/tables.py benchmarks/results/mbm.json -o out/mbm.md
 
-The functions only read the JSON (no toolkit import), so they render a results file from any
-machine.
+The functions only read the JSON (``cortical bench``'s through its own
+:func:`cortical.bench.format_table`), so they render a results file from any machine.
 """
 
 from __future__ import annotations
@@ -160,31 +160,13 @@ def navigation(doc: dict, path: str | Path | None = None) -> str:
 
 # ---------------------------------------------------------------------------- cortical bench
 def bench(doc: dict, path: str | Path | None = None) -> str:
-    """``cortical bench --json``: per target kind, every row with its language, clock and
-    restart budget, successes, times and the ratio to the fastest fair reference; the
-    headline and the rows where we lose."""
-    lines = [source_note(doc, path), ""]
-    for kind, block in doc["kinds"].items():
-        ref = block["reference"]
-        what = "within 1 mm" if kind == "position" else "within 1 mm and 0.01 rad"
-        lines += [f"**{kind} targets** ({block['count']} problems; ratios against `{ref}`, "
-                  "the fastest fair reference)", "",
-                  "| solver | language | clock | restart budget | " + what + " | median ms "
-                  "| p95 ms | time / reference | restarted | joint path rad | hand path / line "
-                  "| limit violations |",
-                  "|---|---|---|---|---|---:|---:|---:|---|---:|---:|---:|"]
-        for r in block["rows"]:
-            lines.append(
-                f"| {r['solver']} | {r.get('language', '-')} | {r.get('clock', '-')} "
-                f"| {r['budget']} | {r['ok_1mm']}/{r['count']} | {1e3 * r['median_s']:.2f} "
-                f"| {1e3 * r['p95_s']:.2f} | {_num(r.get('ratio'), '.2f')} "
-                f"| {r['restarted']}/{r['count']} | {r['joint_path']:.2f} "
-                f"| {_num(r['hand_ratio'], '.2f')} | {r['violations']} |")
-        lines += ["", block["headline"], ""]
-        if block.get("losses"):
-            lines += ["Where we lose: " + "; ".join(block["losses"]) + ".", ""]
-    lines.append(_clocks(doc))
-    return "\n".join(lines)
+    """``cortical bench --json``: :func:`cortical.bench.format_table` of its rows (language,
+    clock and restart budget of each, the ratios to the fastest fair reference, the headline
+    and the rows where we lose), under the source line."""
+    from cortical.bench import format_table
+
+    return "\n".join([source_note(doc, path), "", doc.get("head", ""), "",
+                      format_table(doc["rows"]), _clocks(doc)])
 
 
 RENDERERS: dict[str, Callable[[dict, str | Path | None], str]] = {

@@ -2,10 +2,13 @@
 peer solvers with the same restart budget.
 
 One seeded problem set (Panda from 'ready', targets = forward kinematics of random postures
-within the joint limits) through the map planner in each mode, the exact body, Pinocchio's
-damped least squares (with the refinement's random restarts, and single-start) and pink (with
-the same restarts), in one process; prints one Markdown table per target kind with the time
-ratios against equal-budget DLS. Peer libraries: ``pip install .[bench]``.
+within the joint limits) through the map planner in each mode, the exact body, the
+refinement's damped least squares without the map (compiled and in Python), Pinocchio's
+damped-least-squares example loop (with the refinement's random restarts, and single-start)
+and pink (with the same restarts), in one process; prints one Markdown table per target kind,
+every row labelled by language and clock, with the time ratios against the fastest fair
+reference (same restarts, same success rule), the headline and the rows where the planner
+loses. Peer libraries: ``pip install .[bench]``.
 """
 
 from __future__ import annotations
@@ -27,12 +30,15 @@ def add_parser(sub) -> None:
                        description="Run the same seeded reaching problems through the map "
                        "planner (open loop, the descent alone, with refinement from the map's "
                        "candidates and random postures or from random postures only), the "
-                       "exact body, Pinocchio's damped-least-squares loop (with the "
-                       "refinement's random restarts, and from one start) and pink (with the "
-                       "same restarts); print one table of restart budget, success within "
-                       "1 mm / 1 cm, time per problem (CPU time of this process: the map "
-                       "planner's plan, descent and refinement, not the trajectory's timing; "
-                       "the peers' solves), joint and hand path lengths and limit violations.")
+                       "exact body, the refinement's own damped least squares without the map "
+                       "(compiled and in Python), Pinocchio's damped-least-squares example "
+                       "loop (with the refinement's random restarts, and from one start) and "
+                       "pink (with the same restarts); print one table of language, clock, "
+                       "restart budget, success within 1 mm / 1 cm, time per problem (CPU "
+                       "time of this process: the map planner's plan, descent and refinement, "
+                       "not the trajectory's timing; the peers' solves) against the fastest "
+                       "fair reference, joint and hand path lengths and limit violations, "
+                       "with the headline and the rows where the planner loses.")
     p.add_argument("--robot", type=Path, default=None,
                    help="robot file (default: the Panda of robots/panda.yaml, embedded, so "
                    "no source tree is needed)")
@@ -51,7 +57,9 @@ def add_parser(sub) -> None:
                    default=["position", "pose"])
     p.add_argument("--solvers", nargs="+", choices=SOLVERS, default=list(SOLVERS),
                    metavar="SOLVER", help=f"subset of: {', '.join(SOLVERS)}")
-    p.add_argument("--json", type=Path, help="write every per-problem result here")
+    p.add_argument("--json", type=Path, help="write every per-problem result here, with the "
+                   "seed, commit, machine and clocks (benchmarks/tables.py renders it; the "
+                   "docs' file: benchmarks/results/bench.json)")
     p.add_argument("--markdown", type=Path, help="write the table here as well")
     p.add_argument("--quiet", action="store_true", help="no progress line")
     p.set_defaults(func=run)
@@ -94,8 +102,32 @@ def _map(args, robot):
     return cmap
 
 
+def _command(args: argparse.Namespace) -> str:
+    """The ``cortical bench`` command line of these settings (for the results file)."""
+    from ..bench import SOLVERS
+    parts = ["cortical bench", f"--count {args.count}", f"--seed {args.seed}",
+             f"--restarts {args.restarts}", "--kinds " + " ".join(args.kinds)]
+    if args.map is not None:
+        parts.append(f"--map {args.map}")
+    if args.robot is not None:
+        parts.append(f"--robot {args.robot}")
+    if args.elements is not None:
+        parts.append(f"--elements {args.elements}")
+    if list(args.solvers) != list(SOLVERS):
+        parts.append("--solvers " + " ".join(f"'{s}'" for s in args.solvers))
+    return " ".join(parts)
+
+
 def run(args: argparse.Namespace) -> int:
-    from ..bench import REFERENCE, TIMED, format_table, run_bench, summarize_results
+    from ..bench import (
+        CLOCK_LABEL,
+        TIMED,
+        compare,
+        format_table,
+        provenance,
+        run_bench,
+        summarize_results,
+    )
     from ..errors import SpecError
     from ..files import atomic_output, check_output_path
     from ..planner import PlannerSettings
@@ -140,8 +172,8 @@ def run(args: argparse.Namespace) -> int:
             f"{cmap.meta.get('variant', {}).get('metric', 'none')}); restarts {args.restarts} "
             f"(random postures: default_rng({restart_seed}) in the planner's joint box, the "
             f"same for the refinement and the peers; only when the first attempt fails); "
-            f"time ratios against {REFERENCE} with restarts; times are CPU time of one "
-            f"process (OMP_NUM_THREADS={threads}), {TIMED}\n")
+            f"time ratios against the fastest fair reference (the same restarts and success "
+            f"rule); times are CPU time of one process (OMP_NUM_THREADS={threads}), {TIMED}\n")
     table = format_table(rows)
     print(head)
     print(table)
@@ -150,8 +182,14 @@ def run(args: argparse.Namespace) -> int:
             f.write(head + "\n" + table)
     if args.json is not None:
         with atomic_output(args.json, "w") as f:
-            json.dump({"restarts": args.restarts, "restart_seed": restart_seed,
-                       "reference": REFERENCE, "timed": TIMED, "rows": rows, "results": [
+            kinds = {k: vars(compare(rows, k)) for k in args.kinds}
+            columns = {"median_s, p95_s": {"clock": CLOCK_LABEL, "budget": f"restarts "
+                                           f"{args.restarts}, per problem"}}
+            json.dump({"benchmark": "bench", **provenance(args.seed, columns),
+                       "command": _command(args),
+                       "head": head.strip(), "count": args.count,
+                       "restarts": args.restarts, "restart_seed": restart_seed,
+                       "kinds": kinds, "timed": TIMED, "rows": rows, "results": [
                 {k: v for k, v in vars(r).items() if k != "extra"} | r.extra | {
                     "success_1mm": r.success_1mm, "success_1cm": r.success_1cm}
                 for r in results]}, f, indent=1, default=float)

@@ -11,7 +11,10 @@ import cortical.bench as bench
 from cortical.bench import (
     CHAIN_DLS,
     DESCENT,
+    FAIR,
+    LANGUAGE,
     MAP_MODES,
+    PYTHON_DLS,
     SOLVERS,
     PeerRun,
     Problem,
@@ -98,6 +101,7 @@ def test_table_lists_every_solver_and_ratio(panda, panda_map):
     text = format_table(rows)
     assert "| pinocchio DLS |" in text and "/2 |" in text
     assert "| 1.00 |" in text  # the reference's own ratio
+    assert "time / pinocchio DLS |" in text  # the only fair reference that ran
 
 
 def test_bench_verb(tmp_path, panda_map, capsys):
@@ -116,7 +120,18 @@ def test_bench_verb(tmp_path, panda_map, capsys):
     assert len(data["results"]) == 4 and {r["solver"] for r in data["rows"]} == {
         "pinocchio DLS", "map + refinement"}
     assert {r["budget"] for r in data["rows"]} == {"3 random", "3 map + 3 random"}
-    assert "| map + refinement | 3 map + 3 random |" in md.read_text()
+    assert "| map + refinement | " in md.read_text() and "| 3 map + 3 random |" in md.read_text()
+    assert data["benchmark"] == "bench" and data["seed"] == 0 and "machine" in data
+    assert data["kinds"]["position"]["reference"] == "pinocchio DLS"
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    import tables
+
+    text = tables.render(out)
+    assert "from `cortical bench --count 2 --seed 0 --restarts 3 --kinds position" in text
+    assert "**position targets** (2 problems)" in text and "Headline: map + refinement" in text
 
 
 def test_bench_verb_rejects_negative_restarts(capsys):
@@ -246,19 +261,22 @@ def test_rows_and_budgets(panda, panda_map):
     assert "no refinement" in DESCENT and not MAP_MODES[DESCENT]["refine"]
     assert [restart_budget(s, 8) for s in SOLVERS] == [
         "none", "none", "8 map + 8 random", "8 random", "none", "8 random", "none", "8 random",
-        "8 random"]
+        "8 random", "8 random"]
     assert restart_budget("map + refinement", 0) == "none"
     solvers = [s for s in SOLVERS if s != "pink"]
     res = run_bench(panda, panda_map, ["position"], 1, 1, solvers, restarts=2)
     rows = summarize_results(res)
     assert [r["solver"] for r in rows] == solvers
     text = format_table(rows)
-    for line in (f"| {DESCENT} | none |", "| map + refinement | 2 map + 2 random |",
-                 f"| {RANDOM_ONLY} | 2 random |", "| pinocchio DLS | 2 random |",
-                 "| pinocchio DLS (1 start) | none |", "| exact body | none |",
-                 f"| {CHAIN_DLS} | 2 random |"):
-        assert line in text
-    assert "time / pinocchio DLS |" in text
+    budgets = {DESCENT: "none", "map + refinement": "2 map + 2 random",
+               RANDOM_ONLY: "2 random", "pinocchio DLS": "2 random",
+               "pinocchio DLS (1 start)": "none", "exact body": "none", CHAIN_DLS: "2 random",
+               PYTHON_DLS: "2 random"}
+    for solver, budget in budgets.items():  # every row says its language and its clock
+        assert f"| {solver} | {LANGUAGE[solver]} | CPU (process_time) | {budget} |" in text
+    fastest = min((r for r in rows if r["solver"] in FAIR), key=lambda r: r["median_s"])
+    assert f"time / {fastest['solver']} |" in text
+    assert "Headline: map + refinement: median" in text
     dls = next(r for r in rows if r["solver"] == "pinocchio DLS")
     assert f"| {1e3 * dls['median_s']:.2f} |" in text
 
@@ -378,3 +396,112 @@ def test_ompl_peer_plans_clear_paths_with_either_checker(panda):
         traj = peer.path_trajectory(r.postures, panda.joint_names)
         ev = peer.evaluate(panda, geometry, scene, traj, target)
         assert ev["success"], (checker, motion, ev)
+
+
+# ---- the fair references: the refinement's DLS compiled and in Python, the fastest as reference
+def test_python_dls_is_the_compiled_one_in_python(panda):
+    """The Python DLS row is the compiled row's iteration without numba: the same answers."""
+    from cortical.bench import python_dls_solve
+
+    for p in problems(panda, 3, 5, "pose"):
+        a, b = chain_dls_solve(panda, p), python_dls_solve(panda, p)
+        assert a.converged == b.converged
+        np.testing.assert_allclose(a.path[-1], b.path[-1], atol=1e-8)
+
+
+def _row(solver, median_ms, ok, kind="position", count=10):
+    return {"kind": kind, "solver": solver, "language": LANGUAGE[solver],
+            "clock": "CPU (process_time)", "budget": "8 random", "count": count, "ok_1mm": ok,
+            "ok_1cm": ok, "median_s": median_ms / 1e3, "p95_s": 2 * median_ms / 1e3,
+            "joint_path": 2.0, "hand_ratio": 1.0, "violations": 0, "record_violations": 0,
+            "restarted": 0, "restarts": 0}
+
+
+def test_compare_takes_the_fastest_fair_reference_and_states_the_losses():
+    from cortical.bench import compare
+
+    rows = [_row("map + refinement", 4.0, 10), _row(CHAIN_DLS, 0.2, 10),
+            _row(PYTHON_DLS, 1.0, 9), _row("pinocchio DLS", 5.0, 10),
+            _row("pinocchio DLS (1 start)", 0.1, 8)]  # one start: not a fair reference
+    c = compare(rows, "position")
+    assert c.reference == CHAIN_DLS and np.isclose(c.ratios["map + refinement"], 20.0)
+    assert "20.00x the fastest fair reference" in c.headline
+    assert len(c.losses) == 2 and c.losses[0].startswith(f"{CHAIN_DLS} is 20.0x faster")
+    assert "Python DLS (the refinement's, no map) is 4.0x faster" in c.losses[1]
+    text = format_table(rows)
+    assert f"time / {CHAIN_DLS} |" in text and "Where we lose: " in text
+    # a planner that wins everywhere states no loss
+    assert compare([_row("map + refinement", 1.0, 10), _row("pinocchio DLS", 5.0, 10)],
+                   "position").losses == ()
+
+
+# ---- results files and the tables generated from them (benchmarks/tables.py)
+def _benchmarks():
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "benchmarks"))
+    import bench_mbm
+    import bench_navigation
+    import tables
+
+    return bench_mbm, bench_navigation, tables
+
+
+def _plan(success, seconds, **extra):
+    return {"success": success, "seconds": seconds, "cpu_seconds": 0.9 * seconds,
+            "over_cap": False, "clear": success, "reached": True, "mesh_clear": success,
+            **extra}
+
+
+def test_tables_render_the_mbm_results(tmp_path):
+    from cortical.bench import provenance
+
+    bench_mbm, _, tables = _benchmarks()
+    rows = []
+    for k, fam in enumerate(("box", "box", "cage")):
+        rows.append({"family": fam, "problem": k, "invalid": {}, "mesh_invalid": {},
+                     "check_us": {"core_us": 5.0, "fcl_us": 200.0, "free": 0.5},
+                     "toolkit": _plan(True, 0.2, fallbacks=[]),
+                     "ompl": _plan(True, 0.1, validity_checks=100, motion="core"),
+                     "ompl-fcl": _plan(k != 2, 4.0, validity_checks=1000, motion="discrete")})
+    planners = ["toolkit", "ompl", "ompl-fcl"]
+    doc = {"benchmark": "mbm", "title": "MBM test", "mode": "joint goal", "time_cap": 5.0,
+           **provenance(3, {"seconds": {"clock": "wall", "budget": "5 s cap"}}),
+           "command": "python benchmarks/bench_mbm.py --limit 1", "planners": planners,
+           "ompl_rows": {"ompl": {"checker": "core", "motion": "core"},
+                         "ompl-fcl": {"checker": "fcl", "motion": "discrete"}},
+           "summary": bench_mbm.summarize(rows, planners)}
+    path = tmp_path / "mbm.json"
+    path.write_text(json.dumps(bench_mbm._plain(doc)))
+    out = tmp_path / "tables.md"
+    assert tables.main([str(path), "-o", str(out)]) == 0
+    text = out.read_text()
+    assert text.startswith("*Generated by `python benchmarks/tables.py")
+    assert "from `python benchmarks/bench_mbm.py --limit 1`" in text and "seed 3" in text
+    assert "| OMPL RRTConnect (`ompl-fcl`) | python-fcl | OMPL discrete | 2/3 | 4.000 |" in text
+    assert "| toolkit (WarmPlanner) (`toolkit`) |" in text and "| 2.00 |" in text  # 0.2 / 0.1
+    assert "| cage | 1 | 0 | 1/1 | 1/1 | 0/1 |" in text
+    assert "collision core 5.0 us, python-fcl 200.0 us (40x)" in text
+    assert "Clocks: `seconds`: wall, 5 s cap." in text
+
+
+def test_tables_render_the_navigation_results(tmp_path):
+    from cortical.bench import provenance
+
+    _, nav, tables = _benchmarks()
+    ev = {"joint_path": 3.0, "hand_path": 1.0, "min_clearance": 0.01}
+    rows = [{"robot": "panda", "scene": f"00{k}_table.yaml", "family": "table",
+             "toolkit": _plan(True, 0.5, **ev), "ompl": _plan(k == 0, 1.0, **ev)}
+            for k in range(2)]
+    doc = {"benchmark": "navigation", **provenance(0, {}), "time_cap": 5.0,
+           "planners": ["toolkit", "ompl"], "reference": "ompl",
+           "ompl_rows": {"ompl": {"checker": "core", "motion": "core"}},
+           "results": {"panda": {"summary": nav.summarize(rows, ["toolkit", "ompl"]),
+                                 "rows": rows}}}
+    path = tmp_path / "navigation.json"
+    path.write_text(json.dumps(nav._plain(doc)))
+    text = tables.render(path)
+    assert "| panda (2) | toolkit (task file as it is) | 2/2 | 0.500 |" in text
+    assert "(`ompl`: core checker, core motions) | 1/2 | 1.000 |" in text
+    assert "| 0.50 |" in text and "| panda | table | 2 | 2 | 1 |" in text

@@ -9,10 +9,15 @@ Two parts:
   kinematics and Jacobians) measured in the same process, as a ratio.
 * The solver bench (:func:`problems`, :func:`run_bench`, :func:`format_table`): one seeded
   problem set (Panda, fixed start, reachable targets: forward kinematics of random postures
-  within the joint limits) through the map planner in each mode, the exact body, a Pinocchio
-  damped-least-squares loop and pink, with one table of success, time and path metrics.
-  The peers get the refinement's restart budget (:func:`with_restarts`: the same random
-  postures, used the same way); single-start DLS is kept as a row of its own.
+  within the joint limits) through the map planner in each mode, the exact body, the
+  toolkit's own damped least squares without the map (compiled, :data:`CHAIN_DLS`, and in
+  Python, :data:`PYTHON_DLS`), Pinocchio's damped-least-squares example loop and pink, with
+  one table of success, time and path metrics, each row labelled with its language and clock
+  (:data:`LANGUAGE`). The peers get the refinement's restart budget (:func:`with_restarts`:
+  the same random postures, used the same way) and the same success rule; single-start DLS is
+  kept as a row of its own. The time ratios are against the fastest of those fair references
+  (:data:`FAIR`) per target kind, and :func:`compare` states the headline and the rows where
+  the planner loses.
 
 Timings of the large-map part are wall-clock on one core (set ``OMP_NUM_THREADS=1`` before
 numpy is imported for a single-threaded BLAS), the best of a few repeats of short chunks,
@@ -60,7 +65,14 @@ __all__ = [
     "RESTARTS",
     "TIMED",
     "CLOCK",
+    "CLOCK_LABEL",
     "CHAIN_DLS",
+    "PYTHON_DLS",
+    "FAIR",
+    "LANGUAGE",
+    "Comparison",
+    "compare",
+    "python_dls_solve",
     "dls_solve",
     "chain_dls_solve",
     "pink_solve",
@@ -298,7 +310,7 @@ CLOCK = time.process_time  # CPU time of this process [s]: one thread with OMP_N
 
 RESTARTS = 8  # the default restart budget: the planner setting ``restarts``
 DESCENT = "map descent alone (sensed hand, no refinement)"
-REFERENCE = "pinocchio DLS"  # the time ratios' reference: DLS with the refinement's restarts
+REFERENCE = "pinocchio DLS"  # Pinocchio's example loop with the refinement's restarts
 TIMED = ("map rows: CPU time of the plan (descent + refinement with its restarts, the summary's "
          "plan_cpu_seconds), not of the record (TOPP-RA timing of the trajectory, summary "
          "statistics); peers: CPU time of their solves, every restart included")
@@ -451,22 +463,31 @@ def dls_solve(robot, problem: Problem, *, start: np.ndarray | None = None, eps: 
 
 # ---- the refinement's own solver, without the map
 CHAIN_DLS = "compiled DLS (the refinement's, no map)"
+PYTHON_DLS = "Python DLS (the refinement's, no map)"
 
 
-def chain_dls_solve(robot, problem: Problem, *, start: np.ndarray | None = None) -> PeerRun:
+def chain_dls_solve(robot, problem: Problem, *, start: np.ndarray | None = None,
+                    compiled: bool = True) -> PeerRun:
     """One attempt of the refinement's damped least squares (:func:`cortical.inverse.refine`
-    with no restarts: the compiled kernel on the end-effector chain, 200 iterations, 1e-5 m
-    and 1e-5 rad) from ``start`` (default: the problem's), in the URDF limits: what the
-    refinement does without the map's descent before it. The kernel keeps no iterates, so
-    the path is the straight joint motion to its answer (:func:`joint_line`)."""
+    with no restarts: the compiled kernel on the end-effector chain, or with ``compiled=False``
+    the same iteration in Python on Pinocchio; 200 iterations, 1e-5 m and 1e-5 rad) from
+    ``start`` (default: the problem's), in the URDF limits: what the refinement does without
+    the map's descent before it. The kernel keeps no iterates, so the path is the straight
+    joint motion to its answer (:func:`joint_line`)."""
     from .inverse import refine
     from .task import TargetSpec
 
     q0 = problem.start if start is None else np.asarray(start, float)
     t0 = CLOCK()
     q, info = refine(robot, q0, TargetSpec(problem.position, problem.rotation),
-                     robot.limits_lower, robot.limits_upper)
+                     robot.limits_lower, robot.limits_upper, compiled=compiled)
     return PeerRun(joint_line(q0, q), CLOCK() - t0, bool(info["converged"]))
+
+
+def python_dls_solve(robot, problem: Problem, *, start: np.ndarray | None = None) -> PeerRun:
+    """:func:`chain_dls_solve` in Python (``refine(..., compiled=False)``): the refinement's
+    iteration as a good engineer would write it with Pinocchio, no numba."""
+    return chain_dls_solve(robot, problem, start=start, compiled=False)
 
 
 # ---- pink: differential IK with a frame task and a posture task, configuration limits on
@@ -564,7 +585,25 @@ MAP_MODES = {
                                                 "candidates": False},
     "exact body": {"hand": "exact", "refine": False},
 }
-PEERS = ("pinocchio DLS", "pinocchio DLS (1 start)", "pink", CHAIN_DLS)
+PEERS = ("pinocchio DLS", "pinocchio DLS (1 start)", "pink", CHAIN_DLS, PYTHON_DLS)
+FAIR = (CHAIN_DLS, PYTHON_DLS, "pinocchio DLS", "pink")
+"""The fair references: the refinement's restart budget (the same draws, the same rule) and
+the same success rule; the time ratios are against the fastest of them."""
+_MAP_LANGUAGE = "numba descent + Python (Pinocchio C++ sensed hand)"
+LANGUAGE = {
+    "map open loop": "numba descent + Python",
+    DESCENT: _MAP_LANGUAGE,
+    "map + refinement": _MAP_LANGUAGE + " + numba DLS",
+    "map + refinement (random restarts only)": _MAP_LANGUAGE + " + numba DLS",
+    "exact body": "numba descent + Python (Pinocchio C++ every step)",
+    "pinocchio DLS": "Python loop on Pinocchio (C++), dt = 0.1 (its example)",
+    "pinocchio DLS (1 start)": "Python loop on Pinocchio (C++), dt = 0.1 (its example)",
+    "pink": "Python (pink) on Pinocchio (C++) + daqp (C)",
+    CHAIN_DLS: "numba (compiled chain)",
+    PYTHON_DLS: "Python loop on Pinocchio (C++)",
+}
+"""Each row's language: what runs its inner loop."""
+CLOCK_LABEL = "CPU (process_time)"
 
 
 class MapRun(NamedTuple):
@@ -648,9 +687,9 @@ def run_bench(robot, cmap, kinds: Sequence[str] = ("position", "pose"), count: i
                     run = dls_solve(robot, p)
                     per[name].append(_result(robot, name, p, run.path, run.seconds,
                                              budget=budget))
-                elif name in ("pinocchio DLS", "pink", CHAIN_DLS):
+                elif name in ("pinocchio DLS", "pink", CHAIN_DLS, PYTHON_DLS):
                     solve = {"pinocchio DLS": dls_solve, "pink": pink_solve,
-                             CHAIN_DLS: chain_dls_solve}[name]
+                             CHAIN_DLS: chain_dls_solve, PYTHON_DLS: python_dls_solve}[name]
                     path, sec, used = with_restarts(solve, robot, p, starts)
                     per[name].append(_result(robot, name, p, path, sec, used, budget=budget))
                 else:
@@ -678,7 +717,8 @@ def summarize_results(results: Sequence[SolverResult]) -> list[dict]:
         rs = [r for r in results if r.kind == kind and r.solver == solver]
         t = np.array([r.seconds for r in rs])
         rows.append({
-            "kind": kind, "solver": solver, "budget": rs[0].budget, "count": len(rs),
+            "kind": kind, "solver": solver, "language": LANGUAGE.get(solver, "-"),
+            "clock": CLOCK_LABEL, "budget": rs[0].budget, "count": len(rs),
             "ok_1mm": sum(r.success_1mm for r in rs), "ok_1cm": sum(r.success_1cm for r in rs),
             "median_s": float(np.median(t)), "p95_s": float(np.percentile(t, 95)),
             "joint_path": float(np.median([r.joint_path for r in rs])),
@@ -691,27 +731,77 @@ def summarize_results(results: Sequence[SolverResult]) -> list[dict]:
     return rows
 
 
-def format_table(rows: Sequence[dict], reference: str = REFERENCE) -> str:
-    """A Markdown table of :func:`summarize_results` rows per kind: restart budget, success
-    counts, times with their ratio to ``reference`` (same kind; by default the equal-budget
-    DLS), problems restarted, path metrics."""
+@dataclass(frozen=True)
+class Comparison:
+    """The time comparison of one target kind.
+
+    reference: the fastest fair reference (:data:`FAIR`, by median time) that ran, or None;
+    ratios: {solver: median time / the reference's}; headline: one sentence, the planner
+    ("map + refinement", else the first map row) against it; losses: one sentence per fair
+    reference faster than the planner or with more successes within 1 mm."""
+
+    kind: str
+    reference: str | None
+    ratios: dict
+    headline: str
+    losses: tuple[str, ...]
+
+
+def compare(rows: Sequence[dict], kind: str) -> Comparison:
+    """:class:`Comparison` of the :func:`summarize_results` rows of ``kind``."""
+    rk = [r for r in rows if r["kind"] == kind]
+    fair = [r for r in rk if r["solver"] in FAIR]
+    ref = min(fair, key=lambda r: r["median_s"]) if fair else None
+    ratios = {r["solver"]: r["median_s"] / ref["median_s"] if ref else float("nan") for r in rk}
+    plan = next((r for r in rk if r["solver"] == "map + refinement"),
+                next((r for r in rk if r["solver"] in MAP_MODES), None))
+    if plan is None or ref is None:
+        return Comparison(kind, None if ref is None else ref["solver"], ratios,
+                          "no map row or no fair reference ran: no headline", ())
+    headline = (f"{plan['solver']}: median {1e3 * plan['median_s']:.2f} ms, "
+                f"{ratios[plan['solver']]:.2f}x the fastest fair reference, {ref['solver']} "
+                f"({1e3 * ref['median_s']:.2f} ms, {LANGUAGE.get(ref['solver'])}); "
+                f"{plan['ok_1mm']}/{plan['count']} against {ref['ok_1mm']}/{ref['count']} "
+                "within 1 mm.")
+    losses = []
+    for r in fair:
+        if r["median_s"] < plan["median_s"]:
+            losses.append(f"{r['solver']} is {plan['median_s'] / r['median_s']:.1f}x faster "
+                          f"({1e3 * r['median_s']:.2f} ms against {1e3 * plan['median_s']:.2f})")
+        if r["ok_1mm"] > plan["ok_1mm"]:
+            losses.append(f"{r['solver']} succeeds more often ({r['ok_1mm']} against "
+                          f"{plan['ok_1mm']} of {plan['count']})")
+    return Comparison(kind, ref["solver"], ratios, headline, tuple(losses))
+
+
+def format_table(rows: Sequence[dict], reference: str | None = None) -> str:
+    """A Markdown table of :func:`summarize_results` rows per kind: language and clock,
+    restart budget, success counts, times with their ratio to ``reference`` (same kind; by
+    default the fastest fair reference, :func:`compare`), problems restarted, path metrics;
+    then the headline and the rows where the planner loses."""
     lines = []
     for kind in dict.fromkeys(r["kind"] for r in rows):
         rk = [r for r in rows if r["kind"] == kind]
-        ref = next((r for r in rk if r["solver"] == reference), None)
+        cmp = compare(rows, kind)
+        ref_name = reference or cmp.reference
+        ref = next((r for r in rk if r["solver"] == ref_name), None)
         what = "within 1 mm" if kind == "position" else "within 1 mm and 0.01 rad"
         what_cm = "within 1 cm" if kind == "position" else "within 1 cm and 0.1 rad"
         lines += [f"**{kind} targets** ({rk[0]['count']} problems)", "",
-                  f"| solver | restart budget | {what} | {what_cm} | median ms | p95 ms | "
-                  f"time / {reference} | restarted | joint path rad | hand path / line "
-                  "| limit violations |",
-                  "|---|---|---|---|---|---|---|---|---|---|---|"]
+                  f"| solver | language | clock | restart budget | {what} | {what_cm} "
+                  f"| median ms | p95 ms | time / {ref_name} | restarted | joint path rad "
+                  "| hand path / line | limit violations |",
+                  "|---|---|---|---|---|---|---:|---:|---:|---|---:|---:|---:|"]
         for r in rk:
             ratio = r["median_s"] / ref["median_s"] if ref else float("nan")
             lines.append(
-                f"| {r['solver']} | {r['budget']} | {r['ok_1mm']}/{r['count']} | "
+                f"| {r['solver']} | {r.get('language', '-')} | {r.get('clock', '-')} "
+                f"| {r['budget']} | {r['ok_1mm']}/{r['count']} | "
                 f"{r['ok_1cm']}/{r['count']} | {1e3 * r['median_s']:.2f} | "
                 f"{1e3 * r['p95_s']:.2f} | {ratio:.2f} | {r['restarted']}/{r['count']} | "
                 f"{r['joint_path']:.2f} | {r['hand_ratio']:.2f} | {r['violations']} |")
+        lines += ["", f"Headline: {cmp.headline}"]
+        if cmp.losses:
+            lines.append("Where we lose: " + "; ".join(cmp.losses) + ".")
         lines.append("")
     return "\n".join(lines)
