@@ -275,7 +275,9 @@ def plan_rrtconnect(robot, geometry, scene, start: np.ndarray, target: np.ndarra
         robot, geometry, scene: the toolkit's Robot, its RobotGeometry and the Scene.
         time_limit: the time cap of the whole plan [s] (wall): the IK goal search, then
             RRTConnect with what is left of it (at least 1 ms).
-        simplify_time: time limit of ``simplifySolution`` [s] (at most what is left of the cap).
+        simplify_time: time limit of ``simplifySolution`` [s] (at most what is left of the cap;
+            none when less than 1 ms is left. OMPL checks the limit between its passes, so a
+            pass begun may end past the cap: that plan counts as over the cap).
         joint_step: motion-validation resolution in joint space [rad] (discrete: Euclidean
             norm, hence also the largest single-joint step; core: the largest joint).
         seed: seeds the IK restarts and OMPL's random generator.
@@ -404,8 +406,11 @@ def _rrtconnect(robot, states: StateChecker, start: np.ndarray, solutions: list[
     postures = None
     info = {"solve_seconds": ss.getLastPlanComputationTime()}
     if solved:
-        ss.simplifySolution(max(min(simplify_time, deadline - time.perf_counter()), MIN_SOLVE))
-        info["simplify_seconds"] = ss.getLastSimplificationTime()
+        left = min(simplify_time, deadline - time.perf_counter())
+        info["simplified"] = left > MIN_SOLVE  # none when the cap is used up: the path as found
+        if info["simplified"]:
+            ss.simplifySolution(left)
+            info["simplify_seconds"] = ss.getLastSimplificationTime()
         path = ss.getSolutionPath()
         path.interpolate()
         states_ = path.getStates()

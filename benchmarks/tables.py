@@ -8,6 +8,11 @@ says which command and file produced it.
 
     python benchmarks/tables.py benchmarks/results/*.json            # every table, to stdout
     python benchmarks/tables.py benchmarks/results/mbm.json -o out/mbm.md
+    python benchmarks/tables.py --update docs/results.md               # the docs' tables
+
+``--update FILE`` rewrites, in a markdown file, every block between
+``<!-- generated: <results file> -->`` and ``<!-- end generated -->`` with that file's table
+(paths relative to the repository), so the docs hold only generated tables.
 
 The functions only read the JSON (``cortical bench``'s through its own
 :func:`cortical.bench.format_table`), so they render a results file from any machine.
@@ -18,11 +23,17 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import re
 import sys
 from collections.abc import Callable
 from pathlib import Path
 
-__all__ = ["RENDERERS", "render", "source_note", "mbm", "navigation", "bench", "main"]
+__all__ = ["RENDERERS", "render", "source_note", "update", "mbm", "navigation", "bench",
+           "main"]
+
+ROOT = Path(__file__).resolve().parents[1]
+BEGIN = re.compile(r"^<!-- generated: (?P<path>\S+) -->$")
+END = "<!-- end generated -->"
 
 
 def _num(x, fmt: str = ".3f") -> str:
@@ -173,21 +184,51 @@ RENDERERS: dict[str, Callable[[dict, str | Path | None], str]] = {
     "mbm": mbm, "navigation": navigation, "bench": bench}
 
 
-def render(path: str | Path) -> str:
-    """The table of one results file, by its ``benchmark`` name (:data:`RENDERERS`)."""
+def render(path: str | Path, label: str | Path | None = None) -> str:
+    """The table of one results file, by its ``benchmark`` name (:data:`RENDERERS`), its source
+    line naming it ``label`` (default: ``path``)."""
     doc = json.loads(Path(path).read_text())
     name = doc.get("benchmark")
     if name not in RENDERERS:
         raise ValueError(f"{path}: no table for benchmark {name!r} (known: "
                          f"{', '.join(RENDERERS)})")
-    return RENDERERS[name](doc, path)
+    return RENDERERS[name](doc, path if label is None else label)
+
+
+def update(markdown: str | Path, root: str | Path = ROOT) -> int:
+    """Rewrite the generated blocks of a markdown file (see the module's docstring) from their
+    results files (relative to ``root``); returns the number of blocks. A block without its end
+    marker is an error (the file is left as it was)."""
+    markdown = Path(markdown)
+    lines = markdown.read_text().splitlines()
+    out, count, k = [], 0, 0
+    while k < len(lines):
+        m = BEGIN.match(lines[k].strip())
+        out.append(lines[k])
+        k += 1
+        if not m:
+            continue
+        end = next((j for j in range(k, len(lines)) if lines[j].strip() == END), None)
+        if end is None:
+            raise ValueError(f"{markdown}:{k}: '{m.group(0)}' without '{END}'")
+        out += ["", render(Path(root) / m.group("path"), m.group("path")), "", END]
+        k = end + 1
+        count += 1
+    markdown.write_text("\n".join(out) + "\n")
+    return count
 
 
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("results", nargs="+", type=Path, help="results files (JSON)")
+    p.add_argument("results", nargs="*", type=Path, help="results files (JSON)")
     p.add_argument("-o", "--out", type=Path, help="write the markdown here (default: stdout)")
+    p.add_argument("--update", type=Path, action="append", default=[], metavar="MARKDOWN",
+                   help="rewrite the generated blocks of this markdown file (repeatable)")
     args = p.parse_args(argv)
+    for md in args.update:
+        print(f"{md}: {update(md)} generated tables", file=sys.stderr)
+    if not args.results:
+        return 0
     known = [f for f in args.results if json.loads(f.read_text()).get("benchmark")
              in RENDERERS]
     for f in sorted(set(args.results) - set(known)):
