@@ -29,6 +29,7 @@ benchmarks/results/navigation.json`` renders the tables (:func:`tables.navigatio
 
     python benchmarks/bench_navigation.py                       # every robot with scenes
     python benchmarks/bench_navigation.py --robot panda --limit 10 --time-cap 5
+    python benchmarks/bench_navigation.py --robot panda --per-family 1   # one of each family
 """
 
 from __future__ import annotations
@@ -45,6 +46,7 @@ import re  # noqa: E402
 import sys  # noqa: E402
 import time  # noqa: E402
 import traceback  # noqa: E402
+from collections import Counter  # noqa: E402
 from pathlib import Path  # noqa: E402
 
 import numpy as np  # noqa: E402
@@ -66,9 +68,18 @@ PLANNERS = ("toolkit", *OMPL_ROWS)
 REFERENCE = "ompl"  # the ratios' reference row (the fastest OMPL set-up)
 
 
-def scene_files(robot: str, limit: int | None = None) -> list[Path]:
-    """The robot's task files, in name order (at most ``limit``)."""
+def scene_files(robot: str, limit: int | None = None, per_family: int | None = None
+                ) -> list[Path]:
+    """The robot's task files, in name order (the first ``per_family`` of each family, then at
+    most ``limit``)."""
     files = sorted((SCENES / robot).glob("*.yaml"))
+    if per_family:
+        kept, seen = [], Counter()
+        for f in files:
+            seen[family_of(f)] += 1
+            if seen[family_of(f)] <= per_family:
+                kept.append(f)
+        files = kept
     return files[:limit] if limit else files
 
 
@@ -165,7 +176,7 @@ def _failed(exc: BaseException) -> dict:
 
 def run_robot(robot: str, args) -> list[dict]:
     """Both planners on every scene of one robot; one record per scene."""
-    files = scene_files(robot, args.limit)
+    files = scene_files(robot, args.limit, args.per_family)
     bodies = _Bodies()
     rows = []
     for name in args.planners:  # the warm-up: the first scene once per row, untimed
@@ -270,6 +281,8 @@ def main(argv=None) -> None:
     p.add_argument("--robot", action="append", help="robot folder under benchmarks/scenes "
                    "(repeatable; default: every folder with task files)")
     p.add_argument("--limit", type=int, default=None, help="first N scenes per robot")
+    p.add_argument("--per-family", type=int, default=None,
+                   help="first N scenes of each family per robot")
     p.add_argument("--seed", type=int, default=0, help="OMPL seed offset")
     p.add_argument("--time-cap", "--time-limit", dest="time_cap", type=float, default=5.0,
                    help="time cap of every row [s] (wall): a plan past it is a failure; "
@@ -286,7 +299,8 @@ def main(argv=None) -> None:
     t0 = time.perf_counter()
     results = {}
     for robot in robots:
-        print(f"{robot}: {len(scene_files(robot, args.limit))} scenes", flush=True)
+        print(f"{robot}: {len(scene_files(robot, args.limit, args.per_family))} scenes",
+              flush=True)
         rows = run_robot(robot, args)
         results[robot] = {"summary": summarize(rows, args.planners), "rows": rows}
     cap = f"{args.time_cap:g} s cap (wall), a plan past it a failure"

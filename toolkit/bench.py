@@ -762,7 +762,7 @@ def compare(rows: Sequence[dict], kind: str) -> Comparison:
                 f"{ratios[plan['solver']]:.2f}x the fastest fair reference, {ref['solver']} "
                 f"({1e3 * ref['median_s']:.2f} ms, {LANGUAGE.get(ref['solver'])}); "
                 f"{plan['ok_1mm']}/{plan['count']} against {ref['ok_1mm']}/{ref['count']} "
-                "within 1 mm.")
+                f"{'within 1 mm' if kind == 'position' else 'within 1 mm and 0.01 rad'}.")
     losses = []
     for r in fair:
         if r["median_s"] < plan["median_s"]:
