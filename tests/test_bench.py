@@ -505,3 +505,36 @@ def test_tables_render_the_navigation_results(tmp_path):
     assert "| panda (2) | toolkit (task file as it is) | 2/2 | 0.500 |" in text
     assert "(`ompl`: core checker, core motions) | 1/2 | 1.000 |" in text
     assert "| 0.50 |" in text and "| panda | table | 2 | 2 | 1 |" in text
+
+
+def test_tables_update_rewrites_only_the_generated_blocks(tmp_path):
+    """``tables.py --update`` fills each generated block from its results file (named relative
+    to the repository), keeps the text around it, gives the same file when run twice, and
+    refuses a block without its end marker."""
+    import pytest
+
+    from cortical.bench import provenance
+
+    _, nav, tables = _benchmarks()
+    rows = [{"robot": "ur5", "scene": "000_bin.yaml", "family": "bin",
+             "toolkit": _plan(True, 0.5, joint_path=1.0, hand_path=1.0, min_clearance=0.02)}]
+    doc = {"benchmark": "navigation", **provenance(0, {}), "time_cap": 5.0,
+           "planners": ["toolkit"], "reference": "ompl", "ompl_rows": {},
+           "results": {"ur5": {"summary": nav.summarize(rows, ["toolkit"]), "rows": rows}}}
+    (tmp_path / "results").mkdir()
+    (tmp_path / "results" / "nav.json").write_text(json.dumps(nav._plain(doc)))
+    md = tmp_path / "doc.md"
+    md.write_text("# Title\n\nbefore\n<!-- generated: results/nav.json -->\nold table\n"
+                  "<!-- end generated -->\nafter\n")
+    assert tables.update(md, tmp_path) == 1
+    text = md.read_text()
+    assert text.startswith("# Title\n\nbefore\n<!-- generated: results/nav.json -->\n")
+    assert "old table" not in text and text.endswith("<!-- end generated -->\nafter\n")
+    assert "| ur5 (1) | toolkit (task file as it is) | 1/1 |" in text
+    assert "`python benchmarks/tables.py results/nav.json`" in text
+    tables.update(md, tmp_path)
+    assert md.read_text() == text
+    md.write_text("<!-- generated: results/nav.json -->\nno end\n")
+    with pytest.raises(ValueError, match="without"):
+        tables.update(md, tmp_path)
+    assert md.read_text() == "<!-- generated: results/nav.json -->\nno end\n"
