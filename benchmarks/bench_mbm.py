@@ -81,7 +81,7 @@ sys.path.insert(0, str(HERE))
 import tables  # noqa: E402
 from ompl_peer import StateChecker, path_trajectory, plan_rrtconnect_joints  # noqa: E402
 
-from cortical.bench import provenance  # noqa: E402
+from cortical.bench import json_ready, provenance  # noqa: E402
 from cortical.check import align_postures, check_trajectory  # noqa: E402
 from cortical.errors import LimitError  # noqa: E402
 from cortical.files import atomic_output  # noqa: E402
@@ -492,18 +492,6 @@ def _mark(r: dict) -> str:
     return "limits"
 
 
-def _plain(value):
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
-    if isinstance(value, np.generic):
-        return value.item()
-    return value
-
-
 def validity(bench: Bench, work: list[tuple[str, int]]) -> int:
     """Print, per family, the problems whose start or goal collides in the toolkit's model and
     on the exact meshes, with the pairs that touch most often."""
@@ -562,6 +550,7 @@ def main(argv=None) -> int:
                    "ompl-fcl: python-fcl with OMPL's discrete validator)")
     p.add_argument("--debug", action="store_true", help="print tracebacks of planner errors")
     args = p.parse_args(argv)
+    run = provenance(args.seed)  # the code checked out when the run starts
 
     bench = Bench(args)
     work = [(f, i) for f in args.families
@@ -615,7 +604,7 @@ def main(argv=None) -> int:
                "check_us": {"clock": "CPU of the process (time.process_time)",
                             "budget": f"{CHECK_POSTURES} random postures per problem"}}
     doc = {"benchmark": "mbm", "title": "MotionBenchMaker Panda", "mode": mode,
-           **provenance(args.seed, columns), "planners": args.planners,
+           **run, "columns": columns, "planners": args.planners,
            "ompl_rows": {n: {"checker": c, "motion": m} for n, (c, m) in OMPL_ROWS.items()
                          if n in args.planners},
            "command": "python benchmarks/bench_mbm.py " + " ".join(argv if argv is not None
@@ -628,11 +617,11 @@ def main(argv=None) -> int:
                      "check_step": CHECK_STEP, "edge_resolution": 0.01},
            "first_plan": first, "summary": summary, "problems": rows}
     print()
-    print(tables.mbm(_plain(doc)))
+    print(tables.mbm(json_ready(doc)))
     out = Path(args.out)
     out.parent.mkdir(parents=True, exist_ok=True)
     with atomic_output(out, "w") as f:
-        json.dump(_plain(doc), f, indent=1)
+        json.dump(json_ready(doc), f, indent=1)
     print(f"\nwrote {out}")
     return 0
 

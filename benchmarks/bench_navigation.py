@@ -57,7 +57,7 @@ sys.path.insert(0, str(HERE))
 import tables  # noqa: E402
 from ompl_peer import evaluate, path_trajectory, plan_rrtconnect  # noqa: E402
 
-from cortical.bench import provenance  # noqa: E402
+from cortical.bench import json_ready, provenance  # noqa: E402
 from cortical.files import atomic_output  # noqa: E402
 
 ROOT = HERE.parent
@@ -263,19 +263,6 @@ def summarize(rows: list[dict], planners=PLANNERS) -> dict:
     return out
 
 
-def _plain(value):
-    """JSON-ready: NaN and inf as None, numpy scalars as numbers."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _plain(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_plain(v) for v in value]
-    if isinstance(value, np.generic):
-        return _plain(value.item())
-    return value
-
-
 def main(argv=None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--robot", action="append", help="robot folder under benchmarks/scenes "
@@ -293,6 +280,7 @@ def main(argv=None) -> None:
                    help="the results file (JSON)")
     p.add_argument("--debug", action="store_true", help="print tracebacks of planner errors")
     args = p.parse_args(argv)
+    run = provenance(args.seed)  # the code checked out when the run starts
     args.out.parent.mkdir(parents=True, exist_ok=True)  # before a run of many minutes
     robots = args.robot or sorted(d.name for d in SCENES.iterdir()
                                   if d.is_dir() and any(d.glob("*.yaml")))
@@ -309,7 +297,7 @@ def main(argv=None) -> None:
                            "budget": cap},
                "cpu_seconds": {"clock": "CPU of the process (time.process_time), the same span",
                                "budget": cap}}
-    doc = _plain({"benchmark": "navigation", **provenance(args.seed, columns),
+    doc = json_ready({"benchmark": "navigation", **run, "columns": columns,
                   "command": "python benchmarks/bench_navigation.py " + " ".join(
                       argv if argv is not None else sys.argv[1:]),
                   "time_cap": args.time_cap, "planners": args.planners, "reference": REFERENCE,

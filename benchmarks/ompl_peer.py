@@ -21,9 +21,9 @@ Set up the way a user of OMPL's Python bindings (``pip install ompl``, OMPL 2.x)
     ``joint_step`` between two checked states (a Euclidean step: up to sqrt(N) times as many
     states as the largest-joint rule needs);
   - ``"core"`` (the default with the core checker): a custom ``ob.MotionValidator``
-    (:class:`CoreMotionValidator`) calling ``core.motion(a, b, joint_step)``: the dense
-    postures no joint moving more than ``joint_step`` apart, visited coarse to fine, stopping
-    at the first one blocked;
+    (:func:`core_motion_validator`) calling ``core.motion``: the same dense postures, every
+    ``joint_step`` in the Euclidean norm (:meth:`StateChecker.motion`), visited coarse to
+    fine, stopping at the first one blocked;
 * the goal: collision-free inverse-kinematics solutions of the target position, found by
   damped least squares (DLS) from the start posture, then from seeded random restarts in the
   robot's joint box (:func:`ik_solutions`); up to ``goals`` (4) distinct ones, given to OMPL
@@ -108,12 +108,18 @@ class StateChecker:
 
     def motion(self, a: np.ndarray, b: np.ndarray, step: float) -> bool:
         """Whether the straight joint motion a -> b (N,) [rad] is clear at its dense postures,
-        no joint moving more than ``step`` [rad] between two (core only:
-        :meth:`cortical.collide.CollisionCore.motion`, coarse to fine, first contact stops)."""
+        ``step`` [rad] apart in the Euclidean joint-space norm -- as many as OMPL's discrete
+        validator checks at that resolution, so no joint moves more than ``step`` between two
+        (core only: :meth:`cortical.collide.CollisionCore.motion`, coarse to fine, the first
+        contact stops it)."""
         if self.checker is None:
             raise ValueError("motion validation by the core needs the 'core' checker")
         self.motions += 1
-        return self.checker.segment_free(a, b, step, 0.0)
+        d = np.asarray(b, float) - np.asarray(a, float)
+        norm = float(np.linalg.norm(d))
+        if norm == 0.0:
+            return self.valid(b)
+        return self.checker.segment_free(a, b, step * float(np.max(np.abs(d))) / norm, 0.0)
 
 
 def core_motion_validator(si, n: int, checker: StateChecker, step: float):
@@ -278,8 +284,8 @@ def plan_rrtconnect(robot, geometry, scene, start: np.ndarray, target: np.ndarra
         simplify_time: time limit of ``simplifySolution`` [s] (at most what is left of the cap;
             none when less than 1 ms is left. OMPL checks the limit between its passes, so a
             pass begun may end past the cap: that plan counts as over the cap).
-        joint_step: motion-validation resolution in joint space [rad] (discrete: Euclidean
-            norm, hence also the largest single-joint step; core: the largest joint).
+        joint_step: motion-validation resolution in joint space [rad] (Euclidean norm, hence
+            also the largest single-joint step; the same postures for both validators).
         seed: seeds the IK restarts and OMPL's random generator.
         goals: number of distinct IK goal states given to OMPL (GoalStates when > 1).
         ik_restarts: random DLS restarts of the IK goal search.

@@ -163,6 +163,7 @@ def run(args: argparse.Namespace) -> int:
             bars.setdefault(label, Progress(label))(done, total)
 
     restart_seed = PlannerSettings().seed
+    run = provenance(args.seed)  # the code checked out when the run starts
     results = run_bench(robot, cmap, args.kinds, args.count, args.seed, args.solvers, progress,
                         restarts=args.restarts, restart_seed=restart_seed)
     rows = summarize_results(results)
@@ -185,7 +186,7 @@ def run(args: argparse.Namespace) -> int:
             kinds = {k: vars(compare(rows, k)) for k in args.kinds}
             columns = {"median_s, p95_s": {"clock": CLOCK_LABEL, "budget": f"restarts "
                                            f"{args.restarts}, per problem"}}
-            json.dump({"benchmark": "bench", **provenance(args.seed, columns),
+            json.dump({"benchmark": "bench", **run, "columns": columns,
                        "command": _command(args),
                        "head": head.strip(), "count": args.count,
                        "restarts": args.restarts, "restart_seed": restart_seed,

@@ -455,7 +455,7 @@ def _plan(success, seconds, **extra):
 
 
 def test_tables_render_the_mbm_results(tmp_path):
-    from cortical.bench import provenance
+    from cortical.bench import json_ready, provenance
 
     bench_mbm, _, tables = _benchmarks()
     rows = []
@@ -473,7 +473,7 @@ def test_tables_render_the_mbm_results(tmp_path):
                          "ompl-fcl": {"checker": "fcl", "motion": "discrete"}},
            "summary": bench_mbm.summarize(rows, planners)}
     path = tmp_path / "mbm.json"
-    path.write_text(json.dumps(bench_mbm._plain(doc)))
+    path.write_text(json.dumps(json_ready(doc)))
     out = tmp_path / "tables.md"
     assert tables.main([str(path), "-o", str(out)]) == 0
     text = out.read_text()
@@ -487,7 +487,7 @@ def test_tables_render_the_mbm_results(tmp_path):
 
 
 def test_tables_render_the_navigation_results(tmp_path):
-    from cortical.bench import provenance
+    from cortical.bench import json_ready, provenance
 
     _, nav, tables = _benchmarks()
     ev = {"joint_path": 3.0, "hand_path": 1.0, "min_clearance": 0.01}
@@ -500,7 +500,7 @@ def test_tables_render_the_navigation_results(tmp_path):
            "results": {"panda": {"summary": nav.summarize(rows, ["toolkit", "ompl"]),
                                  "rows": rows}}}
     path = tmp_path / "navigation.json"
-    path.write_text(json.dumps(nav._plain(doc)))
+    path.write_text(json.dumps(json_ready(doc)))
     text = tables.render(path)
     assert "| panda (2) | toolkit (task file as it is) | 2/2 | 0.500 |" in text
     assert "(`ompl`: core checker, core motions) | 1/2 | 1.000 |" in text
@@ -513,7 +513,7 @@ def test_tables_update_rewrites_only_the_generated_blocks(tmp_path):
     refuses a block without its end marker."""
     import pytest
 
-    from cortical.bench import provenance
+    from cortical.bench import json_ready, provenance
 
     _, nav, tables = _benchmarks()
     rows = [{"robot": "ur5", "scene": "000_bin.yaml", "family": "bin",
@@ -522,7 +522,7 @@ def test_tables_update_rewrites_only_the_generated_blocks(tmp_path):
            "planners": ["toolkit"], "reference": "ompl", "ompl_rows": {},
            "results": {"ur5": {"summary": nav.summarize(rows, ["toolkit"]), "rows": rows}}}
     (tmp_path / "results").mkdir()
-    (tmp_path / "results" / "nav.json").write_text(json.dumps(nav._plain(doc)))
+    (tmp_path / "results" / "nav.json").write_text(json.dumps(json_ready(doc)))
     md = tmp_path / "doc.md"
     md.write_text("# Title\n\nbefore\n<!-- generated: results/nav.json -->\nold table\n"
                   "<!-- end generated -->\nafter\n")

@@ -85,10 +85,25 @@ __all__ = [
     "summarize_results",
     "format_table",
     "provenance",
+    "json_ready",
 ]
 
 
 # ---------------------------------------------------------------------------- results files
+def json_ready(value):
+    """``value`` for ``json.dump``: NaN and inf as None (JSON has neither), numpy scalars as
+    Python numbers, tuples as lists, dicts and lists converted throughout."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: json_ready(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_ready(v) for v in value]
+    if isinstance(value, np.generic):
+        return json_ready(value.item())
+    return value
+
+
 def provenance(seed: int | None = None, columns: dict | None = None) -> dict:
     """What a results file records about its run: ``seed``; ``commit`` (``git rev-parse HEAD``
     of the source tree, None outside a git checkout) and ``dirty`` (uncommitted changes);
@@ -100,14 +115,17 @@ def provenance(seed: int | None = None, columns: dict | None = None) -> dict:
     import platform
     import subprocess
 
-    here = Path(__file__).resolve().parent
+    def git(*args: str) -> str:
+        return subprocess.run(["git", "-C", str(Path(__file__).resolve().parent), *args],
+                              check=True, capture_output=True, text=True,
+                              timeout=10).stdout.strip()
+
     commit = dirty = None
     try:
-        commit = subprocess.run(["git", "-C", str(here), "rev-parse", "HEAD"], check=True,
-                                capture_output=True, text=True, timeout=10).stdout.strip()
-        dirty = bool(subprocess.run(["git", "-C", str(here), "status", "--porcelain",
-                                     "--untracked-files=no"], check=True, capture_output=True,
-                                    text=True, timeout=10).stdout.strip())
+        commit = git("rev-parse", "HEAD")
+        top = git("rev-parse", "--show-toplevel")
+        dirty = bool(git("-C", top, "status", "--porcelain", "--untracked-files=no", "--", ".",
+                         ":(exclude)benchmarks/results"))  # results files are not the code
     except (OSError, subprocess.SubprocessError):
         pass
     return {"seed": seed, "commit": commit, "dirty": dirty,
