@@ -362,8 +362,8 @@ def _table_scene():
 
 def test_ompl_core_checker_agrees_with_python_fcl(panda):
     """The OMPL peer's two state checkers give the same yes/no on 300 random postures of a
-    table scene (obstacles and self-collision), some free and some not, the core's motion
-    answer is the dense postures' answer."""
+    table scene (obstacles and self-collision), some free and some not; the core's motion
+    answer is python-fcl's on the dense postures 0.01 rad apart (Euclidean, OMPL's)."""
     peer = _ompl_peer()
     geometry, scene = panda.collision_geometry, _table_scene()
     core = peer.StateChecker(geometry, scene, "core")
@@ -375,7 +375,7 @@ def test_ompl_core_checker_agrees_with_python_fcl(panda):
     assert np.array_equal(a, b)
     assert 30 < a.sum() < 270 and core.calls == fcl.calls == 300
     for q0, q1 in zip(mu[:10], mu[10:20], strict=True):
-        n = int(np.ceil(np.max(np.abs(q1 - q0)) / 0.01))
+        n = int(np.ceil(np.linalg.norm(q1 - q0) / 0.01))  # OMPL's resolution: Euclidean
         dense = q0 + np.linspace(0, 1, n + 1)[:, None] * (q1 - q0)
         assert core.motion(q0, q1, 0.01) == all(fcl.valid(q) for q in dense)
 
