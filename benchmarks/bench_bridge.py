@@ -66,7 +66,8 @@ def main(argv=None) -> None:
     geometry = robot.collision_geometry
     cover = sphere_cover(geometry)
     lower, upper = robot.lower, robot.upper
-    print("problem              clear  own[mm]  compiled: ok rounds  s     r/s  blocked  "
+    warm = True
+    print("problem              clear  own[mm]  compiled: ok rounds  s     r/s kernel  blocked  "
           "exact/free escape | python: ok rounds  s    r/s")
     for name in a.problems:
         task = load_task(MBM / f"{name}.yaml")
@@ -85,6 +86,10 @@ def main(argv=None) -> None:
                 clearance = funnel
             else:
                 funnel, clearance = None, 0.0
+            if warm:  # numba's compilation (or cache load) left out of the times
+                connect(core, [start], [goal], lower, upper, clearance=clearance,
+                        rounds=a.rounds, seed=a.seed)
+                warm = False
             res = connect(core, [start], [goal], lower, upper, clearance=clearance,
                           rounds=a.rounds, seed=a.seed)
             i = res.info
@@ -97,7 +102,7 @@ def main(argv=None) -> None:
             esc = "" if i.escaped[1] is None else "+" if i.escaped[1] else "-"
             line = (f"{name:20s} {1000 * c:4.0f}  {1000 * own[0]:4.1f}/{1000 * own[1]:4.1f}  "
                     f"{'yes' if i.joined else 'no ':3s} {i.rounds:6d} {i.seconds:6.2f} "
-                    f"{i.rate:7.0f} {i.sphere_blocked:6d}/{i.extensions:<6d} "
+                    f"{i.rate:6.0f} {i.kernel_rate:6.0f} {i.sphere_blocked:6d}/{i.extensions:<6d} "
                     f"{i.exact_motions:5d}/{i.exact_free:<4d} {i.escape_motions:3d}{esc}")
             if not a.no_python:
                 ok, sec, n = python_bridge(cover, geometry, scene, start, goal, lower, upper,

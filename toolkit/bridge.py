@@ -4,11 +4,13 @@
 passage. Two trees grow, one from the starts and one from the goals: a round draws a random
 posture in the joint box, the active tree takes one step towards it from its nearest node
 (at most ``step`` per joint, the L-inf nearest, a linear scan), and, when that step is free,
-the other tree steps towards the new node until it is reached (joined) or a step is blocked;
-the trees swap roles every round (the navigation's :func:`cortical.navigation._bridge`, to its
-rules). Each step is the straight joint motion checked at its dense postures (no joint moving
-more than ``edge_step``, :func:`cortical.collide.motion_fractions`) coarse to fine by the
-core's ``_scan``: a batch of rounds is one numba call, the random postures drawn outside by
+the other tree steps towards the new node until it is reached (joined) or a step is blocked.
+The smaller tree is the active one (in turn while they are equal; the navigation's
+:func:`cortical.navigation._bridge` swaps them every round): the tree in the narrow place grows
+slowly and so draws most of the random steps. Each step is the straight joint motion checked
+at its dense postures (no joint moving more than ``edge_step``,
+:func:`cortical.collide.motion_fractions`) coarse to fine by the core's ``_scan``. A batch of
+rounds is one numba call; the random postures are drawn outside by
 ``numpy.random.default_rng(seed)`` a batch at a time, so a seed gives one path.
 
 Clearance: a number [m], or a :class:`Funnel` (the navigation's ``_Funnel`` will do: the
@@ -16,15 +18,20 @@ attributes ``clearance``, ``postures``, ``own``, ``radius``), the clearance fall
 postures: ``need(q) = max(0, min(c, min_t c_t + (c - c_t) min(1, |q - q_t| / R)))``. A motion
 is asked the least need of its dense postures.
 
-In the kernel a motion is free only when the spheres clear every dense posture (the cover is
-conservative: a posture the spheres clear is clear for python-fcl). A motion the spheres
-cannot clear is blocked there and counted (``sphere_blocked``, ``self_blocked``). A tight
-start or goal (a grasp in a cage: its spheres 0.5 mm from the scene, python-fcl 12.8 mm) is
-left by a small tree grown in Python with exact checks (:meth:`cortical.collide.CollisionCore.
-motion` with python-fcl where the spheres cannot clear) until a node the spheres clear is
-found; the compiled search grows from there. The path found is shortcut (random shortcuts,
-compiled) and then checked exactly (``CollisionCore.motion(exact=True)``, the answers of
-``Checker.segment_free``) segment by segment.
+The spheres decide in the kernel: a step is free there only when they clear every dense
+posture (the cover is conservative: a posture the spheres clear is clear for python-fcl). The
+cover overstates a link by its support excess (10-30 mm on a Panda), so in a shelf or a cage
+most steps near the goal are blocked by the spheres alone. Those steps are kept (up to 1024
+a batch, with the depth of the spheres at the posture found blocked) and, between batches,
+python-fcl decides them (:meth:`cortical.collide.CollisionCore.motion` with ``exact``: the
+answers of ``Checker.segment_free``), the free ones joining their tree -- all of them but
+those whose spheres sink past the object's support excess (+ ``margin``) below the clearance
+asked, which python-fcl would find blocked too where link and obstacle are convex (in the MBM
+problems no step python-fcl found free was deeper than 2.5 mm past it). A side whose roots are
+all tight (a grasp in a cage: its spheres 0.5 mm from the scene, python-fcl 12.8 mm) is first
+left by a small tree of exact steps until a node the spheres clear is reached. The path found
+is shortcut (random shortcuts, compiled, spheres only) and then checked exactly segment by
+segment (``CollisionCore.motion(exact=True)``).
 
 Shapes: A starts, B goals, N joints, P path postures, T tight postures.
 """
@@ -39,7 +46,15 @@ from typing import NamedTuple
 import numpy as np
 from numba import njit
 
-from .collide import CLEAR, SCENE, CollisionCore, _least, _scan, coarse_to_fine, motion_fractions
+from .collide import (
+    CLEAR,
+    SCENE,
+    CollisionCore,
+    _scan,
+    _scene_bounds,
+    coarse_to_fine,
+    motion_fractions,
+)
 
 __all__ = ["Bridge", "BridgeInfo", "Funnel", "connect"]
 
@@ -47,8 +62,7 @@ _BATCH = 64        # rounds per kernel call
 _SHORTCUTS = 200   # random shortcut attempts
 _ESCAPE = 200      # exact steps tried to leave a tight root
 _PENDING = 1024    # steps the spheres could not clear kept per batch
-_DEEP = 0.002      # [m] margin over the cover's support excess of a step left blocked
-_SIDES = ("start", "goal")
+_MARGIN = 0.005    # [m] a step is left blocked when its spheres are this deep past the excess
 
 
 class Funnel(NamedTuple):
@@ -81,9 +95,14 @@ class Funnel(NamedTuple):
         return cls(float(c), p, own, float(r))
 
     def __call__(self, q: np.ndarray) -> np.ndarray:
-        """(K,) the clearance asked [m] at postures q (K, N)."""
+        """(K,) the clearance asked [m] at postures q (K, N) (the kernels' ``_need``)."""
         q = np.atleast_2d(q)
-        return np.array([_need(x, self) for x in q])
+        need = np.full(len(q), self.clearance)
+        if len(self.own) and self.radius > 0:
+            d = np.sqrt(((q[:, None, :] - self.postures[None]) ** 2).sum(axis=2))   # (K, T)
+            ramp = self.own + (self.clearance - self.own) * np.minimum(d / self.radius, 1.0)
+            need = np.minimum(need, ramp.min(axis=1))
+        return np.maximum(need, 0.0)
 
 
 @dataclass(frozen=True)
@@ -100,10 +119,11 @@ class BridgeInfo:
     start and goal the path joins (-1 without path). shortcut: postures the shortcuts removed.
     exact_motions: sphere-blocked steps python-fcl decided between batches (``exact_steps``);
     exact_free: those it found free (they join the trees); deep: those left blocked, their
-    spheres deeper than ``depth`` below the clearance asked. exact_postures: path postures
+    spheres sunk past the cover's support excess (``margin``). exact_postures: path postures
     python-fcl decided in the exact pass; exact_clear: the exact pass found every segment
     free. seconds: total; kernel_seconds: in the search kernel; rate: rounds per second of
-    the search (kernel calls, their draws and python-fcl's decisions between them).
+    the search (kernel calls, their draws and python-fcl's decisions between them);
+    kernel_rate: rounds per second of the kernel alone.
     """
 
     joined: bool
@@ -125,6 +145,7 @@ class BridgeInfo:
     seconds: float
     kernel_seconds: float
     rate: float
+    kernel_rate: float
 
 
 class Bridge(NamedTuple):
@@ -148,9 +169,10 @@ class _Pending(NamedTuple):
     """Steps the spheres could not clear, for python-fcl: side (K,) of the tree, node (K,) it
     steps from, to (K, N) [rad] the posture it steps to, target (K,) the other tree's node it
     steps towards (-1: a step towards a random posture), reached (K,) whether ``to`` is that
-    node's posture (a step that would join the trees), depth (K,) [m] the least sphere
-    clearance from the scene minus the clearance asked at the posture found blocked (0 where
-    the self spheres blocked it), count (1,)."""
+    node's posture (a step that would join the trees), depth (K,) [m] at the posture found
+    blocked, the least over the moving objects of (their spheres' least clearance from the
+    scene + the object's support excess) minus the clearance asked (0 where the self spheres
+    blocked it), count (1,)."""
 
     side: np.ndarray
     node: np.ndarray
@@ -170,7 +192,8 @@ class _Dense(NamedTuple):
 
 
 class _Core(NamedTuple):
-    """The collision core's kernel arrays and buffers."""
+    """The collision core's kernel arrays and buffers; excess (G,) the cover's support excess
+    of each collision object [m], bounds (G, O) a buffer."""
 
     chain: tuple
     body: tuple
@@ -181,11 +204,14 @@ class _Core(NamedTuple):
     c: np.ndarray
     oc: np.ndarray
     near: np.ndarray
+    excess: np.ndarray
+    bounds: np.ndarray
 
 
 def _core(core: CollisionCore) -> _Core:
     return _Core(core._chain, core._body, core._obs, np.empty_like(core._mu),
-                 *core._scratch(True))
+                 *core._scratch(True), np.ascontiguousarray(core.cover.excess, float),
+                 np.empty_like(core._bounds))
 
 
 def _dense(step: float, edge_step: float) -> _Dense:
@@ -230,16 +256,33 @@ def _motion_need(a, b, s, n, funnel, q):
 
 @njit(cache=True)
 def _free(a, b, s, order, funnel, core, q):
-    """The verdict of the motion a -> b at fractions s (n + 1,) in ``order``, a itself taken as
-    clear: (CLEAR, or the SCENE / SELF verdict of the first posture the spheres do not clear
-    (left in core.mu), the clearance asked [m])."""
+    """The verdict of the motion a -> b at fractions s (n + 1,) in ``order``: (CLEAR, or the
+    SCENE / SELF verdict of the first posture the spheres do not clear (left in core.mu), the
+    clearance asked [m]). a is checked too: the clearance asked of a motion is the least of
+    its postures', so a node may be asked more here than by the step that made it."""
     n = s.shape[0] - 1
     need = _motion_need(a, b, s, n, funnel, q)
-    pos, v = _scan(a, b, s, order, 1, core.chain, core.body, core.obs, need, core.mu,
+    pos, v = _scan(a, b, s, order, 0, core.chain, core.body, core.obs, need, core.mu,
                    core.R, core.t, core.c, core.oc, core.near)
     if pos < order.shape[0]:
         return v, need
     return 0, need
+
+
+@njit(cache=True)
+def _depth(core, need):
+    """At posture core.mu: the least over the moving objects of (their spheres' least scene
+    clearance + their support excess) minus ``need`` [m]. Below 0, the spheres are sunk past
+    the excess: for a convex link and obstacle python-fcl's distance is then below ``need``
+    (the support function of the spheres exceeds the link's by at most the excess)."""
+    _scene_bounds(core.mu, core.chain, core.body, core.obs, need + 1e-6, core.R, core.t,
+                  core.c, core.oc, core.bounds)
+    out = np.inf
+    for g in range(core.bounds.shape[0]):
+        if core.body.moving[g]:
+            for o in range(core.bounds.shape[1]):
+                out = min(out, core.bounds[g, o] + core.excess[g])
+    return out - need
 
 
 @njit(cache=True)
@@ -259,8 +302,8 @@ def _nearest(trees, side, q):
 
 
 @njit(cache=True)
-def _extend(trees, side, q, step, edge_step, dense, funnel, core, b, buf, probe, stats,
-            pending, aim):
+def _extend(trees, side, q, step, edge_step, dense, funnel, core, b, buf, stats, pending,
+            aim):
     """One step of tree ``side`` towards q: (new node or -1, whether q was reached). A step
     the spheres cannot clear goes to ``pending`` (with ``aim``, the other tree's node q is,
     when reached; else -1)."""
@@ -288,9 +331,7 @@ def _extend(trees, side, q, step, edge_step, dense, funnel, core, b, buf, probe,
         if k < pending.side.shape[0]:
             pending.depth[k] = 0.0
             if v == SCENE:
-                _least(core.mu.reshape((1, core.mu.shape[0])), core.chain, core.body,
-                       core.obs, core.R, core.t, core.c, core.oc, core.near, probe)
-                pending.depth[k] = probe[0, 0] - need
+                pending.depth[k] = _depth(core, need)
             pending.side[k], pending.node[k] = side, u
             pending.to[k] = b
             pending.target[k] = aim
@@ -307,27 +348,30 @@ def _extend(trees, side, q, step, edge_step, dense, funnel, core, b, buf, probe,
 @njit(cache=True)
 def _rounds(samples, first, trees, step, edge_step, dense, funnel, core, room, stats, joined,
             pending):
-    """RRT-Connect rounds on samples (K, N) [rad], round ``first`` the first (tree first % 2
-    active); stops when joined (joined = active side, its node, the other's node) or when a
-    tree has fewer than ``room`` free slots. Returns the rounds run."""
+    """RRT-Connect rounds on samples (K, N) [rad], round ``first`` the first (the smaller tree
+    active, tree first % 2 when they are equal); stops when joined (joined = active side, its
+    node, the other's node) or when a tree has fewer than ``room`` free slots. Returns the
+    rounds run."""
     N = samples.shape[1]
     b = np.empty(N)
     buf = np.empty(N)
-    probe = np.empty((1, 2))
     target = np.empty(N)
     cap = trees.nodes.shape[1]
     for k in range(samples.shape[0]):
         if trees.count[0] + room > cap or trees.count[1] + room > cap:
             return k
+        # the smaller tree steps towards the random posture (in turn when equal)
         active = (first + k) % 2
+        if trees.count[0] != trees.count[1]:
+            active = int(trees.count[1] < trees.count[0])
         v, _ = _extend(trees, active, samples[k], step, edge_step, dense, funnel, core, b, buf,
-                       probe, stats, pending, -1)
+                       stats, pending, -1)
         if v >= 0:
             other = 1 - active
             target[:] = trees.nodes[active, v]
             while trees.count[other] < cap:
                 w, reached = _extend(trees, other, target, step, edge_step, dense, funnel,
-                                     core, b, buf, probe, stats, pending, v)
+                                     core, b, buf, stats, pending, v)
                 if w < 0:
                     break
                 if reached:
@@ -413,7 +457,7 @@ def connect(core: CollisionCore, starts: np.ndarray, goals: np.ndarray, lower: n
             upper: np.ndarray, *, step: float = 0.2, edge_step: float = 0.01,
             clearance: float | Funnel = 0.01, rounds: int = 20000, seed: int = 0,
             shortcuts: int = _SHORTCUTS, escape: int = _ESCAPE, exact_steps: int | None = None,
-            depth: float | None = None) -> Bridge:
+            margin: float = _MARGIN) -> Bridge:
     """A free path from one of ``starts`` (A, N) [rad] to one of ``goals`` (B, N) [rad].
 
     Args:
@@ -429,9 +473,10 @@ def connect(core: CollisionCore, starts: np.ndarray, goals: np.ndarray, lower: n
         exact_steps: after each batch of rounds, how many of the steps the spheres could not
             clear python-fcl decides (those reaching the other tree first, then the smaller
             tree's; None: all of them, 0: the spheres alone).
-        depth: the steps whose posture found blocked has spheres deeper than this [m] below
-            the clearance asked are left blocked, not given to python-fcl (default: the
-            cover's largest support excess of a moving object + 2 mm; inf: none left).
+        margin: a step whose posture found blocked has some object's spheres more than its
+            support excess + ``margin`` [m] below the clearance asked is left blocked, not
+            given to python-fcl (blocked for python-fcl too where link and obstacle are
+            convex; inf: every step given).
     Returns:
         :class:`Bridge` (path or None, info).
     """
@@ -474,9 +519,6 @@ def connect(core: CollisionCore, starts: np.ndarray, goals: np.ndarray, lower: n
                     np.zeros((_PENDING, N)), np.zeros(_PENDING, np.int64),
                     np.zeros(_PENDING, np.bool_), np.zeros(_PENDING), np.zeros(1, np.int64))
     done, t_kernel, n_exact, n_exact_free, n_deep = 0, 0.0, 0, 0, 0
-    moving = np.asarray(core.cover.geometry.joints) != 0
-    deep = (float(np.max(core.cover.excess[moving], initial=0.0)) + _DEEP if depth is None
-            else float(depth))
     t1 = time.perf_counter()
     while done < rounds and joined[0] < 0:
         samples = rng.uniform(lower, upper, size=(min(_BATCH, rounds - done), N))
@@ -496,12 +538,12 @@ def connect(core: CollisionCore, starts: np.ndarray, goals: np.ndarray, lower: n
         # python-fcl decides some of the steps the spheres could not clear: those that reach
         # the other tree first, then the smaller tree's (the side in the narrow place), then
         # the others', each in random order
-        # (a posture whose spheres sink deeper than the cover's support excess below the
-        # clearance asked is blocked for python-fcl too, for convex shapes: those are left)
+        # (a posture whose spheres sink past the cover's support excess below the clearance
+        # asked is blocked for python-fcl too, for convex shapes: those are left)
         K = int(pend.count[0])
         reach = pend.reached[:K]
         small = pend.side[:K] == int(np.argmin(trees.count))
-        shallow = pend.depth[:K] >= -deep
+        shallow = pend.depth[:K] >= -margin
         n_deep += int(K - shallow.sum())
         pick = np.r_[rng.permutation(np.flatnonzero(reach & shallow)),
                      rng.permutation(np.flatnonzero(~reach & small & shallow)),
@@ -556,5 +598,6 @@ def connect(core: CollisionCore, starts: np.ndarray, goals: np.ndarray, lower: n
         escaped=(escaped[0], escaped[1]), start=start, goal=goal, shortcut=removed,
         exact_postures=exact, exact_clear=exact_clear,
         seconds=time.perf_counter() - t0, kernel_seconds=t_kernel,
-        rate=done / t_search if t_search > 0 else 0.0)
+        rate=done / t_search if t_search > 0 else 0.0,
+        kernel_rate=done / t_kernel if t_kernel > 0 else 0.0)
     return Bridge(path, info)
