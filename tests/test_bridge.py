@@ -152,3 +152,40 @@ def test_panda_leaves_a_goal_whose_spheres_are_in_the_board(shelf, seed):
     assert info.joined and info.escape_motions > 0 and info.exact_postures > 0
     np.testing.assert_array_equal(path[-1], PANDA_GOAL)
     assert _clear(geometry, scene, path)
+
+
+def test_the_kernels_equal_the_plain_functions(planar):
+    """The compiled step check equals the spheres' verdicts (CollisionCore.verdicts) of the
+    dense postures after the first, each at its own clearance (an overlap of self spheres
+    blocks in the kernel); the compiled funnel equals Funnel's numpy one."""
+    from cortical.bridge import _core, _dense, _free, _need
+
+    robot, _, cover, scene = planar
+    core = CollisionCore(cover, scene)
+    funnel = Funnel(0.01, PLANAR_GOAL[None], np.array([0.002]), 0.5)
+    kc, dense = _core(core), _dense(0.2, 0.01)
+    rng = np.random.default_rng(0)
+    a = rng.uniform(robot.lower, robot.upper, size=(300, 3))
+    a[:100] = PLANAR_GOAL + rng.uniform(-0.3, 0.3, size=(100, 3))   # in the funnel
+    b = a + rng.uniform(-0.2, 0.2, size=a.shape)
+    free = 0
+    for x, y in zip(a, b, strict=True):
+        n = max(1, int(np.ceil(np.max(np.abs(y - x)) / 0.01)))
+        v, _ = _free(x, y, dense.fractions[n, : n + 1], dense.order[n, : n + 1], funnel, kc)
+        mu = segment_postures(x, y, 0.01)[1:]
+        verdicts = np.array([core.verdicts(q, c)[0] for q, c in zip(mu, funnel(mu),
+                                                                      strict=True)])
+        assert (v == 0) == (verdicts == 0).all()
+        assert v == 0 or v in verdicts
+        free += v == 0
+        assert _need(x, funnel) == pytest.approx(funnel(x)[0], abs=1e-15)
+    assert 0 < free < len(a)
+
+
+def test_spheres_alone_never_ask_python_fcl(planar):
+    robot, geometry, cover, scene = planar
+    core = CollisionCore(cover, scene)
+    path, info = connect(core, [robot.postures["home"]], [PLANAR_GOAL], robot.lower,
+                         robot.upper, seed=0, exact_steps=0)
+    assert info.exact_motions == 0 and info.escape_motions == 0
+    assert path is None or _clear(geometry, scene, path)

@@ -15,8 +15,10 @@ rounds is one numba call; the random postures are drawn outside by
 
 Clearance: a number [m], or a :class:`Funnel` (the navigation's ``_Funnel`` will do: the
 attributes ``clearance``, ``postures``, ``own``, ``radius``), the clearance falling near tight
-postures: ``need(q) = max(0, min(c, min_t c_t + (c - c_t) min(1, |q - q_t| / R)))``. A motion
-is asked the least need of its dense postures.
+postures: ``need(q) = max(0, min(c, min_t c_t + (c - c_t) min(1, |q - q_t| / R)))``, each
+dense posture of a motion asked its own (so a node is asked the same by every motion through
+it, and is checked once, by the step that makes it). The roots must be clear at theirs
+(python-fcl decides; those that are not are left out and counted).
 
 The spheres decide in the kernel: a step is free there only when they clear every dense
 posture (the cover is conservative: a posture the spheres clear is clear for python-fcl). The
@@ -50,8 +52,8 @@ from .collide import (
     CLEAR,
     SCENE,
     CollisionCore,
-    _scan,
     _scene_bounds,
+    _verdict,
     coarse_to_fine,
     motion_fractions,
 )
@@ -119,7 +121,8 @@ class BridgeInfo:
     start and goal the path joins (-1 without path). shortcut: postures the shortcuts removed.
     exact_motions: sphere-blocked steps python-fcl decided between batches (``exact_steps``);
     exact_free: those it found free (they join the trees); deep: those left blocked, their
-    spheres sunk past the cover's support excess (``margin``). exact_postures: path postures
+    spheres sunk past the cover's support excess (``margin``). blocked_roots: (starts, goals)
+    left out, not clear at their clearance (python-fcl). exact_postures: path postures
     python-fcl decided in the exact pass; exact_clear: the exact pass found every segment
     free. seconds: total; kernel_seconds: in the search kernel; rate: rounds per second of
     the search (kernel calls, their draws and python-fcl's decisions between them);
@@ -136,6 +139,7 @@ class BridgeInfo:
     exact_motions: int
     exact_free: int
     deep: int
+    blocked_roots: tuple[int, int]
     escaped: tuple[bool | None, bool | None]
     start: int
     goal: int
@@ -242,31 +246,39 @@ def _need(q, funnel):
 
 
 @njit(cache=True)
-def _motion_need(a, b, s, n, funnel, q):
-    """The least clearance asked at the dense postures a + s[i] (b - a), i <= n [m]."""
-    if funnel.own.shape[0] == 0 or funnel.radius <= 0.0:
-        return max(funnel.clearance, 0.0)
-    out = np.inf
-    for i in range(n + 1):
+def _scan_at(a, b, s, order, start, funnel, core):
+    """collide's ``_scan`` with the clearance of each posture its own (``_need``): the postures
+    a + s[i] (b - a), i = order[start], ...: (position in ``order`` of the first the spheres
+    do not clear, its verdict, its clearance asked [m]), or (len(order), CLEAR, 0)."""
+    for m in range(start, order.shape[0]):
+        f = s[order[m]]
         for j in range(a.shape[0]):
-            q[j] = a[j] + s[i] * (b[j] - a[j])
-        out = min(out, _need(q, funnel))
-    return out
+            core.mu[j] = a[j] + f * (b[j] - a[j])
+        need = _need(core.mu, funnel)
+        v = _verdict(core.mu, core.chain, core.body, core.obs, need, core.R, core.t, core.c,
+                     core.oc, core.near)
+        if v != 0:
+            return m, v, need
+    return order.shape[0], 0, 0.0
 
 
 @njit(cache=True)
-def _free(a, b, s, order, funnel, core, q):
-    """The verdict of the motion a -> b at fractions s (n + 1,) in ``order``: (CLEAR, or the
-    SCENE / SELF verdict of the first posture the spheres do not clear (left in core.mu), the
-    clearance asked [m]). a is checked too: the clearance asked of a motion is the least of
-    its postures', so a node may be asked more here than by the step that made it."""
-    n = s.shape[0] - 1
-    need = _motion_need(a, b, s, n, funnel, q)
-    pos, v = _scan(a, b, s, order, 0, core.chain, core.body, core.obs, need, core.mu,
-                   core.R, core.t, core.c, core.oc, core.near)
+def _free(a, b, s, order, funnel, core):
+    """The spheres' verdict of the motion a -> b at fractions s (n + 1,) in ``order``, a (a
+    node, cleared when it was made) left out: (CLEAR, or the SCENE / SELF verdict of the first
+    posture they do not clear, left in core.mu, and its clearance asked [m])."""
+    pos, v, need = _scan_at(a, b, s, order, 1, funnel, core)
     if pos < order.shape[0]:
         return v, need
     return 0, need
+
+
+@njit(cache=True)
+def _verdicts_at(mu, funnel, core, out):
+    """Sphere verdicts (K,) of postures mu (K, N), each at its own clearance, into out."""
+    for k in range(mu.shape[0]):
+        out[k] = _verdict(mu[k], core.chain, core.body, core.obs, _need(mu[k], funnel), core.R,
+                          core.t, core.c, core.oc, core.near)
 
 
 @njit(cache=True)
@@ -302,8 +314,7 @@ def _nearest(trees, side, q):
 
 
 @njit(cache=True)
-def _extend(trees, side, q, step, edge_step, dense, funnel, core, b, buf, stats, pending,
-            aim):
+def _extend(trees, side, q, step, edge_step, dense, funnel, core, b, stats, pending, aim):
     """One step of tree ``side`` towards q: (new node or -1, whether q was reached). A step
     the spheres cannot clear goes to ``pending`` (with ``aim``, the other tree's node q is,
     when reached; else -1)."""
@@ -323,8 +334,7 @@ def _extend(trees, side, q, step, edge_step, dense, funnel, core, b, buf, stats,
     n = max(1, math.ceil(m / edge_step))
     n = min(n, dense.fractions.shape[0] - 1)
     stats[1] += 1
-    v, need = _free(a, b, dense.fractions[n, : n + 1], dense.order[n, : n + 1], funnel, core,
-                    buf)
+    v, need = _free(a, b, dense.fractions[n, : n + 1], dense.order[n, : n + 1], funnel, core)
     if v != 0:
         stats[2 if v == SCENE else 3] += 1
         k = pending.count[0]
@@ -354,7 +364,6 @@ def _rounds(samples, first, trees, step, edge_step, dense, funnel, core, room, s
     rounds run."""
     N = samples.shape[1]
     b = np.empty(N)
-    buf = np.empty(N)
     target = np.empty(N)
     cap = trees.nodes.shape[1]
     for k in range(samples.shape[0]):
@@ -364,14 +373,14 @@ def _rounds(samples, first, trees, step, edge_step, dense, funnel, core, room, s
         active = (first + k) % 2
         if trees.count[0] != trees.count[1]:
             active = int(trees.count[1] < trees.count[0])
-        v, _ = _extend(trees, active, samples[k], step, edge_step, dense, funnel, core, b, buf,
+        v, _ = _extend(trees, active, samples[k], step, edge_step, dense, funnel, core, b,
                        stats, pending, -1)
         if v >= 0:
             other = 1 - active
             target[:] = trees.nodes[active, v]
             while trees.count[other] < cap:
                 w, reached = _extend(trees, other, target, step, edge_step, dense, funnel,
-                                     core, b, buf, stats, pending, v)
+                                     core, b, stats, pending, v)
                 if w < 0:
                     break
                 if reached:
@@ -386,7 +395,6 @@ def _shortcut(path, length, draws, edge_step, funnel, core):
     [0, 1), the postures i < j they pick are joined straight when the spheres clear that
     motion, the postures between dropped. Returns the new length."""
     N = path.shape[1]
-    q = np.empty(N)
     for k in range(draws.shape[0]):
         i = int(draws[k, 0] * length)
         j = int(draws[k, 1] * length)
@@ -400,7 +408,7 @@ def _shortcut(path, length, draws, edge_step, funnel, core):
             m = max(m, abs(b[x] - a[x]))
         n = max(1, math.ceil(m / edge_step))
         s = np.linspace(0.0, 1.0, n + 1)
-        if _free(a, b, s, coarse_to_fine(n), funnel, core, q)[0] != 0:
+        if _free(a, b, s, coarse_to_fine(n), funnel, core)[0] != 0:
             continue
         gap = j - i - 1
         for r in range(j, length):
@@ -410,7 +418,31 @@ def _shortcut(path, length, draws, edge_step, funnel, core):
 
 
 # ============================================================================ python
-def _escape(core: CollisionCore, roots: np.ndarray, lower, upper, step: float,
+def _exact(core: CollisionCore, kc: _Core, a: np.ndarray, b: np.ndarray, edge_step: float,
+           funnel: Funnel) -> tuple[bool, int]:
+    """Whether the motion a -> b is clear at every dense posture at its own clearance, python-fcl
+    deciding where the spheres cannot (:meth:`cortical.collide.CollisionCore.decide`; with one
+    clearance all along, :meth:`~cortical.collide.CollisionCore.motion`, the answers of
+    ``Checker.segment_free``), and how many postures python-fcl decided."""
+    s = motion_fractions(a, b, edge_step)
+    mu = a + s[:, None] * (b - a)
+    need = funnel(mu)
+    if need.min() == need.max():
+        m = core.motion(a, b, edge_step, float(need[0]), exact=True)
+        return m.free, m.exact
+    v = np.empty(len(mu), np.int64)
+    _verdicts_at(mu, funnel, kc, v)
+    n_exact = 0
+    for i in coarse_to_fine(len(s) - 1):
+        if v[i] != CLEAR:
+            d = core.decide(mu[i: i + 1], float(need[i]))
+            n_exact += d.exact
+            if not d.clear[0]:
+                return False, n_exact
+    return True, n_exact
+
+
+def _escape(core: CollisionCore, kc: _Core, roots: np.ndarray, lower, upper, step: float,
             edge_step: float, funnel: Funnel, rng: np.random.Generator, budget: int):
     """A tree grown from tight roots (R, N) with exact checks (python-fcl where the spheres
     cannot clear) until it reaches a node the spheres clear at its clearance, steps of
@@ -426,9 +458,7 @@ def _escape(core: CollisionCore, roots: np.ndarray, lower, upper, step: float,
         d = float(np.max(np.abs(q - a)))
         h = step * 0.5 ** (k % 3)
         b = q if d <= h else a + (q - a) * (h / d)
-        s = motion_fractions(a, b, edge_step)
-        need = float(funnel(a + s[:, None] * (b - a)).min())
-        if not core.motion(a, b, edge_step, need, exact=True).free:
+        if not _exact(core, kc, a, b, edge_step, funnel)[0]:
             continue
         nodes.append(b)
         parents.append(u)
@@ -462,7 +492,8 @@ def connect(core: CollisionCore, starts: np.ndarray, goals: np.ndarray, lower: n
 
     Args:
         core: the :class:`cortical.collide.CollisionCore` of the robot's cover and the scene.
-        starts, goals: the trees' roots (free postures: the caller's word).
+        starts, goals: the trees' roots; each must be clear at its clearance (python-fcl
+            decides; the others are left out, ``info.blocked_roots``).
         lower, upper: (N,) the joint box the random postures are drawn in [rad].
         step: the trees' step [rad per joint]; edge_step: the dense check's [rad].
         clearance: a number [m] or a :class:`Funnel` (see the module).
@@ -494,14 +525,24 @@ def connect(core: CollisionCore, starts: np.ndarray, goals: np.ndarray, lower: n
     rng = np.random.default_rng(seed)
     kc = _core(core)
     dense = _dense(step, edge_step)
-    # the roots, and a Python tree of exact steps out of a side whose roots are all tight
-    sides, escaped, n_escape = [], [None, None], 0
+    # the roots clear at their clearance (python-fcl deciding), and a Python tree of exact
+    # steps out of a side whose roots are all tight
+    sides, escaped, n_escape, kept = [], [None, None], 0, []
     for k, roots in enumerate((starts, goals)):
-        clear = np.array([core.verdicts(r, float(funnel(r)[0]))[0] == CLEAR for r in roots])
+        need = funnel(roots)
+        far = need == funnel.clearance
+        ok = np.zeros(len(roots), bool)
+        ok[far] = core.decide(roots[far], funnel.clearance).clear
+        for i in np.flatnonzero(~far):
+            ok[i] = core.decide(roots[i: i + 1], float(need[i])).clear[0]
+        kept.append(np.flatnonzero(ok))
+        roots = roots[ok]
+        clear = np.array([core.verdicts(r, float(c))[0] == CLEAR
+                          for r, c in zip(roots, need[ok], strict=True)], bool)
         nodes, parents = roots, np.full(len(roots), -1)
-        if not clear.any() and escape > 0:
-            nodes, parents, tried, ok = _escape(core, roots, lower, upper, step, edge_step,
-                                                funnel, rng, escape)
+        if len(roots) and not clear.any() and escape > 0:
+            nodes, parents, tried, ok = _escape(core, kc, roots, lower, upper, step,
+                                                edge_step, funnel, rng, escape)
             n_escape += tried
             escaped[k] = ok
         sides.append((nodes, parents))
@@ -520,7 +561,7 @@ def connect(core: CollisionCore, starts: np.ndarray, goals: np.ndarray, lower: n
                     np.zeros(_PENDING, np.bool_), np.zeros(_PENDING), np.zeros(1, np.int64))
     done, t_kernel, n_exact, n_exact_free, n_deep = 0, 0.0, 0, 0, 0
     t1 = time.perf_counter()
-    while done < rounds and joined[0] < 0:
+    while done < rounds and joined[0] < 0 and trees.count.min() > 0:
         samples = rng.uniform(lower, upper, size=(min(_BATCH, rounds - done), N))
         pend.count[0] = 0
         while True:
@@ -553,10 +594,8 @@ def connect(core: CollisionCore, starts: np.ndarray, goals: np.ndarray, lower: n
         for k in pick:
             side, u = int(pend.side[k]), int(pend.node[k])
             a, b = trees.nodes[side, u].copy(), pend.to[k].copy()
-            s = motion_fractions(a, b, edge_step)
-            need = float(funnel(a + s[:, None] * (b - a)).min())
             n_exact += 1
-            if not core.motion(a, b, edge_step, need, exact=True).free:
+            if not _exact(core, kc, a, b, edge_step, funnel)[0]:
                 continue
             n_exact_free += 1
             w = int(trees.count[side])
@@ -571,7 +610,7 @@ def connect(core: CollisionCore, starts: np.ndarray, goals: np.ndarray, lower: n
         active, v, w = (int(x) for x in joined)
         ca, cb = _chain(trees, active, v), _chain(trees, 1 - active, w)
         c0, c1 = (ca, cb) if active == 0 else (cb, ca)   # start side, goal side
-        start, goal = c0[-1], c1[-1]
+        start, goal = int(kept[0][c0[-1]]), int(kept[1][c1[-1]])
         # c0[0] and c1[0] are the same posture: the path keeps one
         path = np.vstack([trees.nodes[0, c0[::-1]], trees.nodes[1, c1[1:]]])
         if shortcuts > 0 and len(path) > 2:
@@ -581,11 +620,9 @@ def connect(core: CollisionCore, starts: np.ndarray, goals: np.ndarray, lower: n
             path = path[:n].copy()
         exact_clear = True
         for a, b in zip(path[:-1], path[1:], strict=True):
-            s = motion_fractions(a, b, edge_step)
-            need = float(funnel(a + s[:, None] * (b - a)).min())
-            m = core.motion(a, b, edge_step, need, exact=True)
-            exact += m.exact
-            if not m.free:
+            free, n = _exact(core, kc, a, b, edge_step, funnel)
+            exact += n
+            if not free:
                 exact_clear = False
                 break
         if not exact_clear:
@@ -595,6 +632,7 @@ def connect(core: CollisionCore, starts: np.ndarray, goals: np.ndarray, lower: n
         nodes=(int(trees.count[0]), int(trees.count[1])), extensions=int(stats[1]),
         sphere_blocked=int(stats[2]), self_blocked=int(stats[3]), escape_motions=n_escape,
         exact_motions=n_exact, exact_free=n_exact_free, deep=n_deep,
+        blocked_roots=(len(starts) - len(kept[0]), len(goals) - len(kept[1])),
         escaped=(escaped[0], escaped[1]), start=start, goal=goal, shortcut=removed,
         exact_postures=exact, exact_clear=exact_clear,
         seconds=time.perf_counter() - t0, kernel_seconds=t_kernel,
