@@ -9,9 +9,10 @@ The smaller tree is the active one (in turn while they are equal; the navigation
 :func:`cortical.navigation._bridge` swaps them every round): the tree in the narrow place grows
 slowly and so draws most of the random steps. Each step is the straight joint motion checked
 at its dense postures (no joint moving more than ``edge_step``,
-:func:`cortical.collide.motion_fractions`) coarse to fine by the core's ``_scan``. A batch of
-rounds is one numba call; the random postures are drawn outside by
-``numpy.random.default_rng(seed)`` a batch at a time, so a seed gives one path.
+:func:`cortical.collide.motion_fractions`) coarse to fine (:func:`cortical.collide.
+coarse_to_fine`) by the core's ``_verdict`` (``_scan_at``: the core's ``_scan``, each posture
+at its own clearance). A batch of rounds is one numba call; the random postures are drawn
+outside by ``numpy.random.default_rng(seed)`` a batch at a time, so a seed gives one path.
 
 Clearance: a number [m], or a :class:`Funnel` (the navigation's ``_Funnel`` will do: the
 attributes ``clearance``, ``postures``, ``own``, ``radius``), the clearance falling near tight
