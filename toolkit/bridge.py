@@ -488,7 +488,7 @@ def connect(core: CollisionCore, starts: np.ndarray, goals: np.ndarray, lower: n
             upper: np.ndarray, *, step: float = 0.2, edge_step: float = 0.01,
             clearance: float | Funnel = 0.01, rounds: int = 20000, seed: int = 0,
             shortcuts: int = _SHORTCUTS, escape: int = _ESCAPE, exact_steps: int | None = None,
-            margin: float = _MARGIN) -> Bridge:
+            margin: float = _MARGIN, budget: float | None = None) -> Bridge:
     """A free path from one of ``starts`` (A, N) [rad] to one of ``goals`` (B, N) [rad].
 
     Args:
@@ -509,6 +509,8 @@ def connect(core: CollisionCore, starts: np.ndarray, goals: np.ndarray, lower: n
             support excess + ``margin`` [m] below the clearance asked is left blocked, not
             given to python-fcl (blocked for python-fcl too where link and obstacle are
             convex; inf: every step given).
+        budget: the time the search may take [s] (checked between batches of rounds; None:
+            no limit).
     Returns:
         :class:`Bridge` (path or None, info).
     """
@@ -563,6 +565,8 @@ def connect(core: CollisionCore, starts: np.ndarray, goals: np.ndarray, lower: n
     done, t_kernel, n_exact, n_exact_free, n_deep = 0, 0.0, 0, 0, 0
     t1 = time.perf_counter()
     while done < rounds and joined[0] < 0 and trees.count.min() > 0:
+        if budget is not None and time.perf_counter() - t0 > budget:
+            break
         samples = rng.uniform(lower, upper, size=(min(_BATCH, rounds - done), N))
         pend.count[0] = 0
         while True:

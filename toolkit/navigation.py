@@ -50,15 +50,16 @@ from __future__ import annotations
 import math
 import time
 import weakref
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.sparse as sp
 from scipy.sparse.csgraph import dijkstra
 from scipy.spatial import cKDTree
 
+from .bridge import connect
 from .clearance import self_clearance, sphere_distances
-from .collide import Checker
+from .collide import Checker, CollisionCore
 from .errors import NoPathError
 from .fields import barrier
 from .search import BLOCKED, FREE, UNCERTAIN, UNKNOWN, MapGraph, SceneGraph
@@ -115,7 +116,7 @@ class NavigationSettings:
     shortcuts: int = 40
     sparse: float = 0.3
     limit_margin: float = 0.1
-    bridge: int = 1500
+    bridge: int = 20000
     bridge_step: float = 0.2
     seed: int = 0
     search: str = "lazy"
@@ -898,14 +899,12 @@ def _lazy_route(robot, cmap, lateral, geometry, scene, checker: _Checker, start,
         if path is not None:
             break
     if path is None and s.bridge > 0:
-        adapter = _BridgeGraph(sg)
         _within_budget(s, t0, "the lazy search")
-        left = s if s.budget is None else replace(s, budget=s.budget - (time.perf_counter() - t0))
-        path = _bridge(adapter, start_id, goal_ids, sg.free_pairs(), need, checker, lower,
-                       upper, left, rng, info, funnel)
+        left = None if s.budget is None else s.budget - (time.perf_counter() - t0)
+        path = _compiled_bridge(sg, start_id, goal_ids, checker, lower, upper, s, funnel, info,
+                                left)
         if path is None:
             _within_budget(s, t0, "the bridge")
-        adapter.commit()
     info.update(repairs=counts["searches"] - 1 if path is not None else counts["searches"],
                 grown=grown, graph_seconds=time.perf_counter() - t2, nodes=sg.size,
                 search="lazy", elements_asked=counts["asked"],
@@ -1013,6 +1012,43 @@ class _NeedOf:
         self.own[v] = value
 
 
+def _compiled_bridge(sg: SceneGraph, start_id: int, goal_ids, checker, lower, upper,
+                     s: NavigationSettings, funnel: _Funnel, info: dict,
+                     budget: float | None) -> list[int] | None:
+    """The last resort of the lazy search: the compiled bridge (:func:`cortical.bridge.
+    connect`, RRT-Connect on the collision core) between the parts of the graph joined to the
+    start and to the goals by connections found free; its postures become nodes of the graph
+    (source: bridge). Returns the node path start -> goal, or None."""
+    pairs = sg.free_pairs()
+    prev = [_free_tree([start_id], pairs), _free_tree(goal_ids, pairs)]
+    ids = [np.fromiter(p, np.int64, len(p)) for p in prev]
+    core = checker.core if isinstance(checker, Checker) else CollisionCore(checker.cover,
+                                                                           checker.scene)
+    res = connect(core, sg.nodes(ids[0]), sg.nodes(ids[1]), lower, upper, step=s.bridge_step,
+                  edge_step=s.edge_step, clearance=funnel, rounds=s.bridge, seed=s.seed,
+                  budget=budget)
+    b = res.info
+    info["bridge"] = {"rounds": b.rounds, "nodes": int(sum(b.nodes)), "joined": b.joined,
+                      "seconds": b.seconds, "exact_motions": b.exact_motions,
+                      "sphere_blocked": b.sphere_blocked, "compiled": True}
+    if res.path is None:
+        return None
+    a, z = int(ids[0][b.start]), int(ids[1][b.goal])
+    head, tail = [a], [z]
+    while prev[0][head[-1]] >= 0:
+        head.append(prev[0][head[-1]])
+    while prev[1][tail[-1]] >= 0:
+        tail.append(prev[1][tail[-1]])
+    inner = res.path[1:-1]
+    new = sg.add(inner, np.full(len(inner), FREE, np.int8), 2, 0).tolist() if len(inner) \
+        else []
+    way = [a, *new, z]
+    for u, v in zip(way[:-1], way[1:], strict=True):
+        sg.link(u, v)
+        sg.set_connection(u, v, FREE)
+    return head[::-1] + new + tail
+
+
 def _route_sources(sg: SceneGraph, path: list[int], M: int) -> dict:
     """The way's inner nodes by where they come from: the map's elements, grown elements and
     the bridge's postures (start and goal left out)."""
@@ -1037,30 +1073,6 @@ def _grow_lazy(sg: SceneGraph, start, goals, lower, upper, s: NavigationSettings
     new = np.clip(np.vstack([near_goal, seg]), lower, upper)
     sg.add(new, np.full(len(new), UNKNOWN, np.int8), 1, s.connect)
     return len(new)
-
-
-class _BridgeGraph:
-    """The scene graph as :func:`_bridge` uses a graph: ``nodes`` (V, N), ``add``, ``link``;
-    what the bridge adds is appended to the scene graph by :meth:`commit`."""
-
-    def __init__(self, sg: SceneGraph) -> None:
-        self.sg = sg
-        self.nodes = sg.nodes(np.arange(sg.size))
-        self._added: list[np.ndarray] = []
-        self._links: list[tuple[int, int]] = []
-
-    def add(self, postures: np.ndarray, free: np.ndarray, k: int) -> None:
-        self._added.append(np.asarray(postures, float))
-
-    def link(self, a: int, b: int) -> None:
-        self._links.append((a, b))
-
-    def commit(self) -> None:
-        for p in self._added:
-            self.sg.add(p, np.full(len(p), FREE, np.int8), 2, 0)
-        for a, b in self._links:
-            self.sg.link(a, b)
-            self.sg.set_connection(a, b, FREE)
 
 
 def _grow(graph: _Graph, start, goals, checker: _Checker, lower, upper, s: NavigationSettings,
