@@ -102,6 +102,29 @@ def test_timed_path_is_within_every_limit_from_rest_to_rest_on_the_path(planar3,
         path_length(path)[-1], rel=1e-6)
 
 
+def test_compiled_timing_that_does_not_converge_falls_back_to_the_uniform_slowdown(
+        planar3, monkeypatch):
+    """The compiled solver's local tightening may leave a sample over a limit after its
+    passes (an MBM path did, by 1.018x): the timing then takes the reference's uniform slowdown,
+    says so (``solver``), and stays within every limit."""
+    import cortical.timing as timing
+    from cortical.errors import TrajectoryError
+
+    limits = Limits.of(planar3)
+    path = _wavy_path(seed=1)
+    assert parameterize(path, limits, TimingSettings(rate=500.0)).solver == "compiled"
+
+    def fails(*args, **kwargs):
+        raise TrajectoryError("the timed path still exceeds a limit")
+
+    monkeypatch.setattr(timing, "_parameterize_compiled", fails)
+    timed = parameterize(path, limits, TimingSettings(rate=500.0))
+    assert timed.solver == "toppra"
+    report = kinematic_report(Trajectory(timed.times, timed.positions, planar3.joint_names),
+                              limits)
+    assert report.ok, report.summary()
+
+
 def test_jerk_limit_comes_from_the_moving_average(planar3):
     """TOPP-RA alone switches the acceleration at once; the filter bounds the jerk."""
     limits = Limits.of(planar3)

@@ -209,6 +209,8 @@ class Timed:
         passes: parameterizations run (solver "compiled": after each one over a limit, the
             limits are tightened at the grid points next to the samples over it).
         tightened: grid points whose limits were tightened (solver "compiled").
+        solver: the solver that timed it: "compiled", or "toppra" (asked for, or when the
+            compiled passes left a sample over a limit: the reference's uniform slowdown).
     """
 
     times: np.ndarray
@@ -219,6 +221,7 @@ class Timed:
     slowdown: float = 1.0
     passes: int = 1
     tightened: int = 0
+    solver: str = "compiled"
 
     @property
     def duration(self) -> float:
@@ -652,8 +655,12 @@ def parameterize(postures: np.ndarray, limits: Limits, settings: TimingSettings 
     base = limits.scaled(settings.scale)
     if settings.solver == "compiled":
         _topp = _topp_kernels()
-        return _parameterize_compiled(_topp.hermite_curve(s, pts, slopes), s[kinks], pts[0],
-                                      pts[-1], base, settings.rate, settings.jerk, (lo, hi))
+        try:
+            return _parameterize_compiled(_topp.hermite_curve(s, pts, slopes), s[kinks],
+                                          pts[0], pts[-1], base, settings.rate, settings.jerk,
+                                          (lo, hi))
+        except TrajectoryError:
+            pass  # local tightening did not converge: the reference's uniform slowdown
     path = _path_class()(s, pts, slopes, s[kinks])
     slowdown = 1.0
     for _ in range(6):
@@ -671,7 +678,7 @@ def parameterize(postures: np.ndarray, limits: Limits, settings: TimingSettings 
         raise TrajectoryError(f"the timed path still exceeds a limit by {worst:.3f}x after "
                               "slowing it down")
     return Timed(timed.times, timed.positions, timed.velocities, timed.accelerations,
-                 timed.s, slowdown)
+                 timed.s, slowdown, solver="toppra")
 
 
 def _peak_ratios(times, q, limits: Limits, jerk: bool) -> tuple[float, float, float]:
