@@ -187,6 +187,8 @@ class SceneGraph:
         self._link_keys = None  # (sorted keys a * _KEY + b, their link indices), lazily
         self._built = None
         self._extra_tree = None
+        self._nodes = None  # every node's posture (the search's), kept until nodes are added
+        self._heap_buffers = None
 
     # ------------------------------------------------------------------ nodes
     @property
@@ -226,6 +228,7 @@ class SceneGraph:
         self.extra_state = np.r_[self.extra_state, np.asarray(state, np.int8)]
         self.source = np.r_[self.source, np.full(len(postures), source, np.int8)]
         self._extra_tree = None
+        self._nodes = None
         self._link_new(links)
         return ids
 
@@ -299,6 +302,7 @@ class SceneGraph:
         self._link_keys = None
         self._built = None
         self._extra_tree = None
+        self._nodes = None
 
     def free_pairs(self) -> set[tuple[int, int]]:
         """The connections found free, both directions (u, v) and (v, u)."""
@@ -387,6 +391,18 @@ class SceneGraph:
         raise KeyError(f"no connection {a} - {b}")
 
     # ------------------------------------------------------------------ the search
+    def _all_nodes(self) -> np.ndarray:
+        """(V, N) every node's posture, kept until nodes are added."""
+        if self._nodes is None:
+            self._nodes = self.nodes(np.arange(self.size))
+        return self._nodes
+
+    def _heap(self, cap: int) -> tuple[np.ndarray, np.ndarray]:
+        """The search's heap buffers (at least ``cap`` entries), kept between searches."""
+        if self._heap_buffers is None or len(self._heap_buffers[0]) < cap:
+            self._heap_buffers = (np.empty(cap), np.empty(cap, np.int64))
+        return self._heap_buffers
+
     def search(self, start_id: int, goal_ids: np.ndarray, goal_cost: np.ndarray, decide,
                batch: int = 64, eps: float = 1.0) -> tuple[list[int] | None, np.ndarray, int]:
         """A* from the goals to the start over the nodes not blocked and the connections not
@@ -396,16 +412,14 @@ class SceneGraph:
         nodes asked)."""
         indptr, indices, weight, es = self.csr()
         V = self.size
-        nodes = self.nodes(np.arange(V))
+        nodes = self._all_nodes()
         start = nodes[start_id].copy()
         st = self.node_state()
         g = np.full(V, np.inf)
         parent = np.full(V, -1, np.int64)
         closed = np.zeros(V, np.bool_)
         waiting = np.zeros(V, np.bool_)
-        cap = len(indices) + V + 16
-        hf = np.empty(cap)
-        hi = np.empty(cap, np.int64)
+        hf, hi = self._heap(len(indices) + V + 16)
         n_heap = 0
         for v, c in zip(goal_ids, goal_cost, strict=True):
             v = int(v)
