@@ -1,4 +1,4 @@
-"""One test per row of the error table (README, "What can go wrong").
+"""One test per row of the error table (docs/errors.md, "What can go wrong").
 
 Each test feeds the CLI (in-process, ``main(argv)``) one kind of bad input and checks the
 exit status, that stderr holds exactly one line per problem, of the documented shape, with no

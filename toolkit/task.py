@@ -2,7 +2,7 @@
 
 A task names the robot, the map, the start posture, one target or a sequence of waypoints,
 the timing of the virtual target, the weighted fields of eq. 8, the obstacles, and how the
-planner senses the hand. Every key is documented in the README ("Task files"); unknown keys
+planner senses the hand. Every key is documented in docs/files.md ("Task files"); unknown keys
 are errors that name the key, the allowed ones and the closest match.
 """
 
@@ -164,7 +164,7 @@ class TimingFile(Strict):
 
 
 class TaskFile(Strict):
-    """The task file format (see the README for each key)."""
+    """The task file format (docs/files.md, "Task files", documents each key)."""
 
     robot: str
     map: str | None = None
@@ -356,7 +356,7 @@ def load_task(path: str | Path, robot=None) -> Task:
     data, lines = load_yaml(path, kind="task file")
     if "urdf" in data and "robot" not in data:
         raise SpecError("this is a robot file; a task file names a 'robot', a 'start' and a "
-                        "'target' (see the README, 'Task files')", file=path)
+                        "'target' (docs/files.md, 'Task files')", file=path)
     spec: TaskFile = validate(TaskFile, data, file=path, lines=lines)
     base = path.resolve().parent
     robot_file = (base / spec.robot).resolve()
