@@ -216,3 +216,32 @@ def test_a_spent_time_budget_ends_the_navigation_and_says_so(planar3, planar3_na
     free = plan_task(_wall_task(tmp_path, path), robot=planar3, cmap=cmap)
     assert ample.reached and free.reached
     assert np.array_equal(ample.trajectory.postures, free.trajectory.postures)
+
+
+def test_a_joint_goal_is_reached_exactly_around_the_wall(planar3, planar3_nav, tmp_path):
+    """A joint-space goal beyond the wall (a collision-free posture the pose target's route
+    ends on) is the navigation's goal as it is: the plan ends on it to 1e-6 rad, collision-free,
+    without a goal-posture search; a goal posture inside the wall is no_path, said so."""
+    cmap, path = planar3_nav
+    pose = plan_task(_wall_task(tmp_path, path), robot=planar3, cmap=cmap)
+    assert pose.reached
+    goal = np.asarray(pose.routes[0].goal, float)
+    task = _wall_task(tmp_path, path, target={"joints": goal.tolist()})
+    assert task.targets[0].joints is not None
+    result = plan_task(task, robot=planar3, cmap=cmap)
+    assert result.reached, result.summary
+    assert result.summary["joint_error"] <= 1e-6
+    assert np.max(np.abs(result.trajectory.postures[-1] - goal)) <= 1e-6
+    assert result.collision.ok
+    nav = result.summary["navigation"][0]
+    assert nav["goals"] == 1 and nav["goal_seconds"] < 0.05  # no inverse-kinematics search
+    inside = goal.copy()
+    for q in np.linspace(planar3.lower, planar3.upper, 41):  # a posture in the wall
+        if planar3.collision_geometry.collides(q, Scene(task.obstacles)):
+            inside = q
+            break
+    assert not np.allclose(inside, goal)
+    blocked = plan_task(_wall_task(tmp_path, path, target={"joints": inside.tolist()}),
+                        robot=planar3, cmap=cmap)
+    assert blocked.status == "no_path"
+    assert "every goal posture collides" in blocked.summary["message"]
