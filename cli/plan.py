@@ -134,9 +134,11 @@ def print_summary(result, out: Path) -> None:
     refs = [s.get("refine") or {}] + list((s.get("refine") or {}).get("waypoints") or ())
     for r in refs:
         if r.get("route_followed") is True:
-            print("  route followed      the descent along the navigation's route ended off "
-                  "the target and the refinement could not finish: the motion follows the "
-                  "route's postures (collision-checked)")
+            why = r.get("route_followed_because") or (
+                "the descent along the navigation's route ended off the target and the "
+                "refinement could not finish")
+            print(f"  route followed      {why}: the motion follows the route's postures "
+                  "(collision-checked)")
     if s.get("message"):
         print(f"  {s['message']}")
     static = result.trajectory.meta.get("static_contacts")

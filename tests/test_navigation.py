@@ -245,3 +245,37 @@ def test_a_joint_goal_is_reached_exactly_around_the_wall(planar3, planar3_nav, t
                         robot=planar3, cmap=cmap)
     assert blocked.status == "no_path"
     assert "every goal posture collides" in blocked.summary["message"]
+
+
+def test_a_colliding_descent_along_a_clear_route_follows_the_route(planar3, planar3_nav,
+                                                                    tmp_path, monkeypatch):
+    """When the final check finds the executed trajectory colliding although the route was
+    checked clear (the descent cut a corner), the plan follows the route itself, checks it
+    again, and names the fallback and its cause; a route whose motion collides leaves the plan
+    colliding."""
+    import dataclasses
+
+    import cortical.assemble as assemble
+
+    cmap, path = planar3_nav
+    task = _wall_task(tmp_path, path)
+    real = assemble.final_check
+    calls = []
+
+    def first_collides(robot, task, result):
+        checked = real(robot, task, result)
+        calls.append(checked)
+        if len(calls) == 1:  # as if the descent had cut into the wall
+            return dataclasses.replace(checked, status="colliding", reached=False)
+        return checked
+
+    monkeypatch.setattr(assemble, "final_check", first_collides)
+    result = plan_task(task, robot=planar3, cmap=cmap)
+    assert len(calls) == 2
+    assert result.reached and result.collision.ok
+    assert "route_followed" in result.summary["fallbacks"]
+    assert result.summary["refine"]["route_followed_because"] == "the descent's path collides"
+    calls.clear()
+    monkeypatch.setattr(assemble.Planner, "follow_route_after", lambda self, targets: None)
+    stays = plan_task(task, robot=planar3, cmap=cmap)
+    assert stays.status == "colliding" and not stays.reached

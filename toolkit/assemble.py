@@ -187,8 +187,14 @@ def plan_task(task: Task | str | Path, robot=None, cmap: CorticalMap | None = No
     if isinstance(task, (str, Path)):
         task = load_task(task)
     planner, start, meta = task_planner(task, robot, cmap, graph=graph, **overrides)
-    result = with_task_meta(planner.plan(start, task.targets), meta)
-    return final_check(planner.robot, task, result)
+    result = final_check(planner.robot, task,
+                         with_task_meta(planner.plan(start, task.targets), meta))
+    if result.status == "colliding" and result.routes and len(task.targets) == 1:
+        # the descent along a route checked clear cut into an obstacle: the route itself
+        again = planner.follow_route_after(task.targets)
+        if again is not None:
+            result = final_check(planner.robot, task, with_task_meta(again, meta))
+    return result
 
 
 def final_check(robot, task: Task, result: PlanResult) -> PlanResult:

@@ -39,7 +39,7 @@ import numpy as np
 
 from .descent import Descent, GradientDescent, PlannerSettings
 from .fields import Field
-from .finish import Finish, follow_route, pass_waypoint, refine_tail
+from .finish import Finish, RouteFollow, follow_route, pass_waypoint, refine_tail
 from .map import CorticalMap
 from .record import PlanResult, record
 from .task import TargetSpec
@@ -77,7 +77,23 @@ class Planner(GradientDescent):
         (:meth:`record`)."""
         descent = self.descend(start, targets)
         self.refine_tail(descent, targets[-1])
+        self.last_descent = descent  # for a finish after the final check (follow_route_after)
         return self.record(descent, targets)
+
+    def follow_route_after(self, targets: list[TargetSpec] | tuple) -> PlanResult | None:
+        """The last plan again with the navigation's route itself as the last stretch's motion
+        (:func:`cortical.finish.follow_route`), for a plan whose executed trajectory the final
+        check found colliding although its route was checked clear (the descent tracking the
+        route cut a corner into an obstacle). Returns the new record, or None when there is no
+        route to follow or its motion collides too."""
+        d = getattr(self, "last_descent", None)
+        if d is None or not d.route_objects or d.no_path is not None:
+            return None
+        if follow_route(self, d, targets[-1], self.validator) is not RouteFollow.FOLLOWED:
+            return None
+        d.refine = {**(d.refine or {}), **Finish(route=RouteFollow.FOLLOWED).summary_keys(),
+                    "route_followed_because": "the descent's path collides"}
+        return self.record(d, targets)
 
     def refine_tail(self, d: Descent, last: TargetSpec) -> dict:
         """The refinement tail on the descent ``d`` (:func:`cortical.finish.refine_tail`,
