@@ -7,7 +7,7 @@ import argparse
 import json
 from pathlib import Path
 
-from .common import use_geometry_cache
+from .common import print_warnings, use_geometry_cache
 
 
 def add_parser(sub) -> None:
@@ -45,6 +45,7 @@ def load_task_scene(path: Path):
 
     task = load_task(path)
     robot = Robot.from_file(task.robot_file)
+    print_warnings(robot)
     if task.map_file is not None and task.map_file.is_file():
         use_geometry_cache(robot, task.map_file)
     return robot, task.obstacles

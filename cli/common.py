@@ -34,6 +34,13 @@ class Progress:
         print(line, file=sys.stderr, end=end, flush=True)
 
 
+def print_warnings(robot) -> None:
+    """The robot's warnings (:attr:`cortical.robot.Robot.warnings`: a visual mesh not found, a
+    URDF velocity limit taken that no arm joint has), one line each on stderr."""
+    for line in robot.warnings:
+        print(line, file=sys.stderr, flush=True)
+
+
 def fmt_mm(metres: float) -> str:
     return f"{metres * 1000:.2f} mm"
 

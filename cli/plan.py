@@ -13,7 +13,7 @@ from pathlib import Path
 from ..errors import CorticalError, MapError, SpecError, TrajectoryError
 from ..files import check_output_path
 from ..trajectory import FORMATS
-from .common import Progress, use_geometry_cache, write_geometry_cache
+from .common import Progress, print_warnings, use_geometry_cache, write_geometry_cache
 
 
 def add_parser(sub) -> None:
@@ -218,6 +218,7 @@ def run_many(args: argparse.Namespace, files: list[Path]) -> int:
     """Several tasks: all loaded and checked first (a bad file stops the batch before any
     planning), then planned in lockstep; one trajectory and one summary line per task."""
     from ..batch import plan_many
+    from ..robot import Robot
     from ..task import load_task
 
     for flag in ("plots", "replay", "train"):
@@ -248,6 +249,13 @@ def run_many(args: argparse.Namespace, files: list[Path]) -> int:
     overrides = {k: getattr(args, k) for k in ("hand", "gradient", "refine")
                  if getattr(args, k) is not None}
     robots: dict = {}
+    for task in tasks:  # each robot once, its warnings before the planning
+        key = str(task.robot_file)
+        if key not in robots:
+            robots[key] = Robot.from_file(task.robot_file)
+            if task.map_file is not None and task.map_file.is_file():
+                use_geometry_cache(robots[key], task.map_file)
+            print_warnings(robots[key])
     results = plan_many(tasks, progress=Progress("plan"), robots=robots, **overrides)
     ok_all = True
     for task, res, out in zip(tasks, results, outs, strict=True):
@@ -288,6 +296,7 @@ def run_one(args: argparse.Namespace) -> int:
 
         _make_folder(args.plots, "--plots folder")
     robot = Robot.from_file(task.robot_file)
+    print_warnings(robot)
     if task.map_file is not None and task.map_file.is_file():
         use_geometry_cache(robot, task.map_file)
     overrides = {k: getattr(args, k) for k in ("hand", "gradient", "refine")

@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING
 
 from ..errors import OutputError, SpecError
 from ..files import check_output_path
-from .common import Progress, write_geometry_cache
+from .common import Progress, print_warnings, write_geometry_cache
 
 if TYPE_CHECKING:
     from ..spec import MapSettings
@@ -155,6 +155,7 @@ def run(args: argparse.Namespace) -> int:
         raise SpecError("expected a number of postures >= 1", key="--holdout",
                         got=args.holdout)
     robot, out, region = resolve(args)
+    print_warnings(robot)
     if args.output is None and str(out.parent) not in ("", "."):
         _make_folder(out.parent, "map folder")
     check_output_path(out)

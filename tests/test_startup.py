@@ -145,6 +145,7 @@ def test_cached_geometry_reads_no_mesh(panda, panda_cache, monkeypatch):
 
     geometry._hull.cache_clear()
     monkeypatch.setattr(pin, "buildGeomFromUrdf", no_mesh)
+    monkeypatch.setattr(RobotGeometry, "_full_geometry", no_mesh)
     monkeypatch.setattr(geometry, "load_mesh", no_mesh)
     cached = RobotGeometry(panda, cache=path)
     assert cached.cache_status == "loaded"

@@ -309,7 +309,7 @@ def _unreadable_mesh(robot) -> tuple[str, Path, str] | None:
     for link in root.iter("link"):
         for mesh in link.findall("collision/geometry/mesh"):
             found, _ = resolve_mesh(mesh.get("filename", ""), robot.urdf_path.parent,
-                                    robot.package_dirs)
+                                    robot.package_dirs, robot.packages)
             if found is None:
                 continue
             try:
@@ -341,7 +341,7 @@ def _stand_in_geometry(robot) -> tuple[pin.GeometryModel, list[tuple[str, tuple]
             if mesh is None:
                 continue
             found, _ = resolve_mesh(mesh.get("filename", ""), robot.urdf_path.parent,
-                                    robot.package_dirs)
+                                    robot.package_dirs, robot.packages)
             try:
                 scale = tuple(float(x) for x in (mesh.get("scale") or "1 1 1").split())
             except ValueError:
@@ -435,9 +435,9 @@ class RobotGeometry:
     def _full_geometry(robot, file) -> pin.GeometryModel:
         """Pinocchio's collision geometry of the URDF, meshes read (errors named by link)."""
         try:
-            full_geom = pin.buildGeomFromUrdf(
-                robot.full_model, str(robot.urdf_path), pin.GeometryType.COLLISION,
-                package_dirs=[str(p) for p in robot.package_dirs])
+            full_geom = pin.buildGeomFromUrdfString(
+                robot.full_model, robot.geometry_urdf_text("collision"),
+                pin.GeometryType.COLLISION, package_dirs=[str(p) for p in robot.package_dirs])
         except (RuntimeError, ValueError) as exc:
             bad = _unreadable_mesh(robot)
             if bad is not None:

@@ -256,9 +256,9 @@ def _capsule(length: float, radius: float) -> mg.TriangularMeshGeometry:
 # ---------------------------------------------------------------------------- robot geometry
 def _visual_model(robot: Robot) -> pin.GeometryModel:
     try:
-        return pin.buildGeomFromUrdf(robot.full_model, str(robot.urdf_path),
-                                     pin.GeometryType.VISUAL,
-                                     package_dirs=[str(p) for p in robot.package_dirs])
+        return pin.buildGeomFromUrdfString(robot.full_model, robot.geometry_urdf_text("visual"),
+                                           pin.GeometryType.VISUAL,
+                                           package_dirs=[str(p) for p in robot.package_dirs])
     except (RuntimeError, ValueError) as exc:
         from .errors import RobotError
 

@@ -42,6 +42,9 @@ from .urdf import (
     ERD_PREFIX,
     default_package_dirs,
     example_robot_data_root,
+    expand_xacro,
+    is_xacro,
+    package_hint,
     resolve_mesh,
     resolve_urdf,
 )
@@ -235,6 +238,8 @@ class Robot:
         name: str | None = None,
         srdf: str | Path | None = None,
         package_dirs: list[Path] | None = None,
+        packages: dict[str, Path] | None = None,
+        xacro_args: dict[str, str] | None = None,
         source: Path | None = None,
     ) -> None:
         self.source = source
@@ -242,13 +247,20 @@ class Robot:
         self.urdf_path = Path(urdf)
         self.package_dirs = [Path(p) for p in (package_dirs or
                                                default_package_dirs(self.urdf_path))]
+        self.packages = {k: Path(v) for k, v in (packages or {}).items()}
         self.srdf_path = Path(srdf) if srdf else None
-        try:
-            self.urdf_text = self.urdf_path.read_text(encoding="utf-8")
-        except OSError as exc:
-            raise RobotError(f"cannot read URDF: {exc.strerror}", file=self.urdf_path) from None
-        except UnicodeDecodeError:
-            raise RobotError("URDF is not UTF-8 text", file=self.urdf_path) from None
+        self.warnings: list[str] = []  # one line each, for the CLI to print
+        if is_xacro(self.urdf_path):
+            self.urdf_text = expand_xacro(self.urdf_path, self.package_dirs, self.packages,
+                                          xacro_args, file=src)
+        else:
+            try:
+                self.urdf_text = self.urdf_path.read_text(encoding="utf-8")
+            except OSError as exc:
+                raise RobotError(f"cannot read URDF: {exc.strerror}",
+                                 file=self.urdf_path) from None
+            except UnicodeDecodeError:
+                raise RobotError("URDF is not UTF-8 text", file=self.urdf_path) from None
         xml_root = self._parse_xml()
         with _captured_stderr() as said:
             try:
@@ -411,12 +423,18 @@ class Robot:
         return root
 
     def check_meshes(self, xml_root: ET.Element | None = None) -> None:
-        """Raise RobotError unless every ``<mesh filename>`` of the URDF's links resolves to a
-        file (see :func:`cortical.urdf.resolve_mesh`); the error names the URDF, its line, the
-        link, the missing path and where it was looked for."""
+        """Check that every ``<mesh filename>`` of the URDF's links resolves to a file (see
+        :func:`cortical.urdf.resolve_mesh`).
+
+        A missing collision mesh is a RobotError naming the URDF, its line, the link, the
+        missing path, where it was looked for (and, for a ``package://``, the package and the
+        robot-file key to set). A missing visual mesh is only needed by the replay: it adds a
+        line to :attr:`warnings`, and the replay draws the link's collision geometry instead
+        (:meth:`geometry_urdf_text`)."""
         root = xml_root if xml_root is not None else self._parse_xml()
+        self.missing_visuals: set[str] = set()
         for link in root.iter("link"):
-            for part in ("visual", "collision"):
+            for part in ("collision", "visual"):
                 for mesh in link.findall(f"{part}/geometry/mesh"):
                     filename = mesh.get("filename")
                     if not filename:
@@ -424,13 +442,45 @@ class Robot:
                                          "filename", file=self.urdf_path,
                                          line=self._line_of("<mesh"))
                     found, tried = resolve_mesh(filename, self.urdf_path.parent,
-                                                self.package_dirs)
-                    if found is None:
-                        where = ", ".join(str(t) for t in tried[:4])
-                        raise RobotError(
-                            f"link '{link.get('name')}': {part} mesh not found: {filename} "
-                            f"(looked for {where})", file=self.urdf_path,
-                            line=self._line_of(filename), value=filename)
+                                                self.package_dirs, self.packages)
+                    if found is not None:
+                        continue
+                    where = ", ".join(str(t) for t in tried[:4]) or "no folder"
+                    line = self._line_of(filename)
+                    if part == "visual":
+                        self.missing_visuals.add(link.get("name"))
+                        self.warnings.append(
+                            f"warning: {self.urdf_path}:{line}: link '{link.get('name')}': "
+                            f"visual mesh not found: {filename} (looked for {where}); "
+                            "training and planning do not need it, the replay draws the "
+                            "link's collision geometry instead")
+                        continue
+                    raise RobotError(
+                        f"link '{link.get('name')}': {part} mesh not found: {filename} "
+                        f"(looked for {where}){package_hint(filename)}", file=self.urdf_path,
+                        line=line, value=filename)
+
+    def geometry_urdf_text(self, kind: str = "collision") -> str:
+        """The URDF text Pinocchio builds the ``kind`` ('collision' or 'visual') geometry from:
+        every mesh filename replaced by the file it resolves to (the robot file's
+        ``packages``, the package folders and ``ROS_PACKAGE_PATH``, see
+        :func:`cortical.urdf.resolve_mesh`), and for 'visual' the ``<visual>`` of a link whose
+        visual mesh is missing replaced by copies of its ``<collision>``."""
+        root = ET.fromstring(self.urdf_text)
+        for link in root.iter("link"):
+            if kind == "visual" and link.get("name") in self.missing_visuals:
+                for v in link.findall("visual"):
+                    link.remove(v)
+                for c in link.findall("collision"):
+                    copy = ET.fromstring(ET.tostring(c))
+                    copy.tag = "visual"
+                    link.append(copy)
+            for mesh in link.findall(f"{kind}/geometry/mesh"):
+                found, _ = resolve_mesh(mesh.get("filename", ""), self.urdf_path.parent,
+                                        self.package_dirs, self.packages)
+                if found is not None:
+                    mesh.set("filename", os.path.abspath(found))
+        return ET.tostring(root, encoding="unicode")
 
     def _line_of(self, text: str) -> int | None:
         pos = self.urdf_text.find(text)
@@ -445,7 +495,14 @@ class Robot:
     @classmethod
     def from_spec(cls, spec: RobotFile, path: Path) -> Robot:
         base = path.parent
-        urdf, package_dirs = resolve_urdf(spec.urdf, base, file=path)
+        packages = {}
+        for name, folder in spec.packages.items():
+            f = Path(folder) if Path(folder).is_absolute() else base / folder
+            if not f.is_dir():
+                raise RobotError(f"package folder not found: {f}", file=path,
+                                 key=f"packages.{name}", value=folder)
+            packages[name] = f.resolve()
+        urdf, package_dirs = resolve_urdf(spec.urdf, base, file=path, packages=packages)
         srdf = None
         if spec.srdf:
             if spec.srdf.startswith(ERD_PREFIX):
@@ -461,7 +518,9 @@ class Robot:
             position_limits=dict(spec.position_limits),
             disable_collisions=[tuple(p) for p in spec.disable_collisions],
             name=spec.name or path.stem, srdf=srdf,
-            package_dirs=package_dirs, source=path,
+            package_dirs=package_dirs, packages=packages,
+            xacro_args={k: (str(v).lower() if isinstance(v, bool) else str(v))
+                        for k, v in spec.xacro_args.items()}, source=path,
         )
 
     def _motion_limits(self, limits: MotionLimits, src):

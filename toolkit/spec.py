@@ -147,6 +147,11 @@ class RobotFile(Strict):
     urdf: str = Field(
         description="path relative to this file, absolute, or example-robot-data:<path>")
     srdf: str | None = None
+    packages: dict[str, str] = Field(
+        default_factory=dict, description="{ROS package name: folder} for package://NAME/... "
+        "and xacro's $(find NAME); folders relative to this file")
+    xacro_args: dict[str, str | bool | FiniteFloat] = Field(
+        default_factory=dict, description="arguments of a .xacro urdf ($(arg NAME))")
     joints: list[str] = Field(min_length=1)
     locked: dict[str, FiniteFloat] = Field(default_factory=dict)
     end_effector: str
