@@ -73,6 +73,9 @@ def print_summary(result, out: Path) -> None:
           f"{s['final_error'] * 1000:.3f} mm (tolerance {s['tolerance'] * 1000:.3g} mm, exact FK)")
     if "orientation_error" in s:
         print(f"  orientation error   {math.degrees(s['orientation_error']):.3f} deg")
+    if not s["reached"]:  # why: the refinements' records and the fallbacks, next to the miss
+        for line in miss_lines(s, result.status):
+            print(line)
     missed = None
     for i, w in enumerate(s.get("waypoint_errors") or ()):
         rot = (f", {math.degrees(w['orientation']):.3f} deg" if "orientation" in w else "")
@@ -162,8 +165,64 @@ def print_summary(result, out: Path) -> None:
                 print(f"    {kind} from t = {c[0]:.3f} s: {c[1]} / {c[2]}")
             if items and len(items) > 5:
                 print(f"    ... and {len(items) - 5} more {kind} pairs")
-    print(fallbacks_line(s.get("fallbacks") or ()))
+    if s["reached"]:
+        print(fallbacks_line(s.get("fallbacks") or ()))
     print(f"status: {result.status}; wrote {out}")
+
+
+def refine_line(r: dict) -> str:
+    """What a refinement did, from its record (a summary's ``refine``, see
+    :class:`cortical.records.RefineRecord`): ``rejected: its motion collides (converged, 12
+    iterations, 0 restarts used, its posture 0.001 mm off the target)`` or ``did not converge
+    (100 iterations, 8 restarts used, its posture 204.700 mm off the target)``."""
+    facts = []
+    if r.get("iterations") is not None:
+        facts.append(f"{r['iterations']} iterations")
+    if r.get("restarts_used") is not None:
+        facts.append(f"{r['restarts_used']} restarts used"
+                     + (" (its posture from a random one)" if r.get("restart") == "random"
+                        else " (its posture from a map candidate)" if r.get("restart") == "map"
+                        else ""))
+    if r.get("joint_error") is not None:
+        facts.append(f"its posture {r['joint_error']:.3g} rad off the joint goal")
+    elif r.get("error") is not None:
+        facts.append(f"its posture {r['error'] * 1000:.3f} mm off the target")
+    converged = r.get("converged")
+    if r.get("rejected"):
+        verdict = "rejected: its motion collides"
+        facts.insert(0, "converged" if converged else "did not converge")
+    elif converged is False:
+        verdict = "did not converge"
+    elif r.get("blended"):
+        verdict = f"converged, blended into the last {r['blended']} samples"
+    else:
+        verdict = "converged"
+    line = verdict + (f" ({', '.join(facts)})" if facts else "")
+    followed = r.get("route_followed")
+    if followed is True:
+        line += "; the route's postures followed instead"
+    elif followed:
+        line += "; following the navigation's route was rejected: its motion collides"
+    return line
+
+
+def miss_lines(s, status: str) -> list[str]:
+    """The lines that say why a plan missed (``cortical plan`` prints them under "NOT
+    reached"): each refinement's record (:func:`refine_line`; the waypoints' first), what
+    stopped the plan when no refinement ran, and the fallbacks line."""
+    out = []
+    rec = s.get("refine") or {}
+    for i, w in enumerate(rec.get("waypoints") or ()):
+        out.append(f"  refinement at waypoint {i + 1}: {refine_line(w)}")
+    if rec and any(k != "waypoints" for k in rec):
+        out.append(f"  refinement          {refine_line(rec)}")
+    elif status == "no_path":
+        out.append("  refinement          not run: no collision-free way was found (below)")
+    elif status == "not_reached":
+        out.append("  refinement          not run (the task's refine: false, or --no-refine): "
+                   "the descent's own end")
+    out.append("  " + fallbacks_line(s.get("fallbacks") or ()))
+    return out
 
 
 def route_nodes(nav: dict) -> str:

@@ -116,3 +116,42 @@ def test_hand_exact_override_needs_no_map(workspace, capsys):
     result = plan_task(load_task(task), hand="exact")
     assert result.reached and result.trajectory.meta["map_file"].endswith("never_trained.npz")
     assert not (workspace / "maps" / "never_trained.npz").exists()
+
+
+def test_a_miss_prints_its_cause(workspace, capsys):
+    """Under "NOT reached": the refinement's record (did not converge, its iterations and
+    restarts, how far its posture is) and the fallbacks line next to it, not only in the
+    .meta.json; a rejected refinement says its motion collides."""
+    from types import SimpleNamespace
+
+    from cortical.cli.plan import print_summary
+
+    out = workspace / "far_cause.npz"
+    assert main(["plan", str(workspace / "tasks/planar2_out_of_reach.yaml"), "-o", str(out)]) == 1
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("NOT reached: final hand error ")
+    rec = Trajectory.load(out).meta["summary"]["refine"]
+    assert rec["converged"] is False
+    assert lines[1].startswith(f"  refinement          did not converge ({rec['iterations']} "
+                               f"iterations, {rec['restarts_used']} restarts used")
+    assert lines[1].endswith(f"its posture {rec['error'] * 1000:.3f} mm off the target)")
+    used = Trajectory.load(out).meta["summary"]["fallbacks"]
+    assert lines[2] == "  fallbacks: " + (", ".join(u.replace("_", " ") for u in used) or "none")
+    assert sum(line.startswith("fallbacks:") for line in lines) == 0  # not twice
+    summary = dict(Trajectory.load(out).meta["summary"])
+    summary["refine"] = {"converged": True, "iterations": 12, "restarts_used": 3,
+                         "restart": "random", "error": 2e-7,
+                         "rejected": "the refinement's motion collides",
+                         "waypoints": [{"converged": False, "iterations": 100,
+                                        "restarts_used": 8, "error": 0.2047}]}
+    summary["fallbacks"] = ["random_restart"]
+    fake = SimpleNamespace(summary=summary, status="not_reached",
+                           trajectory=SimpleNamespace(meta={}))
+    print_summary(fake, Path("x.npz"))
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[1:4] == [
+        "  refinement at waypoint 1: did not converge (100 iterations, 8 restarts used, its "
+        "posture 204.700 mm off the target)",
+        "  refinement          rejected: its motion collides (converged, 12 iterations, 3 "
+        "restarts used (its posture from a random one), its posture 0.000 mm off the target)",
+        "  fallbacks: random restart"]
