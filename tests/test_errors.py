@@ -334,6 +334,37 @@ def test_map_for_another_robot_names_the_difference(ws, capsys):
     assert set(e.value.differences) >= {"urdf_sha256", "joints"}
 
 
+
+def test_a_task_without_a_map_is_an_error_never_another_map(ws, capsys):
+    """A task without map: (hand sensed or map) is one line naming the task file and the map
+    key, also when --hand overrides a hand: exact task; a map handed to plan_task must be of
+    the task's robot (the issue's UR5e planned on another robot's map, silently)."""
+    from cortical.assemble import plan_task
+    from cortical.errors import SpecError
+
+    body = (ws / "tasks/planar2_reach.yaml").read_text()
+    lines = [line for line in body.splitlines() if not line.startswith("map:")]
+    p = task_file(ws, "nomap.yaml", "\n".join(lines) + "\n")
+    (err,), _ = run(capsys, ["plan", p, "-o", ws / "o.npz"])
+    robot_file = ws / "robots/planar2.yaml"
+    assert err == (f"cortical plan: error: {p}: map: the task names no map, and hand: sensed "
+                   f"plans on a map of its robot; add 'map: FILE.npz' (made by 'cortical train "
+                   f"{robot_file} -o FILE.npz', or by 'cortical plan --train' once named), or use "
+                   "hand: exact")
+    exact = task_file(ws, "nomap_exact.yaml", "\n".join(lines) + "\nhand: exact\n")
+    (err,), _ = run(capsys, ["plan", exact, "-o", ws / "o.npz", "--hand", "map"])
+    assert err.startswith(f"cortical plan: error: {exact}: map: the task names no map, and "
+                          "hand: map plans on a map of its robot;")
+    run(capsys, ["plan", exact, "-o", ws / "nomap_exact.npz"], status=0, lines=0)
+    assert main(["train", str(ws / "robots/planar3.yaml"), "-o", str(ws / "maps/p3.npz"),
+                 *TINY]) == 0
+    other = CorticalMap.load(ws / "maps/p3.npz")
+    with pytest.raises(MapMismatchError):
+        plan_task(load_task(exact), cmap=other, hand="sensed")
+    with pytest.raises(SpecError, match="the task names no map"):
+        plan_task(load_task(exact), hand="sensed")
+
+
 def _npz(**arrays) -> bytes:
     buf = io.BytesIO()
     np.savez(buf, **arrays)

@@ -34,7 +34,7 @@ from .planner import Planner
 from .record import PlanResult
 from .robot import Robot
 from .scene import Scene
-from .task import ObstacleFieldFile, SelfCollisionFile, Task, load_task
+from .task import ObstacleFieldFile, SelfCollisionFile, Task, load_task, no_map_message
 from .timing import TimingSettings
 from .trajectory import Trajectory
 
@@ -229,6 +229,10 @@ def task_planner(task: Task, robot=None, cmap: CorticalMap | None = None, *, gra
     if cmap is None and task.map_file is not None:
         if hand != "exact" or task.map_file.is_file():
             cmap = CorticalMap.load(task.map_file, robot=robot)
+    elif cmap is not None:  # the caller's map: of this robot, or an error (never silently)
+        cmap.check_robot(robot, file=task.map_file)
+    elif hand != "exact":
+        raise SpecError(no_map_message(hand, task.robot_file), key="map", file=task.file)
     settings = replace(settings_from_task(task), **overrides)
     start = robot.posture(task.start if isinstance(task.start, str) else list(task.start),
                           key="start", file=task.file)

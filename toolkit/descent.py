@@ -234,7 +234,8 @@ class GradientDescent:
     def __init__(self, robot, cmap: CorticalMap | None, fields: list[Field],
                  settings: PlannerSettings, navigator=None) -> None:
         if cmap is None and settings.hand != "exact":
-            raise SpecError(f"hand: {settings.hand} needs a map", key="hand", got=settings.hand)
+            raise SpecError(f"{settings.hand} needs a map, and none was given (or use hand: "
+                            "exact)", key="hand", got=settings.hand)
         self.robot = robot
         self.cmap = cmap
         self.fields = list(fields)

@@ -27,7 +27,7 @@ from .scene import QUATERNION_TOLERANCE, parse_obstacles
 from .spec import FiniteFloat, Int, PositiveFloat, Strict, check_vector, validate
 
 __all__ = ["Task", "TargetSpec", "load_task", "joint_target", "TaskFile", "TargetFile",
-           "HAND_MODES", "GRADIENT_FORMS", "rotation_from", "rpy_to_matrix"]
+           "HAND_MODES", "GRADIENT_FORMS", "rotation_from", "rpy_to_matrix", "no_map_message"]
 
 HAND_MODES = ("map", "sensed", "exact")
 # bounds of one plan's size (memory: the descent keeps every step, the trajectory every sample)
@@ -345,6 +345,14 @@ def _self_pairs_checked(robot, pairs) -> list[tuple[str, str]]:
     return sorted(tuple(sorted(p)) for p in pairs if p in checked)
 
 
+def no_map_message(hand: str, robot_file: Path) -> str:
+    """Why a task without ``map:`` is an error (unless ``hand: exact``): no other map, nor a
+    default path, is ever taken in its place (a map of another robot plans nonsense)."""
+    return (f"the task names no map, and hand: {hand} plans on a map of its robot; add "
+            f"'map: FILE.npz' (made by 'cortical train {robot_file} -o FILE.npz', or by "
+            "'cortical plan --train' once named), or use hand: exact")
+
+
 def load_task(path: str | Path, robot=None) -> Task:
     """Read and validate a task file. Raises SpecError naming the file, line and key.
 
@@ -370,8 +378,7 @@ def load_task(path: str | Path, robot=None) -> Task:
         raise SpecError(f"{map_file} is a folder, expected a map file (.npz)", key="map",
                         file=path, line=key_line(lines, ("map",)))
     if map_file is None and spec.hand != "exact":
-        raise SpecError(f"a map is required with hand: {spec.hand} (or use hand: exact)",
-                        key="map", file=path, line=None)
+        raise SpecError(no_map_message(spec.hand, robot_file), key="map", file=path)
     robots = [robot]
 
     def robot_of():
