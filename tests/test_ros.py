@@ -20,7 +20,12 @@ FIXTURES = Path(__file__).resolve().parent / "fixtures"
 ROS = FIXTURES / "ros"
 XACRO_ARM = ROS / "xacro_arm.yaml"
 
-pytest.importorskip("xacro")
+try:
+    import xacro  # noqa: F401
+    HAVE_XACRO = True
+except ImportError:
+    HAVE_XACRO = False
+needs_xacro = pytest.mark.skipif(not HAVE_XACRO, reason="pip install xacro (the [ros] extra)")
 
 
 def _workspace(tmp_path: Path, folder: str = "my_arm") -> Path:
@@ -30,6 +35,7 @@ def _workspace(tmp_path: Path, folder: str = "my_arm") -> Path:
     return ws
 
 
+@needs_xacro
 def test_xacro_robot_with_packages_key_loads():
     """The xacro's macro, its $(find) include, its argument (xacro_args) and its package://
     visual meshes all resolve through the robot file's packages: key."""
@@ -43,6 +49,7 @@ def test_xacro_robot_with_packages_key_loads():
     assert list(robot.collision_geometry.links) == ["link1", "link2"]
 
 
+@needs_xacro
 def test_xacro_find_without_the_package_names_it(tmp_path):
     """Without packages: the $(find arm_description) of the include is an error naming the
     package, the xacro file, where it was looked for, and the key to set."""
@@ -60,6 +67,7 @@ def test_xacro_find_without_the_package_names_it(tmp_path):
     assert "\n" not in text
 
 
+@needs_xacro
 def test_ros_package_path_finds_the_package(tmp_path, monkeypatch):
     """A package folder named as the package, found through ROS_PACKAGE_PATH (its parent, or
     the package folder itself) with no packages: key."""
@@ -104,6 +112,7 @@ def test_package_mesh_not_found_names_package_and_key(tmp_path):
                          "to ROS_PACKAGE_PATH")
 
 
+@needs_xacro
 def test_packages_folder_missing(tmp_path, capsys):
     robot_file = tmp_path / "arm.yaml"
     robot_file.write_text(f"urdf: {ROS}/src/my_arm/urdf/arm.urdf.xacro\n"
@@ -124,6 +133,7 @@ def test_xacro_not_installed_says_how(monkeypatch):
         "xacro (or pip install 'cortical[ros]'), or give the expanded URDF")
 
 
+@needs_xacro
 def test_xacro_error_is_one_line(tmp_path):
     bad = tmp_path / "bad.urdf.xacro"
     bad.write_text('<robot name="r" xmlns:xacro="http://www.ros.org/wiki/xacro">'
@@ -134,6 +144,7 @@ def test_xacro_error_is_one_line(tmp_path):
     assert "\n" not in str(exc.value)
 
 
+@needs_xacro
 def test_xacro_robot_trains_and_plans(tmp_path, capsys):
     """The xacro robot through the CLI: trained, then planned to a reachable target."""
     m = tmp_path / "arm.npz"
@@ -179,3 +190,48 @@ def test_missing_visual_mesh_is_a_warning(tmp_path, capsys):
                     "target: {position: [0.35, 0.45, 0.0]}\nduration: 2.0\ndt: 0.01\n")
     assert main(["plan", str(task), "-o", str(tmp_path / "out.json")]) == 0
     assert capsys.readouterr().err.strip().splitlines() == robot.warnings
+
+
+FAST_URDF = """\
+<robot name="fast">
+  <link name="base"/>
+  <link name="link1"><collision><origin xyz="0.2 0 0"/><geometry><box size="0.4 0.05 0.05"/>
+    </geometry></collision></link>
+  <joint name="j1" type="revolute"><parent link="base"/><child link="link1"/><axis xyz="0 0 1"/>
+    <limit lower="-2" upper="2" effort="1" velocity="{v1}"/></joint>
+  <link name="link2"/>
+  <joint name="j2" type="revolute"><parent link="link1"/><child link="link2"/>
+    <origin xyz="0.4 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="-2" upper="2" effort="1" velocity="{v2}"/></joint>
+</robot>
+"""
+
+
+def _fast_robot(tmp_path, v1, v2, limits=""):
+    (tmp_path / "fast.urdf").write_text(FAST_URDF.format(v1=v1, v2=v2))
+    robot_file = tmp_path / "fast.yaml"
+    robot_file.write_text("urdf: fast.urdf\njoints: [j1, j2]\nend_effector: link2\n"
+                          "map: {elements: 20, postures: 100, epochs: 1}\n" + limits)
+    return robot_file
+
+
+def test_implausible_urdf_velocity_is_a_warning(tmp_path, capsys):
+    """The iiwa's URDF says 10 rad/s: taken without limits.velocity, it is one warning line
+    naming the joint, the value and the key to set; train prints it. A plausible value, or
+    limits.velocity given, says nothing."""
+    robot_file = _fast_robot(tmp_path, 10, 3.1)
+    robot = Robot.from_file(robot_file)
+    np.testing.assert_allclose(robot.velocity_limit, [10, 3.1])  # still taken, as the URDF says
+    assert robot.warnings == [
+        f"warning: {robot_file}: limits.velocity: not given, so the URDF's <limit velocity> is "
+        "taken, and for joint 'j1' 10 rad/s that is more than an arm joint moves (>= 10 rad/s); "
+        "set limits.velocity in the robot file (one number [rad/s], or one per joint in "
+        "'joints' order) from the robot's datasheet"]
+    assert main(["train", str(robot_file), "-o", str(tmp_path / "m.npz"), "--quiet",
+                 "--holdout", "20"]) == 0
+    assert capsys.readouterr().err.strip().splitlines() == robot.warnings
+    assert Robot.from_file(_fast_robot(tmp_path, 9.9, 3.1)).warnings == []
+    given = Robot.from_file(_fast_robot(tmp_path, 10, 12, "limits: {velocity: 1.5}\n"))
+    assert given.warnings == [] and list(given.velocity_limit) == [1.5, 1.5]
+    both = Robot.from_file(_fast_robot(tmp_path, 10, 12))
+    assert "for joints 'j1' 10 rad/s, 'j2' 12 rad/s that" in both.warnings[0]

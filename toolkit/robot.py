@@ -32,6 +32,7 @@ from .spec import (
     DEFAULT_ACCELERATION,
     DEFAULT_JERK,
     DEFAULT_VELOCITY,
+    IMPLAUSIBLE_VELOCITY,
     MapSettings,
     MotionLimits,
     RangeAround,
@@ -534,6 +535,7 @@ class Robot:
                 if default is None:  # the URDF's <limit velocity>, 0 when missing
                     urdf = self.model.velocityLimit[self._v_index].astype(float)
                     value = np.where(urdf > 0, urdf, DEFAULT_VELOCITY)
+                    self._warn_velocity(value, src)
                 else:
                     value = np.full(n, default)
             elif isinstance(value, list):
@@ -548,6 +550,24 @@ class Robot:
         given = [k for k in ("velocity", "acceleration", "jerk") if getattr(limits, k) is not None]
         source = limits.source or ("robot file: " + ", ".join(given) if given else None)
         return (*out, {"given": given, "source": source})
+
+    def _warn_velocity(self, urdf: np.ndarray, src) -> None:
+        """A line in :attr:`warnings` naming the revolute joints whose URDF velocity limit,
+        taken because the robot file gives no ``limits.velocity``, is implausible for an arm
+        joint (>= :data:`cortical.spec.IMPLAUSIBLE_VELOCITY`), and the key to set."""
+        fast = [(j, v) for j, v, kind in zip(self.joint_names, urdf, self.joint_kinds,
+                                             strict=True)
+                if kind != "prismatic" and v >= IMPLAUSIBLE_VELOCITY]
+        if not fast:
+            return
+        named = ", ".join(f"'{j}' {v:g} rad/s" for j, v in fast)
+        where = src or self.urdf_path
+        self.warnings.append(
+            f"warning: {where}: limits.velocity: not given, so the URDF's <limit velocity> is "
+            f"taken, and for joint{'s' if len(fast) > 1 else ''} {named} that is more than an "
+            f"arm joint moves (>= {IMPLAUSIBLE_VELOCITY:g} rad/s); set limits.velocity in the "
+            "robot file (one number [rad/s], or one per joint in 'joints' order) from the "
+            "robot's datasheet")
 
     @property
     def motion_limits(self) -> dict:

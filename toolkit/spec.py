@@ -109,6 +109,10 @@ Vector = list[FiniteFloat]
 DEFAULT_ACCELERATION = 5.0  # [rad/s^2]
 DEFAULT_JERK = 500.0  # [rad/s^3]
 DEFAULT_VELOCITY = 1.0  # [rad/s], only for a joint whose URDF <limit velocity> is missing or 0
+# A URDF <limit velocity> at or above this, taken for a revolute joint when the robot file gives
+# no limits.velocity, is a warning: no arm joint moves so fast (the fastest published, the UR's
+# wrists and the xArm's, are near pi rad/s; the iiwa's URDF says 10, its datasheet 1.5-3.1)
+IMPLAUSIBLE_VELOCITY = 10.0  # [rad/s]
 
 
 class MotionLimits(Strict):
