@@ -235,3 +235,20 @@ def test_implausible_urdf_velocity_is_a_warning(tmp_path, capsys):
     assert given.warnings == [] and list(given.velocity_limit) == [1.5, 1.5]
     both = Robot.from_file(_fast_robot(tmp_path, 10, 12))
     assert "for joints 'j1' 10 rad/s, 'j2' 12 rad/s that" in both.warnings[0]
+
+
+@needs_xacro
+def test_urdf_as_a_package_uri(tmp_path):
+    """urdf: package://NAME/... through packages:; one that resolves nowhere names it."""
+    robot_file = tmp_path / "arm.yaml"
+    body = ("urdf: package://arm_description/urdf/arm.urdf.xacro\n"
+            f"packages: {{arm_description: {ROS / 'src/my_arm'}}}\n"
+            "joints: [link1_joint, link2_joint]\nend_effector: hand\n")
+    robot_file.write_text(body)
+    assert Robot.from_file(robot_file).urdf_path == ROS / "src/my_arm/urdf/arm.urdf.xacro"
+    robot_file.write_text(body.replace("package://arm_description/", "package://other/"))
+    with pytest.raises(RobotError) as exc:
+        Robot.from_file(robot_file)
+    assert str(exc.value).startswith(f"{robot_file}: urdf: URDF file not found: "
+                                     "package://other/urdf/arm.urdf.xacro (looked for ")
+    assert "package 'other': give its folder" in str(exc.value)
