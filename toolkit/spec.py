@@ -109,6 +109,10 @@ Vector = list[FiniteFloat]
 DEFAULT_ACCELERATION = 5.0  # [rad/s^2]
 DEFAULT_JERK = 500.0  # [rad/s^3]
 DEFAULT_VELOCITY = 1.0  # [rad/s], only for a joint whose URDF <limit velocity> is missing or 0
+# A URDF <limit velocity> at or above this, taken for a revolute joint when the robot file gives
+# no limits.velocity, is a warning: no arm joint moves so fast (the fastest published, the UR's
+# wrists and the xArm's, are near pi rad/s; the iiwa's URDF says 10, its datasheet 1.5-3.1)
+IMPLAUSIBLE_VELOCITY = 10.0  # [rad/s]
 
 
 class MotionLimits(Strict):
@@ -147,6 +151,11 @@ class RobotFile(Strict):
     urdf: str = Field(
         description="path relative to this file, absolute, or example-robot-data:<path>")
     srdf: str | None = None
+    packages: dict[str, str] = Field(
+        default_factory=dict, description="{ROS package name: folder} for package://NAME/... "
+        "and xacro's $(find NAME); folders relative to this file")
+    xacro_args: dict[str, str | bool | FiniteFloat] = Field(
+        default_factory=dict, description="arguments of a .xacro urdf ($(arg NAME))")
     joints: list[str] = Field(min_length=1)
     locked: dict[str, FiniteFloat] = Field(default_factory=dict)
     end_effector: str
