@@ -13,7 +13,6 @@ import pytest
 import trimesh
 
 from cortical.clearance import (
-    _COVERS,
     ElementClearance,
     _Shape,
     _shape_cover,
@@ -141,12 +140,11 @@ def test_cover_is_memoized_per_geometry_and_settings(bodies):
     robot = Robot.from_file(ROBOTS / "planar3.yaml")
     g3 = RobotGeometry(robot)
     assert np.all(np.bincount(sphere_cover(g3, max_spheres=3).obj) <= 3)
-    assert g3 in _COVERS
-    gc.collect()  # geometries other tests left unreachable go first
-    alive, count = weakref.ref(g3), len(_COVERS)
+    assert (3, 0.005) in g3._cache["covers"]  # the memo is the geometry's own
+    alive = weakref.ref(g3)
     del g3, robot
     gc.collect()
-    assert alive() is None and len(_COVERS) == count - 1  # the memo does not keep it alive
+    assert alive() is None  # the memo does not keep it alive
 
 
 @pytest.mark.parametrize("kind", ["box", "cylinder", "capsule", "sphere"])

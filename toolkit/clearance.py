@@ -722,12 +722,15 @@ def _place(R: np.ndarray, t: np.ndarray, joint: np.ndarray, local: np.ndarray) -
     return out
 
 
-# memo: geometry -> {settings: (arrays, weakref to the last SphereCover)}; the arrays hold no
-# reference to the geometry, so the entry dies with it.
-_COVERS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-
-
 COVER_ARRAYS = ("joint", "local", "radius", "obj", "self_pairs", "excess")
+
+
+def _covers(geometry: RobotGeometry) -> dict:
+    """The geometry's memo of its covers, {settings: (arrays, weakref to the last
+    SphereCover)}, kept on the geometry (``geometry._cache["covers"]``): it lives as long as
+    the geometry, and the weak reference keeps a cover (which holds its geometry) from
+    keeping the geometry alive through it."""
+    return geometry._cache.setdefault("covers", {})
 
 
 def cover_arrays(cover: SphereCover) -> dict[str, np.ndarray]:
@@ -741,7 +744,7 @@ def cover_for_map(geometry: RobotGeometry, cmap) -> SphereCover:
     extra = getattr(cmap, "extra", {}) or {}
     if not all(f"cover_{k}" in extra for k in COVER_ARRAYS):
         return sphere_cover(geometry)
-    per_geom = _COVERS.setdefault(geometry, {})
+    per_geom = _covers(geometry)
     key = (8, 0.005)
     arrays, ref = per_geom.get(key, (None, None))
     cover = ref() if ref is not None else None
@@ -761,9 +764,9 @@ def cover_for_map(geometry: RobotGeometry, cmap) -> SphereCover:
 
 def known_cover(geometry: RobotGeometry) -> SphereCover | None:
     """The cover :func:`sphere_cover` gives with its default settings, if it is known without
-    building it (built before in this process, or read from a map file by
+    building it (built before for this geometry, or read from a map file by
     :func:`cover_for_map`); else None."""
-    arrays, ref = _COVERS.get(geometry, {}).get((8, 0.005), (None, None))
+    arrays, ref = _covers(geometry).get((8, 0.005), (None, None))
     if arrays is None:
         return None
     return sphere_cover(geometry)
@@ -771,7 +774,7 @@ def known_cover(geometry: RobotGeometry) -> SphereCover | None:
 
 def sphere_cover(geometry: RobotGeometry, *, max_spheres: int = 8, tolerance: float = 0.005
                  ) -> SphereCover:
-    """The sphere cover of a robot's collision geometry (memoized per geometry and settings).
+    """The sphere cover of a robot's collision geometry (kept on the geometry, per settings).
 
     Args:
         geometry: the robot's :class:`RobotGeometry` (``robot.collision_geometry``).
@@ -782,7 +785,7 @@ def sphere_cover(geometry: RobotGeometry, *, max_spheres: int = 8, tolerance: fl
     if max_spheres < 1:
         raise ValueError(f"max_spheres must be >= 1, got {max_spheres}")
     key = (int(max_spheres), float(tolerance))
-    per_geom = _COVERS.setdefault(geometry, {})
+    per_geom = _covers(geometry)
     arrays, ref = per_geom.get(key, (None, None))
     cover = ref() if ref is not None else None
     if cover is not None:
@@ -922,14 +925,14 @@ def _mesh_sphere_distances(centers: np.ndarray, radius: np.ndarray, scene: Scene
     return out
 
 
-_PRIMITIVES: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 _KINDS = {"box": 0, "sphere": 1, "cylinder": 2, "capsule": 3}
 
 
 def _primitives(scene: Scene) -> tuple[np.ndarray, ...]:
     """The scene's obstacles as the arrays of :func:`cortical.kernels.primitive_distances`
-    (kinds, shape, rotation, position; a mesh has kind -1), memoized per scene."""
-    found = _PRIMITIVES.get(scene)
+    (kinds, shape, rotation, position; a mesh has kind -1), kept on the scene
+    (``scene._cache["primitives"]``)."""
+    found = scene._cache.get("primitives")
     if found is None:
         O = len(scene)
         kinds = np.full(O, -1, np.int64)
@@ -942,7 +945,7 @@ def _primitives(scene: Scene) -> tuple[np.ndarray, ...]:
                         (ob.radius, 0.5 * ob.length if ob.length is not None else 0.0, 0.0))
         rotation = np.ascontiguousarray([ob.rotation for ob in scene.obstacles], float)
         position = np.ascontiguousarray([ob.position for ob in scene.obstacles], float)
-        found = _PRIMITIVES[scene] = (kinds, shape, rotation.reshape(O, 3, 3),
+        found = scene._cache["primitives"] = (kinds, shape, rotation.reshape(O, 3, 3),
                                       position.reshape(O, 3))
     return found
 

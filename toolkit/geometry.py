@@ -402,6 +402,10 @@ class RobotGeometry:
                 robot, else (re)written. None: build from the meshes, write nothing.
         """
         self.robot = robot
+        # what is built from this geometry once and kept while it lives: its sphere covers
+        # ("covers": settings -> (arrays, weakref to the last SphereCover), see
+        # cortical.clearance.sphere_cover)
+        self._cache: dict = {}
         file = robot.source or robot.urdf_path
         # the stand-in geometry (no mesh read: the hulls come from the cache or trimesh), else
         # Pinocchio's full build (a mesh that does not resolve, or stand-ins that did not

@@ -10,7 +10,6 @@ current and the goal branch of the inverse kinematics).
 
 from __future__ import annotations
 
-import weakref
 from collections.abc import Callable
 from typing import TYPE_CHECKING
 
@@ -25,11 +24,10 @@ __all__ = ["candidate_postures", "nearest_turn", "refine", "ROTATION_SCALE"]
 
 ROTATION_SCALE = 0.3  # [m] per unit of rotation-matrix (Frobenius) distance
 
-_trees: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-
-
 def _tree(cmap, with_rotation: bool) -> cKDTree:
-    cache = _trees.setdefault(cmap, {})
+    """The KD-tree of the map's sensory prototypes (positions, with the scaled rotation
+    columns ``with_rotation``), kept on the map (``cmap._cache["inverse_trees"]``)."""
+    cache = cmap._cache.setdefault("inverse_trees", {})
     if with_rotation not in cache:
         pts = cmap.sensory[:, :3]
         if with_rotation:

@@ -22,7 +22,6 @@ Stored in the map file as ``lateral`` (E, 2) int32 element pairs (i < j) and ``l
 
 from __future__ import annotations
 
-import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -166,13 +165,11 @@ def connect_map(cmap, robot=None, *, count: int | None = None, seed: int | None 
     return competitive_hebbian(cmap.scaled, z, tree=cmap.tree)
 
 
-_computed: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-
-
 def lateral_of(cmap, robot=None) -> tuple[Lateral, bool]:
     """The map's lateral connections and whether they were computed now (False: read from
     the map file's ``lateral`` and ``lateral_age`` arrays). A map without them gets them from
-    :func:`connect_map` (memoized per map object); retraining stores them in the file."""
+    :func:`connect_map`, kept on the map (``cmap._cache["lateral"]``: the caller who holds
+    the map holds them); retraining stores them in the file."""
     extra = getattr(cmap, "extra", {}) or {}
     if "lateral" in extra:
         from .errors import MapError
@@ -184,6 +181,7 @@ def lateral_of(cmap, robot=None) -> tuple[Lateral, bool]:
         except ValueError as exc:
             raise MapError(f"array 'lateral': {exc}",
                            file=cmap.meta.get("file")) from None
-    if cmap not in _computed:
-        _computed[cmap] = connect_map(cmap, robot)
-    return _computed[cmap], True
+    computed = cmap._cache.get("lateral")
+    if computed is None:
+        computed = cmap._cache["lateral"] = connect_map(cmap, robot)
+    return computed, True

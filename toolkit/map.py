@@ -193,6 +193,10 @@ class CorticalMap:
         self._walk_graph = None  # the same in walk order (see walk_graph)
         self._walk = None  # (z, active elements, bubble radius) of the last single posture
         self._mark, self._stamp = None, 0
+        # what other modules build from the map once and keep while it lives: the KD-trees
+        # of the sensory prototypes ("inverse_trees", cortical.inverse) and the lateral
+        # connections computed for a map without them ("lateral", cortical.lateral.lateral_of)
+        self._cache: dict = {}
         self.activation = "walk" if "lateral" in self.extra else "tree"
         self.activation_stats = {"walk": 0, "tree": 0}
         self._check()

@@ -366,6 +366,9 @@ class Scene:
 
     def __init__(self, obstacles) -> None:
         self.obstacles = tuple(obstacles)
+        # what is built from these obstacles once: their arrays for the compiled distances
+        # ("primitives", cortical.clearance._primitives)
+        self._cache: dict = {}
         self.objects = []
         self.signed = []
         self._bounds = []
