@@ -296,3 +296,20 @@ def test_compiled_plan_equals_numpy_plan(planar3, planar3_map):
     assert a.shape == b.shape
     assert np.allclose(a, b, rtol=0, atol=1e-9)
     assert res[True].status == res[False].status
+
+
+def test_step_buffer_names_are_their_parts(panda, panda_map):
+    """The named indices of the step's buffer (kernels._MU ...) are the order of
+    kernels.STEP_BUFFERS, and the descent run's views (kernels.StepViews) are those parts of
+    the buffer."""
+    names = [name for name, _ in kernels.STEP_BUFFERS]
+    for i, name in enumerate(names):
+        assert getattr(kernels, "_" + name.upper()) == i, name
+    pl = Planner(panda, panda_map, [TargetField(1.0)], PlannerSettings())
+    step = pl._compiled
+    buf, layout = step.buffer, step.layout
+    for name in kernels.StepViews._fields:
+        i = names.index(name)
+        view = getattr(step._views, name)
+        assert np.shares_memory(view, buf) and view.size == layout[i + 1] - layout[i]
+        assert view.__array_interface__["data"][0] == buf[layout[i]:].__array_interface__["data"][0]

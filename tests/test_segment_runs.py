@@ -400,3 +400,34 @@ def test_compiled_and_numpy_obstacle_plans_agree_in_outcome(panda, panda_map, tm
         assert hand <= HAND_TOL, hand
         parted += not np.allclose(a.planned.postures, b.planned.postures, rtol=0, atol=1e-9)
     assert parted >= 1  # the scenes do exercise a parting of the two steps
+
+
+def test_run_is_bit_identical_to_a_kernel_call_per_step_with_the_map_hand(panda, panda_map):
+    """With the map's hand (no chain: the run's stand-in chain and, without Python fields, its
+    stand-in quiet rules) and with the sphere obstacle and self-collision fields' rules, the
+    run's named arguments (cortical.kernels.MapArrays, StepViews, RunSegment, QuietGates ...)
+    give exactly the postures, potentials and gain state of one planner_step call per step."""
+    from cortical.clearance import sphere_cover
+    from cortical.obstacles import SelfCollisionField, SphereObstacleField
+    from cortical.scene import Scene, parse_obstacles
+
+    cover = sphere_cover(panda.collision_geometry)
+    for p in problems(panda, 3, seed=27, kind="pose"):
+        x = p.position
+        scene = Scene(parse_obstacles([
+            {"type": "sphere", "radius": 0.03, "position": (x + [0, 0, 0.13]).tolist()},
+            {"type": "box", "size": [0.06, 0.06, 0.06], "position": (x + [0, 0.15, 0]).tolist()}]))
+        for extra in ([], [SphereObstacleField(cover, scene, 1.0, 0.05),
+                           SelfCollisionField(cover, 1.0, 0.03)]):
+            pair = []
+            for runs in (True, False):
+                fields = [TargetField(1.0, 0.05),
+                          JointLimitField(panda.lower, panda.upper, 1.0, 0.1), *extra]
+                pl = Planner(panda, panda_map, fields, PlannerSettings(hand="map"))
+                pl.segment_runs = runs
+                assert pl._runs == runs
+                pair.append(pl.plan(p.start, [TargetSpec(p.position, p.rotation)]))
+            a, b = pair
+            assert np.array_equal(a.planned.postures, b.planned.postures)
+            assert np.array_equal(a.planned.potential, b.planned.potential, equal_nan=True)
+            assert np.array_equal(a.planned.times, b.planned.times)

@@ -39,6 +39,7 @@ Shapes: M elements, N joints, S observables, k active elements. All float64.
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -611,10 +612,18 @@ STEP_BUFFERS = (
     ("extra_grad", ("N",)), ("extra_h", ("N", "N")), ("lower", ("N",)), ("upper", ("N",)),
     ("previous", ("N",)), ("out_mu", ("N",)), ("out_applied", ("N",)),
     ("out_code", ("k+N",)), ("out_map", ("S+SN",)), ("out", (4,)))
+# their indices, by name (constants to the compiled code; tests/test_kernels.py checks them
+# against STEP_BUFFERS)
+(_MU, _STATE, _CONFIG, _D2, _BUBBLE, _BETA_S, _J_S, _J6, _PLACEMENT, _WEIGHTS, _TARGET,
+ _ROTATION, _START_ROTATION, _LOWER_F, _UPPER_F, _REPULSE, _POSTURE, _EXTRA_GRAD, _EXTRA_H,
+ _LOWER, _UPPER, _PREVIOUS, _OUT_MU, _OUT_APPLIED, _OUT_CODE, _OUT_MAP,
+ _OUT) = range(len(STEP_BUFFERS))
 
 
 @njit(cache=True)
 def _part(buf, layout, i):
+    """Part i of the step's buffer (``buf[layout[i]:layout[i + 1]]``; i one of the names
+    of :data:`STEP_BUFFERS`' parts, ``_MU`` ...)."""
     return buf[layout[i]:layout[i + 1]]
 
 
@@ -655,179 +664,317 @@ def planner_step(metric, walk_scaled, order, rank, motor, affine, sensory, first
     """
     N = metric.shape[0]
     S = sensory.shape[1]
-    mu = _part(buf, layout, 0)
-    state = _part(buf, layout, 1)
-    config = _part(buf, layout, 2)
+    mu = _part(buf, layout, _MU)
+    state = _part(buf, layout, _STATE)
+    config = _part(buf, layout, _CONFIG)
     _step_one(mu, metric, walk_scaled, order, rank, motor, affine, sensory, first_order, gscale,
               variance, indptr, indices, state[0] != 0.0, k, ef, mark, np.int64(state[1]),
-              active, _part(buf, layout, 3), _part(buf, layout, 4), config[0] != 0.0,
-              _part(buf, layout, 5), _part(buf, layout, 6).reshape((S, N)), config[5] != 0.0,
-              _part(buf, layout, 7).reshape((6, N)), _part(buf, layout, 8).reshape((4, 4)),
-              config[1] != 0.0, _part(buf, layout, 9), _part(buf, layout, 10),
-              _part(buf, layout, 11), _part(buf, layout, 12), _part(buf, layout, 13),
-              _part(buf, layout, 14), config[2], _part(buf, layout, 15),
-              _part(buf, layout, 16), static_e, flags, _part(buf, layout, 17),
-              _part(buf, layout, 18).reshape((N, N)), state[2], config[3],
-              _part(buf, layout, 19), _part(buf, layout, 20), config[4] != 0.0,
-              _part(buf, layout, 21), state[4] != 0.0, state[3], _part(buf, layout, 22),
-              _part(buf, layout, 23), _part(buf, layout, 24), _part(buf, layout, 25),
-              _part(buf, layout, 26))
+              active, _part(buf, layout, _D2), _part(buf, layout, _BUBBLE), config[0] != 0.0,
+              _part(buf, layout, _BETA_S), _part(buf, layout, _J_S).reshape((S, N)),
+              config[5] != 0.0, _part(buf, layout, _J6).reshape((6, N)),
+              _part(buf, layout, _PLACEMENT).reshape((4, 4)), config[1] != 0.0,
+              _part(buf, layout, _WEIGHTS), _part(buf, layout, _TARGET),
+              _part(buf, layout, _ROTATION), _part(buf, layout, _START_ROTATION),
+              _part(buf, layout, _LOWER_F), _part(buf, layout, _UPPER_F), config[2],
+              _part(buf, layout, _REPULSE), _part(buf, layout, _POSTURE), static_e, flags,
+              _part(buf, layout, _EXTRA_GRAD), _part(buf, layout, _EXTRA_H).reshape((N, N)),
+              state[2], config[3], _part(buf, layout, _LOWER), _part(buf, layout, _UPPER),
+              config[4] != 0.0, _part(buf, layout, _PREVIOUS), state[4] != 0.0, state[3],
+              _part(buf, layout, _OUT_MU), _part(buf, layout, _OUT_APPLIED),
+              _part(buf, layout, _OUT_CODE), _part(buf, layout, _OUT_MAP),
+              _part(buf, layout, _OUT))
+
+
+# ---------------------------------------------------------------- the descent run's arguments
+class MapArrays(NamedTuple):
+    """The map's arguments of :func:`planner_step` (the first fifteen, in its order): the
+    metric (N,), the walk-ordered graph (walk_scaled (M, N), order (M,), rank (M,)), motor
+    (M, N) [rad], the affine models, sensory (M, S), first_order, gscale, variance, the graph's
+    CSR (indptr, indices), k nearest, ef the walk's width, the walk marks (M,)."""
+
+    metric: np.ndarray
+    walk_scaled: np.ndarray
+    order: np.ndarray
+    rank: np.ndarray
+    motor: np.ndarray
+    affine: np.ndarray
+    sensory: np.ndarray
+    first_order: bool
+    gscale: np.ndarray
+    variance: float
+    indptr: np.ndarray
+    indices: np.ndarray
+    k: int
+    ef: int
+    mark: np.ndarray
+
+
+class StepArrays(NamedTuple):
+    """The descent's own arguments of :func:`planner_step` (after the map's): its float
+    buffer ``buf`` and ``layout`` (:data:`STEP_BUFFERS`), ``active`` (k,) and ``flags`` (5,)
+    int64, the static sampled field ``static_e`` (M,) (or empty)."""
+
+    buf: np.ndarray
+    layout: np.ndarray
+    active: np.ndarray
+    flags: np.ndarray
+    static_e: np.ndarray
+
+
+class StepViews(NamedTuple):
+    """The parts of the step's buffer (:data:`STEP_BUFFERS`) the descent run reads and writes,
+    as views of it: mu (N,), state (5,), config (6,), J6 (6, N), placement (4, 4), target
+    (3,), rotation (9,), posture (N,), extra_grad (N,), extra_h (N * N,), previous (N,),
+    out_mu (N,), out_applied (N,), out (4,)."""
+
+    mu: np.ndarray
+    state: np.ndarray
+    config: np.ndarray
+    J6: np.ndarray
+    placement: np.ndarray
+    target: np.ndarray
+    rotation: np.ndarray
+    posture: np.ndarray
+    extra_grad: np.ndarray
+    extra_h: np.ndarray
+    previous: np.ndarray
+    out_mu: np.ndarray
+    out_applied: np.ndarray
+    out: np.ndarray
+
+
+class HandChain(NamedTuple):
+    """The hand chain the run senses the hand on (:func:`chain_frame`): parent ... neutral
+    (:func:`cortical.chain.chain_arrays`), the hand frame on joint ``hand_joint`` at
+    (hand_rotation (3, 3), hand_translation (3,)); R (J, 3, 3), t (J, 3) scratch."""
+
+    parent: np.ndarray
+    rotation: np.ndarray
+    translation: np.ndarray
+    prismatic: np.ndarray
+    axis: np.ndarray
+    column: np.ndarray
+    neutral: np.ndarray
+    hand_joint: int
+    hand_rotation: np.ndarray
+    hand_translation: np.ndarray
+    R: np.ndarray
+    t: np.ndarray
+
+
+class RunSegment(NamedTuple):
+    """One target's descent: per step i the virtual target targets[i] (3,) [m], its rotation
+    rotations[i] (9,) when has_rotation[i], the posture field's posture postures[i] (N,) when
+    has_posture[i]; n_move steps of motion, then the hold; the walk when ``walks``, its
+    stamps from ``stamp``; dt [s]; the stopping rules: ``settle`` [rad], ``on_target`` with the
+    goal (3,) [m], goal_rotation (3, 3) (NaN: none), ``tolerance`` [m],
+    ``orientation_tolerance`` [rad] and ``stall`` [steps]."""
+
+    targets: np.ndarray
+    rotations: np.ndarray
+    has_rotation: np.ndarray
+    postures: np.ndarray
+    has_posture: np.ndarray
+    n_move: int
+    walks: bool
+    stamp: int
+    dt: float
+    settle: float
+    on_target: bool
+    goal: np.ndarray
+    goal_rotation: np.ndarray
+    tolerance: float
+    orientation_tolerance: float
+    stall: int
+
+
+class RunOutputs(NamedTuple):
+    """What the run writes: errors (n - n_move,) the hold's target errors (kept across calls),
+    out_mu (n, N), out_value (n,), out_time (n,) per step, stats (3,) int64."""
+
+    errors: np.ndarray
+    out_mu: np.ndarray
+    out_value: np.ndarray
+    out_time: np.ndarray
+    stats: np.ndarray
+
+
+class QuietGates(NamedTuple):
+    """The quiet rules the run checks (:meth:`cortical.fields.Field.quiet_gate`), on the
+    sphere cover (its chain cover_parent ... cover_neutral, spheres on joints sphere_joint (P,)
+    at sphere_local (P, 3) with radii sphere_radius (P,)): with ``check_self`` every self pair
+    ``pairs`` (Q, 2) of spheres at least ``reach`` [m] apart; with ``check_scene`` every sphere
+    at least ``scene_reach`` [m] from every primitive obstacle (kinds, shape,
+    obstacle_rotation, obstacle_position as :func:`primitive_distances` takes them).
+    Scratch: cover_R, cover_t, centers (1, P, 3), gaps (Q,), distances (1, P, O)."""
+
+    check_self: bool
+    check_scene: bool
+    cover_parent: np.ndarray
+    cover_rotation: np.ndarray
+    cover_translation: np.ndarray
+    cover_prismatic: np.ndarray
+    cover_axis: np.ndarray
+    cover_column: np.ndarray
+    cover_neutral: np.ndarray
+    sphere_joint: np.ndarray
+    sphere_local: np.ndarray
+    sphere_radius: np.ndarray
+    pairs: np.ndarray
+    reach: float
+    kinds: np.ndarray
+    shape: np.ndarray
+    obstacle_rotation: np.ndarray
+    obstacle_position: np.ndarray
+    scene_reach: float
+    cover_R: np.ndarray
+    cover_t: np.ndarray
+    centers: np.ndarray
+    gaps: np.ndarray
+    distances: np.ndarray
 
 
 @njit(cache=True)
-def descent_run(metric, walk_scaled, order, rank, motor, affine, sensory, first_order, gscale,
-                variance, indptr, indices, k, ef, mark, buf, layout, active, flags, static_e,
-                parent, rotation, translation, prismatic, axis, column, neutral, hand_joint,
-                hand_rotation, hand_translation, R, t, targets, rotations, has_rotation,
-                postures, has_posture, first, n_move, walks, walk_first, stamp, dt, time0,
-                settle, on_target, goal, goal_rotation, tolerance, orientation_tolerance,
-                stall, errors, out_mu, out_value, out_time, stats, gate_self, gate_scene,
-                cover_parent, cover_rotation, cover_translation, cover_prismatic, cover_axis,
-                cover_column, cover_neutral, sphere_joint, sphere_local, sphere_radius, pairs,
-                reach, kinds, shape, obstacle_rotation, obstacle_position, scene_reach, cover_R,
-                cover_t, centers, gaps, distances, extra_at, extra_value):
+def _quiet(mu, g):
+    """Whether the quiet rules ``g`` (:class:`QuietGates`) hold at mu (N,)."""
+    if g.check_self or g.check_scene:
+        cover_centers(mu, g.cover_parent, g.cover_rotation, g.cover_translation,
+                      g.cover_prismatic, g.cover_axis, g.cover_column, g.cover_neutral,
+                      g.sphere_joint, g.sphere_local, g.cover_R, g.cover_t, g.centers[0])
+    if g.check_self:
+        pair_gaps(g.centers[0], g.sphere_radius, g.pairs, g.gaps)
+        for q in range(g.gaps.shape[0]):
+            if g.gaps[q] < g.reach:
+                return False
+    if g.check_scene:
+        primitive_distances(g.centers, g.sphere_radius, g.kinds, g.shape, g.obstacle_rotation,
+                            g.obstacle_position, g.distances)
+        for p in range(g.distances.shape[1]):
+            if g.sphere_joint[p] == 0:  # the base: no posture moves it (scene_radius)
+                continue
+            for o in range(g.distances.shape[2]):
+                if g.distances[0, p, o] < g.scene_reach:
+                    return False
+    return True
+
+
+@njit(cache=True)
+def _sense(mu, c, J6, H):
+    """The hand frame at mu on the chain ``c`` (:class:`HandChain`) into J6 (6, N), H (4, 4)."""
+    chain_frame(mu, c.parent, c.rotation, c.translation, c.prismatic, c.axis, c.column,
+                c.neutral, c.hand_joint, c.hand_rotation, c.hand_translation, c.R, c.t, J6, H)
+
+
+@njit(cache=True)
+def descent_run(m, st, v, chain, seg, gates, res, first, walk_first, time0, extra_at,
+                extra_value):
     """Steps first ... of one target's descent
     (:meth:`cortical.descent.GradientDescent.descent`) in one call: :func:`planner_step` at
     every step, with the virtual target, the hand sensed on the chain and the stopping rules of
     the descent, so no Python runs between steps.
 
-    The arguments up to ``static_e`` are :func:`planner_step`'s (``buf`` holds the posture,
-    gain, damping and previous step the descent starts from, and the plan's configuration;
-    ``state`` and the target parts are written here per step). The hand chain (``parent`` ...
-    ``neutral``: :func:`cortical.chain.chain_arrays`; the hand frame on joint ``hand_joint`` at
-    (hand_rotation, hand_translation); R (J, 3, 3), t (J, 3) scratch) senses the hand
-    (:func:`chain_frame`, when ``config[5]``, the hand frame) and measures the target error
-    (``on_target``). Per step i (0-based; n = targets.shape[0] steps in all): the virtual
-    target targets[i] (3,) [m], its rotation rotations[i] (9,) when has_rotation[i], the
-    posture field's posture postures[i] (N,) when has_posture[i]; the walk's stamp
-    ``stamp + i``; the walk when ``walks`` (the first step: when ``walk_first``, else the
-    given ``active`` and ``d2``).
+    ``m`` (:class:`MapArrays`) and ``st`` (:class:`StepArrays`) are :func:`planner_step`'s
+    arguments (``st.buf`` holds the posture, gain, damping and previous step the descent
+    starts from, and the plan's configuration; ``state`` and the target parts are written here
+    per step), ``v`` (:class:`StepViews`) the parts of that buffer the run reads and writes.
+    The hand chain ``chain`` (:class:`HandChain`) senses the hand (:func:`chain_frame`, when
+    ``config[5]``, the hand frame) and measures the target error (``seg.on_target``). Per step
+    i (0-based; n = seg.targets.shape[0] steps in all) the segment ``seg``
+    (:class:`RunSegment`) gives the virtual target, its rotation and the posture field's
+    posture; the walk's stamp is ``seg.stamp + i``; the walk runs when ``seg.walks`` (the first
+    step: when ``walk_first``, else the given ``active`` and ``d2``).
 
     After step i: time time0 + dt (i + 1 - first) accumulated as the descent does [s], the new
-    posture, potential and time written into out_mu[i] (N,), out_value[i], out_time[i].
-    Past the move (i + 1 > n_move) the descent stops when the largest joint step is below
-    ``settle`` [rad] or, with ``on_target``, when the hand's error in units of the tolerances
-    (position [m] / ``tolerance``, angle to ``goal_rotation`` (3, 3) / orientation_tolerance
-    when that is given (its [0, 0] finite)) is <= 1 or has fallen by less than 1 over the last
-    ``stall`` steps (errors (n - n_move,) holds the hold's errors, kept across calls).
+    posture, potential and time written into res.out_mu[i] (N,), res.out_value[i],
+    res.out_time[i] (``res``: :class:`RunOutputs`). Past the move (i + 1 > n_move) the descent
+    stops when the largest joint step is below ``settle`` [rad] or, with ``on_target``, when
+    the hand's error in units of the tolerances (position [m] / ``tolerance``, angle to
+    ``goal_rotation`` / orientation_tolerance when that is given (its [0, 0] finite)) is <= 1
+    or has fallen by less than 1 over the last ``stall`` steps (res.errors holds the hold's
+    errors, kept across calls).
 
     Fields evaluated in Python with a quiet rule (:meth:`cortical.fields.Field.quiet_gate`)
-    add nothing while, on the sphere cover (its chain ``cover_parent`` ... ``cover_neutral``,
-    spheres on joints sphere_joint (P,) at sphere_local (P, 3) with radii sphere_radius (P,)),
-    every self pair ``pairs`` (Q, 2) is at least ``reach`` [m] apart (``gate_self``) and every
-    sphere at least ``scene_reach`` [m] from every primitive obstacle (``gate_scene``; the
-    obstacles as :func:`primitive_distances` takes them: kinds, shape, obstacle_rotation,
-    obstacle_position). Scratch: cover_R, cover_t, centers (1, P, 3), gaps (Q,), distances
-    (1, P, O). The run checks the rules before each step and stops where one fails; the
-    caller then puts the fields' terms in the buffer's extra_grad and extra_h and calls again
-    from that step with ``extra_at`` = the step and ``extra_value`` their value (other steps:
-    -1; their extra terms are zeroed).
+    add nothing while the rules ``gates`` (:class:`QuietGates`) hold. The run checks them
+    before each step and stops where one fails; the caller then puts the fields' terms in the
+    buffer's extra_grad and extra_h and calls again from that step with ``extra_at`` = the step
+    and ``extra_value`` their value (other steps: -1; their extra terms are zeroed).
 
     Returns (next, status): status 0 when the descent of this target is over after ``next``
     steps; 1 when the walk at step ``next`` found fewer than k elements (nothing of that step
     is written: the caller puts the KD-tree's elements in ``active`` and ``d2`` and calls again
     from there with ``walk_first`` off); 2 when the quiet rule fails at step ``next`` (nothing
-    of it is written). ``stats`` (3,) int64 += walked steps, new walks, elements the walks
+    of it is written). ``res.stats`` (3,) int64 += walked steps, new walks, elements the walks
     visited."""
-    N = metric.shape[0]
-    n = targets.shape[0]
-    mu = _part(buf, layout, 0)
-    state = _part(buf, layout, 1)
-    config = _part(buf, layout, 2)
-    J6 = _part(buf, layout, 7).reshape((6, N))
-    H = _part(buf, layout, 8).reshape((4, 4))
-    target = _part(buf, layout, 10)
-    rot = _part(buf, layout, 11)
-    posture = _part(buf, layout, 16)
-    previous = _part(buf, layout, 21)
-    new_mu = _part(buf, layout, 22)
-    applied = _part(buf, layout, 23)
-    out = _part(buf, layout, 26)
-    frame = config[5] != 0.0
-    smooth = config[4] != 0.0
+    N = m.metric.shape[0]
+    n = seg.targets.shape[0]
+    mu, state, out, flags = v.mu, v.state, v.out, st.flags
+    J6, H = v.J6, v.placement
+    frame = v.config[5] != 0.0
+    smooth = v.config[4] != 0.0
+    goal, goal_rotation = seg.goal, seg.goal_rotation
     with_angle = math.isfinite(goal_rotation[0, 0])
     sensed_here = False  # J6, H hold the hand at mu (the last step's error check)
     clock = time0
-    extra_grad = _part(buf, layout, 17)
-    extra_h = _part(buf, layout, 18)
     for i in range(first, n):
         added = 0.0
         if i == extra_at:
             added = extra_value
         else:
-            if gate_self or gate_scene:
-                cover_centers(mu, cover_parent, cover_rotation, cover_translation,
-                              cover_prismatic, cover_axis, cover_column, cover_neutral,
-                              sphere_joint, sphere_local, cover_R, cover_t, centers[0])
-            if gate_self:
-                pair_gaps(centers[0], sphere_radius, pairs, gaps)
-                for q in range(gaps.shape[0]):
-                    if gaps[q] < reach:
-                        return i, 2
-            if gate_scene:
-                primitive_distances(centers, sphere_radius, kinds, shape, obstacle_rotation,
-                                    obstacle_position, distances)
-                for p in range(distances.shape[1]):
-                    if sphere_joint[p] == 0:  # the base: no posture moves it (scene_radius)
-                        continue
-                    for o in range(distances.shape[2]):
-                        if distances[0, p, o] < scene_reach:
-                            return i, 2
-            for a in range(extra_grad.shape[0]):
-                extra_grad[a] = 0.0
-            for a in range(extra_h.shape[0]):
-                extra_h[a] = 0.0
+            if not _quiet(mu, gates):
+                return i, 2
+            for a in range(v.extra_grad.shape[0]):
+                v.extra_grad[a] = 0.0
+            for a in range(v.extra_h.shape[0]):
+                v.extra_h[a] = 0.0
         if frame and not sensed_here:
-            chain_frame(mu, parent, rotation, translation, prismatic, axis, column, neutral,
-                        hand_joint, hand_rotation, hand_translation, R, t, J6, H)
-        walked = walks and (i > first or walk_first)
+            _sense(mu, chain, J6, H)
+        walked = seg.walks and (i > first or walk_first)
         state[0] = 1.0 if walked else 0.0
-        state[1] = float(stamp + i)
+        state[1] = float(seg.stamp + i)
         for a in range(3):
-            target[a] = targets[i, a]
-        flags[0] = has_rotation[i]
-        if has_rotation[i]:
+            v.target[a] = seg.targets[i, a]
+        flags[0] = seg.has_rotation[i]
+        if seg.has_rotation[i]:
             for a in range(9):
-                rot[a] = rotations[i, a]
-        flags[2] = has_posture[i]
-        if has_posture[i]:
+                v.rotation[a] = seg.rotations[i, a]
+        flags[2] = seg.has_posture[i]
+        if seg.has_posture[i]:
             for a in range(N):
-                posture[a] = postures[i, a]
-        planner_step(metric, walk_scaled, order, rank, motor, affine, sensory, first_order,
-                     gscale, variance, indptr, indices, k, ef, mark, buf, layout, active, flags,
-                     static_e)
+                v.posture[a] = seg.postures[i, a]
+        planner_step(m.metric, m.walk_scaled, m.order, m.rank, m.motor, m.affine, m.sensory,
+                     m.first_order, m.gscale, m.variance, m.indptr, m.indices, m.k, m.ef,
+                     m.mark, st.buf, st.layout, st.active, flags, st.static_e)
         if out[3] != 1.0:
             return i, 1
         if walked:
-            stats[0] += 1
+            res.stats[0] += 1
             if out[2] > 0:
-                stats[1] += 1
-                stats[2] += np.int64(out[2])
+                res.stats[1] += 1
+                res.stats[2] += np.int64(out[2])
         state[3] = out[1]
         peak = 0.0
         for a in range(N):
             if smooth:
-                previous[a] = applied[a]
-            peak = max(peak, abs(applied[a]))
-            mu[a] = new_mu[a]
-            out_mu[i, a] = new_mu[a]
+                v.previous[a] = v.out_applied[a]
+            peak = max(peak, abs(v.out_applied[a]))
+            mu[a] = v.out_mu[a]
+            res.out_mu[i, a] = v.out_mu[a]
         if smooth:
             state[4] = 1.0
-        clock += dt
-        out_time[i] = clock
-        out_value[i] = out[0] + added
+        clock += seg.dt
+        res.out_time[i] = clock
+        res.out_value[i] = out[0] + added
         sensed_here = False
-        if i + 1 > n_move:
-            if peak < settle:
+        if i + 1 > seg.n_move:
+            if peak < seg.settle:
                 return i + 1, 0
-            if on_target:
-                chain_frame(mu, parent, rotation, translation, prismatic, axis, column,
-                            neutral, hand_joint, hand_rotation, hand_translation, R, t, J6, H)
+            if seg.on_target:
+                _sense(mu, chain, J6, H)
                 sensed_here = True
                 d2 = 0.0
                 for a in range(3):
                     d2 += (H[a, 3] - goal[a]) ** 2
-                err = math.sqrt(d2) / tolerance
+                err = math.sqrt(d2) / seg.tolerance
                 if with_angle:
                     # the angle of R^T R_goal, as |log3| (atan2: accurate near 0 and pi)
                     tr = 0.0
@@ -845,10 +992,10 @@ def descent_run(metric, walk_scaled, order, rank, motor, affine, sensory, first_
                         e01 += H[a, 0] * goal_rotation[a, 1]
                     v0, v1, v2 = 0.5 * (e21 - e12), 0.5 * (e02 - e20), 0.5 * (e10 - e01)
                     angle = math.atan2(math.sqrt(v0 * v0 + v1 * v1 + v2 * v2), 0.5 * (tr - 1.0))
-                    err = max(err, angle / orientation_tolerance)
-                e = i - n_move
-                errors[e] = err
-                if err <= 1.0 or (e >= stall and err > errors[e - stall] - 1.0):
+                    err = max(err, angle / seg.orientation_tolerance)
+                e = i - seg.n_move
+                res.errors[e] = err
+                if err <= 1.0 or (e >= seg.stall and err > res.errors[e - seg.stall] - 1.0):
                     return i + 1, 0
     return n, 0
 

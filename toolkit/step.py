@@ -114,6 +114,12 @@ class CompiledStep:
         self.runs = self._gate is not None and (hand == "map" or self.chain is not None)
         J = 1 if self.chain is None else self.chain.arrays[0].shape[0]
         self._chain_scratch = (np.empty((J, 3, 3)), np.empty((J, 3)))
+        # the hand chain the descent run senses the hand on (a stand-in when it does not)
+        self._hand_chain = kernels.HandChain(
+            *(_NO_CHAIN if self.chain is None else
+              (*self.chain.arrays, self.chain.joint, self.chain.rotation,
+               self.chain.translation)),
+            *self._chain_scratch)
         # the per-descent arguments (cortical.kernels.planner_step), updated in place: the
         # float arrays are views on one buffer (kernels.STEP_BUFFERS)
         E = 2 + N + WALK_FACTOR * k * (N + 1)
@@ -158,6 +164,14 @@ class CompiledStep:
                       cmap.first_order, self.gscale, cmap.variance, g[3], g[4], k,
                       WALK_FACTOR * k, cmap.walk_marks(), buffer, self.layout, active, flags,
                       self.pack.static)
+        # the same, named, and the buffer's parts the descent run reads (kernels.descent_run)
+        self._map_arrays = kernels.MapArrays(*self._call[:15])
+        self._step_arrays = kernels.StepArrays(*self._call[15:])
+        flat = {name: buffer[a:b] for (name, _), a, b in
+                zip(self._shapes, self.layout[:-1], self.layout[1:], strict=True)}
+        self._views = kernels.StepViews(
+            **{name: views[name] if name in ("J6", "placement") else flat[name]
+               for name in kernels.StepViews._fields})
         # the buffers prepare() fills at every step (the rotations as (3, 3) views)
         self._frame_buffers = (views["J6"], views["placement"])
         self._chain_call = None  # the compiled chain_frame on these buffers (first use)
@@ -281,21 +295,20 @@ class CompiledStep:
         errors = np.empty(max(n - segment.n_move, 0))
         stats = np.zeros(3, np.int64)
         stamp = self.cmap.reserve_stamps(n) if self.walks else 0
-        chain = _NO_CHAIN if self.chain is None else (
-            *self.chain.arrays, self.chain.joint, self.chain.rotation, self.chain.translation)
-        R, t = self._chain_scratch
+        seg = kernels.RunSegment(
+            segment.targets, segment.rotations, segment.has_rotation, segment.postures,
+            segment.has_posture, segment.n_move, self.walks, stamp, segment.dt, segment.settle,
+            segment.on_target, segment.goal, segment.goal_rotation, segment.tolerance,
+            segment.orientation_tolerance, segment.stall)
+        res = kernels.RunOutputs(errors, out_mu, out_value, out_time, stats)
         config = self.args["config"]
         config[5] = float(self.chain is not None)  # the hand sensed on the chain, in the kernel
         first, clock = 0, segment.time
         extra_at, extra_value = -1, 0.0
         while True:
             nxt, status = kernels.descent_run(
-                *self._call, *chain, R, t, segment.targets, segment.rotations,
-                segment.has_rotation, segment.postures, segment.has_posture, first,
-                segment.n_move, self.walks, walk_first, stamp, segment.dt, clock,
-                segment.settle, segment.on_target, segment.goal, segment.goal_rotation,
-                segment.tolerance, segment.orientation_tolerance, segment.stall, errors, out_mu,
-                out_value, out_time, stats, *self._gate, extra_at, extra_value)
+                self._map_arrays, self._step_arrays, self._views, self._hand_chain, seg,
+                self._gate, res, first, walk_first, clock, extra_at, extra_value)
             if status == 0:
                 break
             if status == 1:  # the walk failed at step nxt (self.mu): the KD-tree's k nearest
@@ -430,7 +443,7 @@ class SegmentRun:
     previous: np.ndarray | None
 
 
-# the chain arguments of kernels.descent_run when the hand is not sensed on a chain
+# the chain arrays of kernels.HandChain when the hand is not sensed on a chain
 _NO_CHAIN = (np.zeros(1, np.int64), np.eye(3)[None], np.zeros((1, 3)), np.zeros(1, np.bool_),
              np.zeros((1, 3)), np.full(1, -1, np.int64), np.zeros(1), 0, np.eye(3), np.zeros(3))
 
@@ -442,9 +455,10 @@ def _frozen(a, dtype) -> np.ndarray:
     return out
 
 
-def _gate_args(rules: list) -> tuple | None:
-    """The quiet rules' arguments of :func:`cortical.kernels.descent_run` (the cover's chain,
-    spheres and self pairs, the primitive obstacles, the reaches and the scratch arrays) for
+def _gate_args(rules: list) -> kernels.QuietGates | None:
+    """The quiet rules of :func:`cortical.kernels.descent_run` (:class:`cortical.kernels.
+    QuietGates`: the cover's chain, spheres and self pairs, the primitive obstacles, the
+    reaches and the scratch arrays) for
     the Python fields' rules (:meth:`cortical.fields.Field.quiet_gate`), or None when a field
     has none, two rules of a kind or two covers meet (then the descent steps in Python)."""
     if any(r is None for r in rules) or len({id(r[1]) for r in rules}) != 1:
@@ -457,8 +471,9 @@ def _gate_args(rules: list) -> tuple | None:
     J = cover._kin[0].shape[0]
     pairs = _frozen(np.reshape(cover.self_pairs, (-1, 2)), np.int64)
     self_rule, scene_rule = by.get("self"), by.get("scene")
-    prims = scene_rule[3] if scene_rule is not None else _NO_GATE[14:18]
-    return (self_rule is not None, scene_rule is not None, *cover._kin,
+    prims = scene_rule[3] if scene_rule is not None else (
+        _NO_GATE.kinds, _NO_GATE.shape, _NO_GATE.obstacle_rotation, _NO_GATE.obstacle_position)
+    return kernels.QuietGates(self_rule is not None, scene_rule is not None, *cover._kin,
             _frozen(cover.joint, np.int64), _frozen(cover.local, float),
             _frozen(cover.radius, float), pairs, float(self_rule[2]) if self_rule else 0.0,
             *(np.array(a) for a in prims),
@@ -468,12 +483,14 @@ def _gate_args(rules: list) -> tuple | None:
 
 
 # the quiet rules' arguments without any (never checked)
-_NO_GATE = (False, False, *_NO_CHAIN[:7], np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros(0),
-            np.zeros((0, 2), np.int64), 0.0, np.zeros(0, np.int64), np.zeros((0, 3)),
-            np.zeros((0, 3, 3)), np.zeros((0, 3)), 0.0, np.empty((1, 3, 3)), np.empty((1, 3)),
-            np.empty((1, 0, 3)), np.empty(0), np.empty((1, 0, 0)))
+_NO_GATE = kernels.QuietGates(
+    False, False, *_NO_CHAIN[:7], np.zeros(0, np.int64), np.zeros((0, 3)), np.zeros(0),
+    np.zeros((0, 2), np.int64), 0.0, np.zeros(0, np.int64), np.zeros((0, 3)),
+    np.zeros((0, 3, 3)), np.zeros((0, 3)), 0.0, np.empty((1, 3, 3)), np.empty((1, 3)),
+    np.empty((1, 0, 3)), np.empty(0), np.empty((1, 0, 0)))
 # read-only as the real chains and covers are, so the kernel has one compiled form for all
-for _a in (*_NO_CHAIN, *_NO_GATE[9:13]):
+for _a in (*_NO_CHAIN, _NO_GATE.sphere_joint, _NO_GATE.sphere_local, _NO_GATE.sphere_radius,
+           _NO_GATE.pairs):
     if isinstance(_a, np.ndarray):
         _a.setflags(write=False)
 
