@@ -330,9 +330,10 @@ def test_hand_chain_with_prismatic_and_continuous_joints(tmp_path, rng):
 # fields' gates make such descents sensitive to the last bit, so the two part after some
 # steps (measured: up to 6e-4 rad of a posture, 6e-4 m of the hand on these scenes; a review
 # saw 3.3e-3 rad on one of 8 Panda plans; on the same kind of scene with other seeds up to
-# 1.2e-2 rad between two reaching plans, and reached / not reached on one of 24), and with
-# the sphere obstacle field they part at the first step already (~1e-7 rad, the fields' terms
-# identical): what must agree is the outcome
+# 1.2e-2 rad between two reaching plans, and reached / not reached on one of 23; the
+# descents agree to rounding, 1e-18 to 1e-15 rad, over their first steps, and the recorded
+# paths differ from their first sample on only through the refinement's correction blended
+# back along the stretch): what must agree is the outcome
 FINAL_TOL = 1e-2  # [rad]: the final postures, largest joint difference
 HAND_TOL = 1e-2  # [m]: the descents' hand paths, largest distance at the same step
 
