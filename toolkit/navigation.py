@@ -49,7 +49,6 @@ from __future__ import annotations
 
 import math
 import time
-import weakref
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -301,14 +300,13 @@ def checker_for(cover, scene, clearance: float):
     return _Checker(cover, scene, clearance)
 
 
-_element_clearance: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
-
-
 def _elements(cmap, cover):
+    """The elements' clearance computer for a cover (:class:`cortical.clearance.
+    ElementClearance`), kept in the map's own cache (per cover)."""
     from .clearance import ElementClearance
 
-    per_map = _element_clearance.setdefault(cmap, {})
-    if id(cover) not in per_map:
+    per_map = cmap._cache.setdefault("element_clearance", {})
+    if id(cover) not in per_map or per_map[id(cover)].cover is not cover:
         per_map[id(cover)] = ElementClearance(cover, cmap.motor)
     return per_map[id(cover)]
 
