@@ -1056,11 +1056,10 @@ def _route_sources(sg: SceneGraph, path: list[int], M: int) -> dict:
             "bridge": int(np.sum(src == 2))}
 
 
-def _grow_lazy(sg: SceneGraph, start, goals, lower, upper, s: NavigationSettings,
-               rng: np.random.Generator, spread: float = 0.25) -> int:
-    """Grow ``s.grow`` elements (as :func:`_grow`: half around the goals, half along the
-    start-goal segments, normal with ``spread`` [rad] per joint), their clearance not asked
-    until the search wants them; each joins its ``connect`` nearest nodes."""
+def _growth_postures(start, goals, lower, upper, s: NavigationSettings,
+                     rng: np.random.Generator, spread: float) -> np.ndarray:
+    """``s.grow`` postures (K, N) [rad] to grow: half around the goals, half along the
+    start-goal segments, normally distributed with ``spread`` [rad] per joint, in the box."""
     n_goal = s.grow // 2
     n_seg = s.grow - n_goal
     g = goals[rng.integers(len(goals), size=n_goal)]
@@ -1068,23 +1067,22 @@ def _grow_lazy(sg: SceneGraph, start, goals, lower, upper, s: NavigationSettings
     g2 = goals[rng.integers(len(goals), size=n_seg)]
     t = rng.uniform(size=(n_seg, 1))
     seg = start + t * (g2 - start) + rng.normal(scale=spread, size=g2.shape)
-    new = np.clip(np.vstack([near_goal, seg]), lower, upper)
+    return np.clip(np.vstack([near_goal, seg]), lower, upper)
+
+
+def _grow_lazy(sg: SceneGraph, start, goals, lower, upper, s: NavigationSettings,
+               rng: np.random.Generator, spread: float = 0.25) -> int:
+    """Grow :func:`_growth_postures` as elements whose clearance is not asked until the
+    search wants them; each joins its ``connect`` nearest nodes."""
+    new = _growth_postures(start, goals, lower, upper, s, rng, spread)
     sg.add(new, np.full(len(new), UNKNOWN, np.int8), 1, s.connect)
     return len(new)
 
 
 def _grow(graph: _Graph, start, goals, checker: _Checker, lower, upper, s: NavigationSettings,
           rng: np.random.Generator, exact: bool = False, spread: float = 0.25) -> int:
-    """Add up to ``s.grow`` nodes: half around the goals, half along the start-goal segments,
-    normally distributed with ``spread`` [rad] per joint."""
-    n_goal = s.grow // 2
-    n_seg = s.grow - n_goal
-    g = goals[rng.integers(len(goals), size=n_goal)]
-    near_goal = g + rng.normal(scale=spread, size=g.shape)
-    g2 = goals[rng.integers(len(goals), size=n_seg)]
-    t = rng.uniform(size=(n_seg, 1))
-    seg = start + t * (g2 - start) + rng.normal(scale=spread, size=g2.shape)
-    new = np.clip(np.vstack([near_goal, seg]), lower, upper)
+    """Add the free ones of :func:`_growth_postures` as nodes (the full search's growth)."""
+    new = _growth_postures(start, goals, lower, upper, s, rng, spread)
     free = checker.clear(new, exact=exact)
     graph.add(new, free, s.connect)
     return int(free.sum())
