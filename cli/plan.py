@@ -121,8 +121,11 @@ def print_summary(result, out: Path) -> None:
               f"{nav['length']:.2f} rad after shortcuts, {nav['goals']} goal postures"
               + (f" (+{nav['turned_goals']} whole turns away)" if nav.get("turned_goals")
                  else "") + ", "
-              f"{100 * nav['free_fraction']:.0f} % of the elements free, {nav['repairs']} "
-              f"repairs, {nav['grown']} elements added, {nav['seconds'] * 1000:.0f} ms")
+              + (f"{nav['elements_asked']} elements asked (lazy search), "
+                 if nav.get("search") == "lazy" and nav.get("elements_asked") is not None
+                 else f"{100 * nav['free_fraction']:.0f} % of the elements free, ")
+              + f"{nav['repairs']} repairs, {nav['grown']} elements added, "
+              f"{nav['seconds'] * 1000:.0f} ms")
         bridge = nav.get("bridge")
         if bridge:  # the map's free graph did not join start and goal: a sampled bridge did
             print(f"    the free graph did not join start and goal: a random-tree bridge of "
