@@ -731,10 +731,7 @@ def navigate(robot, cmap, lateral, cover, geometry, scene, start: np.ndarray, ta
     info.update(repairs=repairs, grown=grown, graph_seconds=time.perf_counter() - t2,
                 nodes=len(graph.nodes))
     if path is None:
-        regional = "region" in cmap.meta or not (np.allclose(lower, robot.limits_lower)
-                                                 and np.allclose(upper, robot.limits_upper))
-        advice = ("a map with more elements" if regional else "a map with more elements or "
-                  "a regional map of the task (cortical train TASK.yaml --region)")
+        advice = _no_path_advice(robot, cmap, lower, upper)
         raise NoPathError(
             f"the free graph holds no path from the move's start posture to any of "
             f"{len(goals)} goal postures ({100 * info['free_fraction']:.0f} % of {cmap.size} "
@@ -908,12 +905,8 @@ def _lazy_route(robot, cmap, lateral, geometry, scene, checker: _Checker, start,
                 search="lazy", elements_asked=counts["asked"],
                 connections_checked=counts["edges_checked"], exact_nodes=counts["exact_nodes"])
     if path is None:
-        free = sg.state == FREE
-        info["free_fraction"] = float(free.mean())
-        regional = "region" in cmap.meta or not (np.allclose(lower, robot.limits_lower)
-                                                 and np.allclose(upper, robot.limits_upper))
-        advice = ("a map with more elements" if regional else "a map with more elements or "
-                  "a regional map of the task (cortical train TASK.yaml --region)")
+        info["free_fraction"] = float(np.mean(sg.state == FREE))
+        advice = _no_path_advice(robot, cmap, lower, upper)
         raise NoPathError(
             f"no way between the free goal and the start: no path over the map's "
             f"connections from the move's start posture to any of {len(goals)} "
@@ -940,6 +933,15 @@ def _lazy_route(robot, cmap, lateral, geometry, scene, checker: _Checker, start,
     free_m = (sg.state == FREE) | (sg.state == UNCERTAIN)
     return Route(smooth, waypoints, waypoints[-1], node_field[:M].copy(), free_m, info,
                  sg.nodes(np.arange(V)), sg.known_edges(), node_field, np.asarray(goal_ids))
+
+
+def _no_path_advice(robot, cmap, lower, upper) -> str:
+    """What a no-path message suggests: more elements, or (on a whole-range map) a regional
+    map of the task."""
+    regional = "region" in cmap.meta or not (np.allclose(lower, robot.limits_lower)
+                                             and np.allclose(upper, robot.limits_upper))
+    return ("a map with more elements" if regional else "a map with more elements or a "
+            "regional map of the task (cortical train TASK.yaml --region)")
 
 
 def _within_budget(s: NavigationSettings, t0: float, what: str) -> None:
